@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.16)
+project(flexarm VERSION 0.1.0 LANGUAGES CXX)
+
+option(FLEXARM_BUILD_TESTS "Build the gtest suite" ON)
+option(FLEXARM_BUILD_CLI "Build the flexarm-cpp command-line tool (needs nlohmann_json)" ON)
+option(FLEXARM_BUILD_BENCH "Build the benchmark timer" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+add_library(flexarm INTERFACE)
+add_library(flexarm::flexarm ALIAS flexarm)
+target_compile_features(flexarm INTERFACE cxx_std_17)
+target_include_directories(flexarm INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+install(TARGETS flexarm EXPORT flexarmTargets)
+install(DIRECTORY include/flexarm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT flexarmTargets NAMESPACE flexarm:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flexarm)
+configure_package_config_file(cmake/flexarmConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/flexarmConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flexarm)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/flexarmConfigVersion.cmake COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/flexarmConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/flexarmConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flexarm)
+
+set(FLEXARM_SPEC_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../spec)
+
+if(FLEXARM_BUILD_CLI OR FLEXARM_BUILD_TESTS)
+  find_package(nlohmann_json 3.10 REQUIRED)
+endif()
+
+if(FLEXARM_BUILD_CLI)
+  add_executable(flexarm-cpp cli/main.cpp)
+  target_link_libraries(flexarm-cpp PRIVATE flexarm::flexarm nlohmann_json::nlohmann_json)
+  target_compile_definitions(flexarm-cpp PRIVATE FLEXARM_DEFAULT_SCENARIO="${FLEXARM_SPEC_DIR}/scenarios/json/benchmark.json")
+  target_compile_options(flexarm-cpp PRIVATE -Wall -Wextra)
+  install(TARGETS flexarm-cpp)
+endif()
+
+if(FLEXARM_BUILD_BENCH)
+  add_executable(flexarm-bench bench/bench_core.cpp)
+  target_link_libraries(flexarm-bench PRIVATE flexarm::flexarm)
+endif()
+
+if(FLEXARM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_executable(flexarm-tests
+    tests/test_golden.cpp tests/test_rk4_order.cpp tests/test_energy.cpp tests/test_lyapunov.cpp
+    tests/test_no_alloc.cpp tests/test_validation.cpp tests/test_cli.cpp)
+  target_include_directories(flexarm-tests PRIVATE cli)
+  target_link_libraries(flexarm-tests PRIVATE flexarm::flexarm nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(flexarm-tests PRIVATE FLEXARM_SPEC_DIR="${FLEXARM_SPEC_DIR}"
+    FLEXARM_CLI="$<TARGET_FILE:flexarm-cpp>")
+  target_compile_options(flexarm-tests PRIVATE -Wall -Wextra)
+  if(FLEXARM_BUILD_CLI)
+    add_dependencies(flexarm-tests flexarm-cpp)
+  endif()
+  include(GoogleTest)
+  gtest_discover_tests(flexarm-tests)
+endif()

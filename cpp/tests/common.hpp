@@ -1,0 +1,28 @@
+// Helpers shared by the gtest files: spec/ paths and JSON loading.
+#pragma once
+
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "flexarm/flexarm.hpp"
+#include "scenario_json.hpp"
+
+namespace flexarm::test {
+
+inline std::string spec_path(const std::string& rel) { return std::string(FLEXARM_SPEC_DIR) + "/" + rel; }
+
+inline nlohmann::json read_json(const std::string& rel) {
+    std::ifstream in(spec_path(rel));
+    return nlohmann::json::parse(in);
+}
+
+inline Scenario load_scenario(const std::string& name) {
+    Scenario sc;
+    cli::apply_document(read_json("scenarios/json/" + name + ".json"), sc);
+    sc.validate();
+    return sc;
+}
+
+}  // namespace flexarm::test
