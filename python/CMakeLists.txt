@@ -1,0 +1,17 @@
+cmake_minimum_required(VERSION 3.18)
+project(flexarm_python LANGUAGES CXX)
+
+find_package(Python 3.10 COMPONENTS Interpreter Development.Module REQUIRED)
+find_package(nanobind CONFIG REQUIRED)
+
+# The header-only core and the contract live beside this folder.
+set(FLEXARM_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/..)
+
+nanobind_add_module(_core NB_STATIC src/_core.cpp)
+target_include_directories(_core PRIVATE ${FLEXARM_ROOT}/cpp/include)
+target_compile_features(_core PRIVATE cxx_std_17)
+install(TARGETS _core LIBRARY DESTINATION flexarm)
+
+file(GLOB FLEXARM_SCENARIOS ${FLEXARM_ROOT}/spec/scenarios/*.toml)
+install(FILES ${FLEXARM_ROOT}/spec/schema/scenario.schema.json DESTINATION flexarm/data)
+install(FILES ${FLEXARM_SCENARIOS} DESTINATION flexarm/data/scenarios)

@@ -1,0 +1,113 @@
+"""simulate: run a scenario on the C++ core and get numpy arrays, a summary, CSV and plots."""
+
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .scenario import Scenario, load_scenario
+
+__all__ = ["Summary", "Result", "simulate", "SEED_COLUMNS"]
+
+#: The columns the lesson's labs write, first in every trace CSV.
+SEED_COLUMNS = ("t", "q", "q_ref", "theta", "J_hat", "b_hat", "error")
+
+
+@dataclass(frozen=True)
+class Summary:
+    """The figures of one run (spec/SEMANTICS.md "Outputs")."""
+
+    scenario: str
+    status: str  #: "ok", "diverged" or "deflection_limit"
+    reason: str
+    stop_time: float  #: [s] time of the failing sample, or t_final
+    steps: int  #: RK4 steps completed = samples - 1
+    rms_error: float  #: [rad] sqrt(mean e_k²) over the samples
+    max_abs_error: float  #: [rad]
+    J_hat_final: float  #: [kg·m²]
+    b_hat_final: float  #: [N·m·s/rad]
+    q_final: float
+    q_dot_final: float
+    theta_final: float
+    theta_dot_final: float
+    elastic_frequency: float  #: omega_e [rad/s]
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: a non-finite figure (a diverged run's RMS, say) becomes None."""
+        out = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in asdict(self).items()}
+        return {**out, "implementation": "python"}
+
+
+@dataclass(frozen=True)
+class Result:
+    """A run: its scenario, the trace (one numpy array per column, one entry per sample) and summary.
+
+    Columns are attributes: ``result.t``, ``result.q``, ``result.q_ref``, ``result.theta``,
+    ``result.J_hat``, ``result.b_hat``, ``result.error``, ``result.q_dot``, ``result.theta_dot``,
+    ``result.filtered_error``, ``result.elastic_torque``, ``result.desired_torque``,
+    ``result.motor_torque``; ``result.deflection`` is ``theta - q``.
+    """
+
+    scenario: Scenario
+    columns: dict[str, np.ndarray]
+    summary: Summary
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        columns = self.__dict__.get("columns", {})
+        if name in columns:
+            return columns[name]
+        raise AttributeError(name)
+
+    @property
+    def deflection(self) -> np.ndarray:
+        """theta - q [rad]."""
+        return self.columns["theta"] - self.columns["q"]
+
+    def __len__(self) -> int:
+        return len(self.columns["t"])
+
+    def table(self) -> np.ndarray:
+        """All columns as one (samples × columns) array in CSV order."""
+        return np.column_stack([self.columns[c] for c in self.columns])
+
+    def write_csv(self, path: str | pathlib.Path) -> pathlib.Path:
+        from .io import write_trace_csv
+
+        return write_trace_csv(self, path)
+
+    def write_summary(self, path: str | pathlib.Path) -> pathlib.Path:
+        from .io import atomic_write_text
+
+        return atomic_write_text(path, json.dumps(self.summary.to_dict(), indent=2, allow_nan=False) + "\n")
+
+    def plot(self, out_dir: str | pathlib.Path | None = None):
+        """The overview figure; with ``out_dir``, also write the PNG plots there (returns their paths)."""
+        from . import plots
+
+        if out_dir is None:
+            return plots.overview_figure(self)
+        return plots.save_plots(self, out_dir)
+
+
+def simulate(scenario: Scenario | str | pathlib.Path | None = None, **overrides: Any) -> Result:
+    """Simulate a scenario (a :class:`Scenario`, a file or built-in name, or None for the benchmark).
+
+    Keyword overrides use ``__`` for the dot: ``simulate(plant__stiffness=10)``.
+    """
+    if not isinstance(scenario, Scenario) or overrides:
+        base = scenario.to_dict() if isinstance(scenario, Scenario) else scenario
+        scenario = load_scenario(base, {k.replace("__", "."): v for k, v in overrides.items()})
+    columns, s = _core.simulate(scenario.to_dict())
+    names = _core.columns()
+    summary = Summary(scenario=scenario.name, elastic_frequency=scenario.elastic_frequency, **s)
+    return Result(scenario=scenario, columns={n: columns[n] for n in names}, summary=summary)

@@ -1,0 +1,83 @@
+"""The flexarm command end to end: outputs, exit codes, nothing written on bad input."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def run(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "flexarm", *args], cwd=cwd, capture_output=True, text=True)
+
+
+def test_run_default_writes_everything(tmp_path):
+    p = run("run", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    out = tmp_path / "out" / "benchmark"
+    names = sorted(f.name for f in out.iterdir())
+    assert names == ["deflection.png", "error.png", "estimates.png", "overview.png", "summary.json", "torque.png",
+                     "trace.csv", "tracking.png"]
+    for png in out.glob("*.png"):
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "ok" and abs(s["rms_error"] - 0.005961) < 5e-7
+    lines = (out / "trace.csv").read_text().splitlines()
+    assert lines[0].startswith("t,q,q_ref,theta,J_hat,b_hat,error")
+    assert len(lines) == 24002
+    assert "RMS tracking error  0.005961 rad" in p.stdout
+
+
+def test_csv_round_trips(tmp_path):
+    import numpy as np
+
+    import flexarm
+
+    r = flexarm.simulate(sim__t_final=0.5)
+    path = r.write_csv(tmp_path / "t.csv")
+    back = np.loadtxt(path, delimiter=",", skiprows=1)
+    assert np.array_equal(back, r.table())
+
+
+@pytest.mark.parametrize("args, key", [
+    (["run", "--set", "plant.stiffness=-1"], "plant.stiffness"),
+    (["run", "--set", "plant.stifness=1"], "plant.stifness"),
+    (["run", "--set", "adaptation.J_bounds=[2, 1]"], "adaptation.J_bounds"),
+    (["run", "--set", "sim.t_final=12.0001"], "sim.t_final"),
+    (["run", "--set", "initial.J_hat=5"], "initial.J_hat"),
+    (["run", "--set", "sim.dt=0.02"], "sim.dt"),
+    (["run", "no_such_scenario"], "scenario"),
+    (["run", "--set", "stiffness"], "--set"),
+])
+def test_bad_input_exit_2_and_nothing_written(tmp_path, args, key):
+    p = run(*args, "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert p.returncode == 2
+    assert key in p.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_unknown_option_is_a_usage_error(tmp_path):
+    assert run("run", "--frobnicate", cwd=tmp_path).returncode == 2
+
+
+def test_divergence_exit_3_keeps_trace(tmp_path):
+    p = run("run", "--set", "controller.k_pm=1e7", "--out", "d", cwd=tmp_path)
+    assert p.returncode == 3
+    assert "diverged" in p.stderr
+    s = json.loads((tmp_path / "d" / "summary.json").read_text())
+    assert s["status"] == "diverged" and 0 < s["steps"] < 24000
+    assert len((tmp_path / "d" / "trace.csv").read_text().splitlines()) == s["steps"] + 2
+    assert (tmp_path / "d" / "overview.png").exists()
+    assert not list((tmp_path / "d").glob(".*tmp"))
+
+
+def test_scenario_show_round_trips(tmp_path):
+    p = run("scenario", "show", "soft_joint", "--set", "sim.t_final=2", cwd=tmp_path)
+    assert p.returncode == 0
+    (tmp_path / "s.toml").write_text(p.stdout)
+    v = run("scenario", "validate", str(tmp_path / "s.toml"), cwd=tmp_path)
+    assert v.returncode == 0 and "4000 steps" in v.stdout
+    import flexarm
+
+    assert flexarm.load_scenario(tmp_path / "s.toml") == flexarm.load_scenario("soft_joint", {"sim.t_final": 2})
+    assert run("scenario", "list", cwd=tmp_path).stdout.count("\n") >= 6
