@@ -133,6 +133,8 @@ inline void inside(const std::string& key, double v, double lo, double hi, const
 inline void Scenario::validate() const {
     using namespace detail;
     if (name.empty()) throw ValidationError("name", "must be a non-empty string of letters, digits, '_', '.', '-'");
+    if (name[0] == '.' || name[0] == '-')
+        throw ValidationError("name", "must start with a letter, digit or '_' (got '" + name + "')");
     for (char c : name) {
         const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '.' || c == '-';
         if (!ok) throw ValidationError("name", "must contain only letters, digits, '_', '.', '-' (got '" + name + "')");

@@ -28,14 +28,15 @@ Array rk4_generic(F&& f, Scalar t, const Array& x, Scalar dt) {
 }
 
 /// One benchmark step from t_k = k dt: RK4, then clamp J_hat and b_hat to their bounds.
-/// The reference at t_k + dt/2 is evaluated once for k2 and k3. `out`, when given, receives the
-/// controller's signals at (t_k, x_k).
+/// `r0` is the reference at t_k; the reference at t_k + dt/2 serves k2 and k3, and the one at
+/// t_k + dt is stored in `r1` (a caller may reuse it when t_k + dt equals t_{k+1} bit for bit).
+/// `out`, when given, receives the controller's signals at (t_k, x_k).
 template <typename Scalar = double>
-State<Scalar> rk4_step(const Scenario& sc, Scalar t, const State<Scalar>& x, Scalar dt, ControlOutput<Scalar>* out = nullptr) {
+State<Scalar> rk4_step(const Scenario& sc, Scalar t, const State<Scalar>& x, Scalar dt, const ReferenceSample<Scalar>& r0,
+                       ReferenceSample<Scalar>& r1, ControlOutput<Scalar>* out = nullptr) {
     const Scalar half = Scalar(0.5) * dt;
-    const ReferenceSample<Scalar> r0 = reference<Scalar>(sc.reference, t);
     const ReferenceSample<Scalar> rh = reference<Scalar>(sc.reference, t + half);
-    const ReferenceSample<Scalar> r1 = reference<Scalar>(sc.reference, t + dt);
+    r1 = reference<Scalar>(sc.reference, t + dt);
     const State<Scalar> k1 = closed_loop_derivative<Scalar>(sc, r0, x, out);
     State<Scalar> stage{};
     for (std::size_t i = 0; i < 6; ++i) stage[i] = x[i] + half * k1[i];
@@ -49,6 +50,13 @@ State<Scalar> rk4_step(const Scenario& sc, Scalar t, const State<Scalar>& x, Sca
     next[kJHat] = clamp_estimate<Scalar>(next[kJHat], sc.adaptation.J_min, sc.adaptation.J_max);
     next[kBHat] = clamp_estimate<Scalar>(next[kBHat], sc.adaptation.b_min, sc.adaptation.b_max);
     return next;
+}
+
+/// One benchmark step from t_k (see above), evaluating every reference itself.
+template <typename Scalar = double>
+State<Scalar> rk4_step(const Scenario& sc, Scalar t, const State<Scalar>& x, Scalar dt, ControlOutput<Scalar>* out = nullptr) {
+    ReferenceSample<Scalar> r1;
+    return rk4_step<Scalar>(sc, t, x, dt, reference<Scalar>(sc.reference, t), r1, out);
 }
 
 }  // namespace flexarm

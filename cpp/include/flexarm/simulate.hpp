@@ -92,9 +92,13 @@ inline Result simulate(const Scenario& sc) {
     sm.stop_time = static_cast<double>(n) * dt;
     long long last = n;
     ControlOutput<double> c;
+    ReferenceSample<double> r0 = reference<double>(sc.reference, 0.0), r1;
+    double t_end = 0.0;  // t_{k-1} + dt, where the previous step evaluated r1
     for (long long k = 0; k < n; ++k) {
         const double t = static_cast<double>(k) * dt;
-        const State<double> next = rk4_step<double>(sc, t, x, dt, &c);
+        r0 = (k > 0 && t_end == t) ? r1 : reference<double>(sc.reference, t);  // reuse only when bit-identical
+        const State<double> next = rk4_step<double>(sc, t, x, dt, r0, r1, &c);
+        t_end = t + dt;
         detail::record(res.trace, static_cast<std::size_t>(k), t, x, c);
         bool finite = true;
         for (double v : next) finite = finite && std::isfinite(v);
