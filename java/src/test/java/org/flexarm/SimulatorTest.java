@@ -1,0 +1,95 @@
+package org.flexarm;
+
+import org.junit.jupiter.api.Test;
+
+import java.util.List;
+
+import static org.junit.jupiter.api.Assertions.assertEquals;
+import static org.junit.jupiter.api.Assertions.assertTrue;
+
+class SimulatorTest {
+
+    @Test
+    void gridAndSummary() {
+        Trace trace = Simulator.simulate(ScenarioLoader.benchmark(List.of("sim.t_final=0.1")));
+        assertEquals(Status.OK, trace.status());
+        assertEquals(201, trace.size());
+        assertEquals(200, trace.steps());
+        for (int k = 0; k < trace.size(); k++) {
+            assertEquals(k * 5e-4, trace.value(Trace.Column.T, k), 0.0, "t_k = k dt exactly");
+            assertEquals(trace.value(Trace.Column.Q, k) - trace.value(Trace.Column.Q_REF, k),
+                    trace.value(Trace.Column.ERROR, k), 0.0);
+        }
+        Summary s = trace.summary();
+        assertEquals(200 * 5e-4, s.stopTime(), 0.0);
+        assertEquals("", s.reason());
+        double sum = 0;
+        double max = 0;
+        for (double e : trace.error()) {
+            sum += e * e;
+            max = Math.max(max, Math.abs(e));
+        }
+        assertEquals(Math.sqrt(sum / trace.size()), s.rmsError(), 1e-15);
+        assertEquals(max, s.maxAbsError(), 0.0);
+        assertEquals(trace.value(Trace.Column.THETA_DOT, 200), s.thetaDotFinal(), 0.0);
+    }
+
+    @Test
+    void deflectionLimitStopsBeforeTheFailingSample() {
+        Scenario sc = ScenarioLoader.benchmark(List.of("limits.max_deflection=0.003"));
+        Trace trace = Simulator.simulate(sc);
+        assertEquals(Status.DEFLECTION_LIMIT, trace.status());
+        assertEquals("|theta - q| exceeds limits.max_deflection", trace.reason());
+        int last = trace.size() - 1;
+        for (int k = 0; k <= last; k++) {
+            assertTrue(Math.abs(trace.value(Trace.Column.THETA, k) - trace.value(Trace.Column.Q, k)) <= 0.003);
+        }
+        assertEquals((last + 1) * 5e-4, trace.stopTime(), 0.0);
+        // The failing sample is the next one of the unlimited run.
+        Trace free = Simulator.simulate(ScenarioLoader.benchmark(List.of("sim.t_final=" + trace.stopTime())));
+        int n = free.size() - 1;
+        assertEquals(last + 1, n);
+        assertTrue(Math.abs(free.value(Trace.Column.THETA, n) - free.value(Trace.Column.Q, n)) > 0.003);
+        assertEquals(free.value(Trace.Column.Q, last), trace.value(Trace.Column.Q, last), 0.0);
+        assertEquals(trace.value(Trace.Column.J_HAT, last), trace.summary().jHatFinal(), 0.0);
+    }
+
+    @Test
+    void divergenceIsDetected() {
+        // A motor servo far too stiff for dt: RK4 is unstable and the state overflows.
+        Trace trace = Simulator.simulate(ScenarioLoader.benchmark(List.of("controller.k_pm=1e7")));
+        assertEquals(Status.DIVERGED, trace.status());
+        assertEquals("non-finite state", trace.reason());
+        assertTrue(trace.steps() < 24000);
+        for (Trace.Column c : Trace.Column.values()) {
+            for (double v : trace.column(c)) {
+                assertTrue(Double.isFinite(v), c.header());
+            }
+        }
+        assertEquals(trace.size() * 5e-4, trace.stopTime(), 1e-15);
+    }
+
+    @Test
+    void estimatesStayInTheirBounds() {
+        Trace trace = Simulator.simulate(ScenarioLoader.benchmark(List.of(
+                "adaptation.gamma_J=50", "adaptation.J_bounds=[0.1, 0.2]", "adaptation.b_bounds=[0.01, 0.025]")));
+        for (double v : trace.jHat()) {
+            assertTrue(v >= 0.1 && v <= 0.2, Double.toString(v));
+        }
+        for (double v : trace.bHat()) {
+            assertTrue(v >= 0.01 && v <= 0.025, Double.toString(v));
+        }
+    }
+
+    @Test
+    void frozenAdaptation() {
+        Trace trace = Simulator.simulate(ScenarioLoader.benchmark(List.of(
+                "adaptation.gamma_J=0", "adaptation.gamma_b=0", "sim.t_final=1")));
+        for (double v : trace.jHat()) {
+            assertEquals(0.18, v, 0.0);
+        }
+        for (double v : trace.bHat()) {
+            assertEquals(0.02, v, 0.0);
+        }
+    }
+}
