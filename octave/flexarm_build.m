@@ -1,0 +1,69 @@
+function built = flexarm_build(varargin)
+%FLEXARM_BUILD  Compile the C++ backends of FLEXARM_SIMULATE from cpp/include/flexarm.
+%   FLEXARM_BUILD() in Octave builds flexarm_simulate_oct.oct (mkoctfile) and
+%   flexarm_simulate_mex.mex (mkoctfile --mex); in MATLAB it builds
+%   flexarm_simulate_mex.<mexext> (mex). Outputs go next to this file.
+%   FLEXARM_BUILD('oct') or FLEXARM_BUILD('mex') builds only that one.
+%   BUILT lists the files built. Errors (identifier flexarm:build) when a compile fails.
+
+here = fileparts(mfilename('fullpath'));
+inc = fullfile(here, '..', 'cpp', 'include');
+if exist(fullfile(inc, 'flexarm', 'flexarm.hpp'), 'file') ~= 2
+    error('flexarm:build', 'flexarm_build: the C++ core is not at %s', inc);
+end
+is_octave = exist('OCTAVE_VERSION', 'builtin') ~= 0;
+targets = varargin;
+if isempty(targets)
+    if is_octave
+        targets = {'oct', 'mex'};
+    else
+        targets = {'mex'};
+    end
+end
+built = {};
+clear('flexarm_simulate_oct', 'flexarm_simulate_mex');   % unload before overwriting
+old = pwd();
+cleanup = onCleanup(@() cd(old));
+cd(here);   % mkoctfile and mex leave object files in the working folder
+for i = 1:numel(targets)
+    switch targets{i}
+        case 'oct'
+            if ~is_octave
+                error('flexarm:build', 'flexarm_build: .oct files are for Octave; use ''mex'' in MATLAB');
+            end
+            src = fullfile(here, 'flexarm_simulate_oct.cc');
+            out = fullfile(here, 'flexarm_simulate_oct.oct');
+            [output, status] = mkoctfile('-O2', '-s', ['-I' inc], '-o', out, src);
+        case 'mex'
+            src = fullfile(here, 'flexarm_simulate_mex.cpp');
+            if is_octave
+                out = fullfile(here, 'flexarm_simulate_mex.mex');
+                [output, status] = mkoctfile('--mex', '-O2', '-s', ['-I' inc], '-o', out, src);
+            else
+                out = fullfile(here, ['flexarm_simulate_mex.' mexext()]);
+                output = '';
+                status = 0;
+                try
+                    mex(['-I' inc], 'CXXFLAGS=$CXXFLAGS -std=c++17', '-outdir', here, src);
+                catch err
+                    output = err.message;
+                    status = 1;
+                end
+            end
+        otherwise
+            error('flexarm:build', 'flexarm_build: unknown target ''%s'' (oct or mex)', targets{i});
+    end
+    if status ~= 0
+        error('flexarm:build', 'flexarm_build: compiling %s failed:\n%s', src, output);
+    end
+    built{end + 1} = out; %#ok<AGROW>
+    fprintf('flexarm_build: built %s\n', out);
+end
+objs = dir(fullfile(here, 'flexarm_simulate_*.o'));
+for i = 1:numel(objs)
+    delete(fullfile(here, objs(i).name));
+end
+if nargout == 0
+    clear built;
+end
+end
