@@ -18,6 +18,7 @@ def test_run_default_writes_everything(tmp_path):
     names = sorted(f.name for f in out.iterdir())
     assert names == ["deflection.png", "error.png", "estimates.png", "overview.png", "summary.json", "torque.png",
                      "trace.csv", "tracking.png"]
+    assert (out / "trace.csv").stat().st_mode & 0o044 == 0o044  # readable by others, like any output file
     for png in out.glob("*.png"):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
     s = json.loads((out / "summary.json").read_text())

@@ -75,8 +75,8 @@ def _print_summary(result, out_dir: pathlib.Path) -> None:
     s, p = result.summary, result.scenario.plant
     rows = [
         ("scenario", s.scenario),
-        ("status", s.status + (f" ({s.reason})" if s.reason else "")),
-        ("steps", f"{s.steps} of {result.scenario.sim.steps} (t = {s.stop_time:g} s)"),
+        ("status", s.status + (f" at t = {s.stop_time:g} s ({s.reason})" if not s.ok else "")),
+        ("steps", f"{s.steps} of {result.scenario.sim.steps} (last sample t = {s.steps * result.scenario.sim.dt:g} s)"),
         ("RMS tracking error", f"{_fixed(s.rms_error)} rad"),
         ("max |error|", f"{_fixed(s.max_abs_error)} rad"),
         ("final J_hat", f"{s.J_hat_final:.6f} kg·m²   (true J_l = {p.link_inertia:g})"),

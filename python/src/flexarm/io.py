@@ -12,6 +12,12 @@ import numpy as np
 __all__ = ["atomic_write", "atomic_write_text", "write_trace_csv"]
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path: str | pathlib.Path, write: Callable[[IO[bytes]], None]) -> pathlib.Path:
     """Call ``write(file)`` on a temporary file beside ``path``, then rename it to ``path``.
 
@@ -21,6 +27,7 @@ def atomic_write(path: str | pathlib.Path, write: Callable[[IO[bytes]], None]) -
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
         with os.fdopen(fd, "wb") as fh:
             write(fh)
             fh.flush()

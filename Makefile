@@ -1,0 +1,31 @@
+# flexarm: the two commands of the README, and a few more.
+#   make run     set up the Python package and run the lesson's benchmark (plots + summary in out/benchmark/)
+#   make test    set up everything and run every language's tests
+PYTHON ?= python3
+export PYTHON
+
+.PHONY: run setup test test-% bench golden clean
+
+run:
+	@scripts/setup.sh python
+	$(PYTHON) -m flexarm run $(ARGS)
+
+setup:
+	scripts/setup.sh all
+
+test:
+	scripts/test.sh
+
+test-%:
+	scripts/test.sh $*
+
+bench:
+	@scripts/setup.sh python
+	cmake -S cpp -B cpp/build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null && cmake --build cpp/build --target flexarm-bench
+	$(PYTHON) bench/bench.py
+
+golden:
+	$(PYTHON) spec/tools/make_golden.py
+
+clean:
+	rm -rf cpp/build python/build java/target out bench/results

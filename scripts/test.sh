@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Sets up and runs every test of flexarm: spec, C++, Python, Java, MATLAB/Octave, Wolfram, and the
+# cross-language agreement. Runs every suite even when one fails; exits non-zero if any failed.
+#   scripts/test.sh [spec cpp python java octave wolfram cross]    (default: all of them)
+set -uo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+PYTHON=${PYTHON:-python3}
+JOBS=${JOBS:-2}
+
+suites=("$@")
+if [ ${#suites[@]} -eq 0 ]; then
+  suites=(spec cpp python)
+  for lang in java octave wolfram; do [ -x "$lang/test.sh" ] && suites+=("$lang"); done
+  suites+=(cross)
+fi
+
+test_spec() { "$PYTHON" -m pytest -q spec/tests; }
+
+test_cpp() {
+  cmake -S cpp -B cpp/build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null &&
+  cmake --build cpp/build -j "$JOBS" &&
+  ctest --test-dir cpp/build --output-on-failure -j "$JOBS" &&
+  rm -rf cpp/build/prefix cpp/build/consumer &&
+  cmake --install cpp/build --prefix cpp/build/prefix >/dev/null &&
+  cmake -S cpp/tests/consumer -B cpp/build/consumer -G Ninja -DCMAKE_PREFIX_PATH="$PWD/cpp/build/prefix" >/dev/null &&
+  cmake --build cpp/build/consumer && cpp/build/consumer/consumer
+}
+
+test_python() { "$PYTHON" -m pytest -q python/tests; }
+test_java() { java/test.sh; }
+test_octave() { octave/test.sh; }
+test_wolfram() { wolfram/test.sh; }
+test_cross() { "$PYTHON" -m pytest -q tests/cross_language; }
+
+setup_for() {
+  case "$1" in
+    spec|python|cross) echo python ;;
+    *) echo "$1" ;;
+  esac
+}
+
+declare -A result
+failed=0
+for s in "${suites[@]}"; do
+  if ! declare -F "test_$s" >/dev/null; then echo "test: unknown suite '$s'" >&2; exit 2; fi
+  echo "=== $s"
+  start=$(date +%s)
+  if scripts/setup.sh $(setup_for "$s") && "test_$s"; then
+    result[$s]="passed"
+  else
+    result[$s]="FAILED"
+    failed=1
+  fi
+  result[$s]="${result[$s]} ($(( $(date +%s) - start )) s)"
+done
+echo "=== summary"
+for s in "${suites[@]}"; do printf '%-8s %s\n' "$s" "${result[$s]}"; done
+exit $failed

@@ -1,0 +1,177 @@
+"""Every implementation's command line runs the same scenarios; all agree with each other and with
+spec/golden within the stated tolerances, and all reject the same bad input naming the same key.
+
+Needs every implementation built (scripts/test.sh runs this suite last). The Wolfram Language
+package runs under Mathics3, which takes about 0.1 s per step, so it runs the first 200 steps
+(golden `head`) of each scenario instead of the whole horizon.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SPEC = ROOT / "spec"
+SEED = ["t", "q", "q_ref", "theta", "J_hat", "b_hat", "error"]
+SCENARIOS = ["benchmark", "soft_joint", "heavy_motor"]
+SHORT = ["--set", "sim.t_final=0.1"]  # 200 steps at dt = 5e-4
+
+
+def _cli(name: str) -> list[str]:
+    cmds = {
+        "python": [sys.executable, "-m", "flexarm"],
+        "cpp": [str(ROOT / "cpp" / "build" / "flexarm-cpp")],
+        "java": ["java", "-jar", str(ROOT / "java" / "target" / "flexarm.jar")],
+        "octave": [str(ROOT / "octave" / "flexarm")],
+        "wolfram": [str(ROOT / "wolfram" / "flexarm")],
+    }
+    return cmds[name]
+
+
+def _present(impl: str) -> bool:
+    """An implementation is part of the project when its folder has a test.sh (Python and C++ always)."""
+    return impl in ("python", "cpp") or (ROOT / impl / "test.sh").exists()
+
+
+FULL = [i for i in ("python", "cpp", "java", "octave") if _present(i)]
+ALL = FULL + [i for i in ("wolfram",) if _present(i)]
+
+
+def _scenario_arg(impl: str, name: str) -> str:
+    # Python and Java read TOML; the others read the JSON form.
+    if impl in ("python", "java"):
+        return str(SPEC / "scenarios" / f"{name}.toml")
+    return str(SPEC / "scenarios" / "json" / f"{name}.json")
+
+
+def run(impl: str, args: list[str], out: pathlib.Path, timeout: float = 900) -> subprocess.CompletedProcess:
+    extra = ["--no-plots"] if impl == "python" else []
+    try:
+        return subprocess.run(_cli(impl) + ["run"] + args + ["--out", str(out)] + extra, capture_output=True, text=True,
+                              timeout=timeout, cwd=out.parent)
+    except FileNotFoundError as exc:
+        pytest.fail(f"{impl} is not built ({exc}); run scripts/test.sh {impl} first")
+
+
+def read_trace(path: pathlib.Path) -> dict[str, np.ndarray]:
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    header = rows[0]
+    assert header[:7] == SEED, f"{path}: header {header[:7]}"
+    data = np.array([[float(v) for v in r[:7]] for r in rows[1:]])
+    return {c: data[:, j] for j, c in enumerate(SEED)}
+
+
+def golden(name: str) -> dict:
+    return json.loads((SPEC / "golden" / f"{name}.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """(impl, scenario, horizon) -> (trace, summary), each implementation run once per case."""
+    cache: dict = {}
+
+    def get(impl: str, name: str, short: bool):
+        key = (impl, name, short)
+        if key not in cache:
+            out = tmp_path_factory.mktemp(f"{impl}-{name}-{'short' if short else 'full'}") / "out"
+            p = run(impl, [_scenario_arg(impl, name)] + (SHORT if short else []), out)
+            assert p.returncode == 0, f"{impl} {name}: exit {p.returncode}\n{p.stdout}\n{p.stderr}"
+            cache[key] = (read_trace(out / "trace.csv"), json.loads((out / "summary.json").read_text()))
+        return cache[key]
+
+    return get
+
+
+def _check_rows(trace, rows, tol, what):
+    rows = np.array(rows)
+    k = rows[:, 0].astype(int)
+    assert len(trace["t"]) > k.max(), f"{what}: trace has {len(trace['t'])} samples"
+    for j, c in enumerate(SEED, start=1):
+        dev = np.max(np.abs(trace[c][k] - rows[:, j]))
+        assert dev <= tol, f"{what}: column {c} off by {dev:.3e} (tolerance {tol:g})"
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+@pytest.mark.parametrize("impl", FULL)
+def test_full_horizon_matches_golden(runs, impl, name):
+    g = golden(name)
+    trace, summary = runs(impl, name, False)
+    assert summary["status"] == "ok" and summary["steps"] == g["summary"]["steps"]
+    assert len(trace["t"]) == g["summary"]["steps"] + 1
+    for key in ("rms_error", "max_abs_error", "J_hat_final", "b_hat_final", "q_final", "theta_final"):
+        assert abs(summary[key] - g["summary"][key]) <= g["tolerance"]["summary_abs"], f"{impl} {name} {key}"
+    _check_rows(trace, g["samples"], g["tolerance"]["trace_abs"], f"{impl} {name}")
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+@pytest.mark.parametrize("impl", ALL)
+def test_first_200_steps_match_golden(runs, impl, name):
+    g = golden(name)
+    trace, summary = runs(impl, name, True)
+    assert summary["steps"] == 200 and len(trace["t"]) == 201
+    _check_rows(trace, g["head"], g["tolerance"]["trace_abs"], f"{impl} {name} head")
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_implementations_agree_sample_by_sample(runs, name):
+    tol = golden(name)["tolerance"]["trace_abs"]
+    base, _ = runs("cpp", name, False)
+    for impl in FULL:
+        trace, _ = runs(impl, name, False)
+        for c in SEED:
+            dev = np.max(np.abs(trace[c] - base[c]))
+            assert dev <= tol, f"{impl} vs cpp, {name}, column {c}: {dev:.3e}"
+    short_base, _ = runs("cpp", name, True)
+    for impl in ALL:
+        trace, _ = runs(impl, name, True)
+        for c in SEED:
+            assert np.max(np.abs(trace[c] - short_base[c])) <= tol, f"{impl} vs cpp, {name}, first 200 steps, column {c}"
+
+
+def _cases():
+    return json.loads((SPEC / "invalid" / "cases.json").read_text())["cases"]
+
+
+@pytest.mark.parametrize("impl", FULL)
+def test_every_invalid_case_is_rejected_by_every_cli(tmp_path, impl):
+    for case in _cases():
+        path = tmp_path / f"{case['name']}.json"
+        path.write_text(json.dumps(case["overlay"]))
+        out = tmp_path / f"out-{case['name']}"
+        p = run(impl, [str(path)], out)
+        assert p.returncode == 2, f"{impl} {case['name']}: exit {p.returncode}\n{p.stderr}"
+        assert case["key"] in p.stderr + p.stdout, f"{impl} {case['name']}: key {case['key']} not named: {p.stderr}"
+        assert not out.exists(), f"{impl} {case['name']}: wrote {out}"
+
+
+@pytest.mark.skipif("wolfram" not in ALL, reason="no wolfram/ implementation in this tree")
+def test_wolfram_rejects_bad_input(tmp_path):
+    for case in [c for c in _cases() if c["name"] in ("unknown_key", "negative_stiffness", "steps_not_integer")]:
+        path = tmp_path / f"{case['name']}.json"
+        path.write_text(json.dumps(case["overlay"]))
+        out = tmp_path / f"out-{case['name']}"
+        p = run("wolfram", [str(path)], out)
+        assert p.returncode == 2 and case["key"] in p.stderr + p.stdout, f"{case['name']}: {p.returncode} {p.stderr}"
+        assert not out.exists()
+
+
+@pytest.mark.parametrize("impl", FULL)
+def test_safety_limit_stops_every_cli_at_the_same_sample(tmp_path, impl):
+    out = tmp_path / "out"
+    p = run(impl, [_scenario_arg(impl, "benchmark"), "--set", "limits.max_deflection=0.02"], out)
+    assert p.returncode == 3, f"{impl}: exit {p.returncode} {p.stderr}"
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "deflection_limit"
+    ref = __import__("flexarm").simulate(limits__max_deflection=0.02).summary
+    assert s["steps"] == ref.steps and abs(s["stop_time"] - ref.stop_time) < 1e-12
+    assert len(read_trace(out / "trace.csv")["t"]) == ref.steps + 1
