@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import pathlib
+import re
 import shutil
 import statistics
 import subprocess
@@ -30,7 +31,7 @@ def median_seconds(fn, repeats: int, warmup: int = 2) -> float:
     return statistics.median(times)
 
 
-def bench_scipy() -> tuple[float, dict]:
+def bench_scipy(**tolerances) -> tuple[float, dict]:
     import numpy as np
     from scipy.integrate import solve_ivp
     from scipy_model import rhs_factory
@@ -42,10 +43,14 @@ def bench_scipy() -> tuple[float, dict]:
     out = {}
 
     def run():
-        out["sol"] = solve_ivp(rhs, (0.0, 12.0), x0, method="RK45", rtol=1e-9, t_eval=t)
+        out["sol"] = solve_ivp(rhs, (0.0, 12.0), x0, method="RK45", t_eval=t, **tolerances)
 
     sec = median_seconds(run, repeats=3, warmup=0)
     return sec, {"J_hat_final": float(out["sol"].y[4, -1]), "nfev": int(out["sol"].nfev)}
+
+
+def _golden_J_hat() -> float:
+    return json.loads((ROOT / "spec" / "golden" / "benchmark.json").read_text())["summary"]["J_hat_final"]
 
 
 def bench_python() -> tuple[float, dict]:
@@ -77,16 +82,16 @@ def bench_java() -> tuple[float, dict] | None:
     p = subprocess.run(["java", "-cp", str(jar), "org.flexarm.bench.Benchmark"], capture_output=True, text=True)
     if p.returncode != 0:
         return None
-    for line in p.stdout.splitlines():
-        if "median_ms" in line:
-            return json.loads(line)["median_ms"] / 1e3, {}
-    return None
+    m = re.search(r"median ([0-9.]+) ms", p.stdout)
+    return (float(m.group(1)) / 1e3, {}) if m else None
 
 
 def main() -> int:
     rows = []
-    base, info = bench_scipy()
+    base, info = bench_scipy(rtol=1e-9)
     rows.append(("scipy solve_ivp RK45 rtol 1e-9 (baseline)", base, info))
+    tight, info = bench_scipy(rtol=1e-9, atol=1e-9)
+    rows.append(("scipy solve_ivp RK45 rtol 1e-9 atol 1e-9", tight, info))
     for label, fn in (("flexarm Python API (C++ core)", bench_python), ("flexarm C++ core", bench_cpp),
                       ("flexarm Java (warm JIT)", bench_java)):
         r = fn()
@@ -94,9 +99,11 @@ def main() -> int:
             print(f"skipped: {label} (not built)", file=sys.stderr)
             continue
         rows.append((label, r[0], r[1]))
-    print(f"{'implementation':<44} {'median':>12} {'vs baseline':>12}")
-    for label, sec, _ in rows:
-        print(f"{label:<44} {sec * 1e3:>9.3f} ms {base / sec:>11.1f}x")
+    golden = _golden_J_hat()
+    print(f"{'implementation':<44} {'median':>12} {'vs baseline':>12} {'J_hat - golden':>15}")
+    for label, sec, info in rows:
+        dev = f"{info['J_hat_final'] - golden:>15.1e}" if "J_hat_final" in info else f"{'':>15}"
+        print(f"{label:<44} {sec * 1e3:>9.3f} ms {base / sec:>11.1f}x {dev}")
     out = ROOT / "bench" / "results"
     out.mkdir(exist_ok=True)
     (out / "latest.json").write_text(json.dumps(

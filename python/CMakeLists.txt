@@ -7,7 +7,8 @@ find_package(nanobind CONFIG REQUIRED)
 # The header-only core and the contract live beside this folder.
 set(FLEXARM_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/..)
 
-nanobind_add_module(_core NB_STATIC src/_core.cpp)
+# NOMINSIZE: nanobind builds for size (-Os) by default; the step loop wants -O3.
+nanobind_add_module(_core NB_STATIC NOMINSIZE src/_core.cpp)
 target_include_directories(_core PRIVATE ${FLEXARM_ROOT}/cpp/include)
 target_compile_features(_core PRIVATE cxx_std_17)
 install(TARGETS _core LIBRARY DESTINATION flexarm)
