@@ -9,9 +9,11 @@
 
 #include "mex.h"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "flexarm/flexarm.hpp"
@@ -71,46 +73,22 @@ flexarm::Scenario to_scenario(const mxArray* m) {
         sc.name = s ? s : "";
         mxFree(s);
     }
-    const mxArray* plant = section(m, "plant");
-    sc.plant.link_inertia = number(plant, "plant", "link_inertia");
-    sc.plant.link_damping = number(plant, "plant", "link_damping");
-    sc.plant.motor_inertia = number(plant, "plant", "motor_inertia");
-    sc.plant.motor_damping = number(plant, "plant", "motor_damping");
-    sc.plant.stiffness = number(plant, "plant", "stiffness");
-
-    const mxArray* ctl = section(m, "controller");
-    sc.controller.lambda = number(ctl, "controller", "lambda");
-    sc.controller.k_s = number(ctl, "controller", "k_s");
-    sc.controller.k_pm = number(ctl, "controller", "k_pm");
-    sc.controller.k_dm = number(ctl, "controller", "k_dm");
-
-    const mxArray* ad = section(m, "adaptation");
-    sc.adaptation.gamma_J = number(ad, "adaptation", "gamma_J");
-    sc.adaptation.gamma_b = number(ad, "adaptation", "gamma_b");
-    const std::vector<double> jb = fixed_list(ad, "adaptation", "J_bounds", 2);
-    const std::vector<double> bb = fixed_list(ad, "adaptation", "b_bounds", 2);
-    sc.adaptation.J_min = jb[0];
-    sc.adaptation.J_max = jb[1];
-    sc.adaptation.b_min = bb[0];
-    sc.adaptation.b_max = bb[1];
-
-    const mxArray* init = section(m, "initial");
-    const std::vector<double> st = fixed_list(init, "initial", "state", 4);
-    for (std::size_t i = 0; i < 4; ++i) sc.initial.state[i] = st[i];
-    sc.initial.J_hat = number(init, "initial", "J_hat");
-    sc.initial.b_hat = number(init, "initial", "b_hat");
-
-    const mxArray* ref = section(m, "reference");
-    sc.reference.amplitudes = list(ref, "reference", "amplitudes");
-    sc.reference.frequencies = list(ref, "reference", "frequencies");
-    sc.reference.phases = list(ref, "reference", "phases");
-    sc.reference.offset = number(ref, "reference", "offset");
-
-    const mxArray* sim = section(m, "sim");
-    sc.sim.dt = number(sim, "sim", "dt");
-    sc.sim.t_final = number(sim, "sim", "t_final");
-    const mxArray* lim = section(m, "limits");
-    sc.sim.max_deflection = number(lim, "limits", "max_deflection");
+    flexarm::visit_scenario_fields(sc, [&](const char* sec_name, const char* key, auto&& field) {
+        using T = std::decay_t<decltype(field)>;
+        const auto sec = section(m, sec_name);
+        if constexpr (std::is_same_v<T, double>) {
+            field = number(sec, sec_name, key);
+        } else if constexpr (flexarm::is_bounds<T>::value) {
+            const std::vector<double> v = fixed_list(sec, sec_name, key, 2);
+            field.min = v[0];
+            field.max = v[1];
+        } else if constexpr (std::is_same_v<T, std::array<double, 4>>) {
+            const std::vector<double> v = fixed_list(sec, sec_name, key, 4);
+            std::copy(v.begin(), v.end(), field.begin());
+        } else {
+            field = list(sec, sec_name, key);
+        }
+    });
     return sc;
 }
 
@@ -131,22 +109,12 @@ mxArray* build_output(const flexarm::Result& res) {
         mxSetCell(cols, j, mxCreateString(names[j].c_str()));
         mxSetField(trace, 0, cnames[j], column(*data[j]));
     }
-    const flexarm::Summary& s = res.summary;
-    const char* snames[] = {"status", "reason", "stop_time", "steps", "rms_error", "max_abs_error",
-                            "J_hat_final", "b_hat_final", "q_final", "q_dot_final", "theta_final", "theta_dot_final"};
-    mxArray* summary = mxCreateStructMatrix(1, 1, 12, snames);
-    mxSetField(summary, 0, "status", mxCreateString(flexarm::to_string(s.status)));
-    mxSetField(summary, 0, "reason", mxCreateString(s.reason.c_str()));
-    mxSetField(summary, 0, "stop_time", mxCreateDoubleScalar(s.stop_time));
-    mxSetField(summary, 0, "steps", mxCreateDoubleScalar(static_cast<double>(s.steps)));
-    mxSetField(summary, 0, "rms_error", mxCreateDoubleScalar(s.rms_error));
-    mxSetField(summary, 0, "max_abs_error", mxCreateDoubleScalar(s.max_abs_error));
-    mxSetField(summary, 0, "J_hat_final", mxCreateDoubleScalar(s.J_hat_final));
-    mxSetField(summary, 0, "b_hat_final", mxCreateDoubleScalar(s.b_hat_final));
-    mxSetField(summary, 0, "q_final", mxCreateDoubleScalar(s.q_final));
-    mxSetField(summary, 0, "q_dot_final", mxCreateDoubleScalar(s.q_dot_final));
-    mxSetField(summary, 0, "theta_final", mxCreateDoubleScalar(s.theta_final));
-    mxSetField(summary, 0, "theta_dot_final", mxCreateDoubleScalar(s.theta_dot_final));
+    mxArray* summary = mxCreateStructMatrix(1, 1, 0, nullptr);
+    flexarm::visit_summary_fields(res.summary, [&](const char* name, const auto& value) {
+        mxAddField(summary, name);
+        if constexpr (std::is_same_v<std::decay_t<decltype(value)>, std::string>) mxSetField(summary, 0, name, mxCreateString(value.c_str()));
+        else mxSetField(summary, 0, name, mxCreateDoubleScalar(static_cast<double>(value)));
+    });
 
     const char* onames[] = {"columns", "trace", "summary"};
     mxArray* out = mxCreateStructMatrix(1, 1, 3, onames);

@@ -17,7 +17,9 @@
 #include <octave/ov-struct.h>
 #include <octave/Cell.h>
 
+#include <algorithm>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "flexarm/flexarm.hpp"
@@ -71,46 +73,22 @@ flexarm::Scenario to_scenario(const octave_scalar_map& m) {
         if (!name.is_string()) error_with_id("flexarm:invalid", "name: must be a string");
         sc.name = name.string_value();
     }
-    const octave_scalar_map plant = section(m, "plant");
-    sc.plant.link_inertia = number(plant, "plant", "link_inertia");
-    sc.plant.link_damping = number(plant, "plant", "link_damping");
-    sc.plant.motor_inertia = number(plant, "plant", "motor_inertia");
-    sc.plant.motor_damping = number(plant, "plant", "motor_damping");
-    sc.plant.stiffness = number(plant, "plant", "stiffness");
-
-    const octave_scalar_map ctl = section(m, "controller");
-    sc.controller.lambda = number(ctl, "controller", "lambda");
-    sc.controller.k_s = number(ctl, "controller", "k_s");
-    sc.controller.k_pm = number(ctl, "controller", "k_pm");
-    sc.controller.k_dm = number(ctl, "controller", "k_dm");
-
-    const octave_scalar_map ad = section(m, "adaptation");
-    sc.adaptation.gamma_J = number(ad, "adaptation", "gamma_J");
-    sc.adaptation.gamma_b = number(ad, "adaptation", "gamma_b");
-    const std::vector<double> jb = fixed_list(ad, "adaptation", "J_bounds", 2);
-    const std::vector<double> bb = fixed_list(ad, "adaptation", "b_bounds", 2);
-    sc.adaptation.J_min = jb[0];
-    sc.adaptation.J_max = jb[1];
-    sc.adaptation.b_min = bb[0];
-    sc.adaptation.b_max = bb[1];
-
-    const octave_scalar_map init = section(m, "initial");
-    const std::vector<double> st = fixed_list(init, "initial", "state", 4);
-    for (std::size_t i = 0; i < 4; ++i) sc.initial.state[i] = st[i];
-    sc.initial.J_hat = number(init, "initial", "J_hat");
-    sc.initial.b_hat = number(init, "initial", "b_hat");
-
-    const octave_scalar_map ref = section(m, "reference");
-    sc.reference.amplitudes = list(ref, "reference", "amplitudes");
-    sc.reference.frequencies = list(ref, "reference", "frequencies");
-    sc.reference.phases = list(ref, "reference", "phases");
-    sc.reference.offset = number(ref, "reference", "offset");
-
-    const octave_scalar_map sim = section(m, "sim");
-    sc.sim.dt = number(sim, "sim", "dt");
-    sc.sim.t_final = number(sim, "sim", "t_final");
-    const octave_scalar_map lim = section(m, "limits");
-    sc.sim.max_deflection = number(lim, "limits", "max_deflection");
+    flexarm::visit_scenario_fields(sc, [&](const char* sec_name, const char* key, auto&& field) {
+        using T = std::decay_t<decltype(field)>;
+        const auto sec = section(m, sec_name);
+        if constexpr (std::is_same_v<T, double>) {
+            field = number(sec, sec_name, key);
+        } else if constexpr (flexarm::is_bounds<T>::value) {
+            const std::vector<double> v = fixed_list(sec, sec_name, key, 2);
+            field.min = v[0];
+            field.max = v[1];
+        } else if constexpr (std::is_same_v<T, std::array<double, 4>>) {
+            const std::vector<double> v = fixed_list(sec, sec_name, key, 4);
+            std::copy(v.begin(), v.end(), field.begin());
+        } else {
+            field = list(sec, sec_name, key);
+        }
+    });
     return sc;
 }
 
@@ -155,20 +133,11 @@ DEFUN_DLD(flexarm_simulate_oct, args, ,
         trace.assign(names[j], column(*data[j]));
     }
 
-    const flexarm::Summary& s = res.summary;
     octave_scalar_map summary;
-    summary.assign("status", std::string(flexarm::to_string(s.status)));
-    summary.assign("reason", s.reason);
-    summary.assign("stop_time", s.stop_time);
-    summary.assign("steps", static_cast<double>(s.steps));
-    summary.assign("rms_error", s.rms_error);
-    summary.assign("max_abs_error", s.max_abs_error);
-    summary.assign("J_hat_final", s.J_hat_final);
-    summary.assign("b_hat_final", s.b_hat_final);
-    summary.assign("q_final", s.q_final);
-    summary.assign("q_dot_final", s.q_dot_final);
-    summary.assign("theta_final", s.theta_final);
-    summary.assign("theta_dot_final", s.theta_dot_final);
+    flexarm::visit_summary_fields(res.summary, [&](const char* name, const auto& value) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(value)>, std::string>) summary.assign(name, value);
+        else summary.assign(name, static_cast<double>(value));
+    });
 
     octave_scalar_map out;
     out.assign("columns", cols);

@@ -96,18 +96,6 @@ void write_atomically(const fs::path& path, const std::string& text) {
     fs::rename(tmp, path);
 }
 
-json summary_json(const flexarm::Scenario& sc, const flexarm::Summary& s) {
-    return json{{"scenario", sc.name},           {"status", flexarm::to_string(s.status)},
-                {"reason", s.reason},            {"stop_time", s.stop_time},
-                {"steps", s.steps},              {"rms_error", s.rms_error},
-                {"max_abs_error", s.max_abs_error}, {"J_hat_final", s.J_hat_final},
-                {"b_hat_final", s.b_hat_final},  {"q_final", s.q_final},
-                {"q_dot_final", s.q_dot_final},  {"theta_final", s.theta_final},
-                {"theta_dot_final", s.theta_dot_final},
-                {"elastic_frequency", flexarm::elastic_frequency(sc.plant)},
-                {"implementation", "cpp"}};
-}
-
 int run(const Args& a) {
     std::string description;
     const flexarm::Scenario sc = load(a, description);
@@ -122,8 +110,11 @@ int run(const Args& a) {
     std::ostringstream csv;
     flexarm::write_trace_csv(csv, res.trace);
     write_atomically(dir / "trace.csv", csv.str());
-    json sm = summary_json(sc, res.summary);
-    // Round-trip numbers: nlohmann's dump already prints the shortest round-trip form.
+    json sm = flexarm::cli::summary_json(res.summary);
+    sm["scenario"] = sc.name;
+    sm["elastic_frequency"] = flexarm::elastic_frequency(sc.plant);
+    sm["implementation"] = "cpp";
+    // nlohmann's dump prints the shortest form that reads back exactly.
     write_atomically(dir / "summary.json", sm.dump(2) + "\n");
 
     const auto& s = res.summary;

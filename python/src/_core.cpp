@@ -8,6 +8,7 @@
 #include <nanobind/stl/vector.h>
 
 #include <optional>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -18,30 +19,26 @@ using namespace nb::literals;
 
 namespace {
 
-double num(const nb::dict& d, const char* section, const char* key) { return nb::cast<double>(d[section][key]); }
-
-std::vector<double> vec(const nb::dict& d, const char* section, const char* key) {
-    return nb::cast<std::vector<double>>(d[section][key]);
-}
-
 flexarm::Scenario to_scenario(const nb::dict& d) {
     flexarm::Scenario sc;
     sc.name = nb::cast<std::string>(d["name"]);
-    sc.plant = {num(d, "plant", "link_inertia"), num(d, "plant", "link_damping"), num(d, "plant", "motor_inertia"),
-                num(d, "plant", "motor_damping"), num(d, "plant", "stiffness")};
-    sc.controller = {num(d, "controller", "lambda"), num(d, "controller", "k_s"), num(d, "controller", "k_pm"),
-                     num(d, "controller", "k_dm")};
-    const auto J = vec(d, "adaptation", "J_bounds"), b = vec(d, "adaptation", "b_bounds");
-    sc.adaptation = {num(d, "adaptation", "gamma_J"), num(d, "adaptation", "gamma_b"), J.at(0), J.at(1), b.at(0), b.at(1)};
-    const auto x0 = vec(d, "initial", "state");
-    sc.initial.state = {x0.at(0), x0.at(1), x0.at(2), x0.at(3)};
-    sc.initial.J_hat = num(d, "initial", "J_hat");
-    sc.initial.b_hat = num(d, "initial", "b_hat");
-    sc.reference.amplitudes = vec(d, "reference", "amplitudes");
-    sc.reference.frequencies = vec(d, "reference", "frequencies");
-    sc.reference.phases = vec(d, "reference", "phases");
-    sc.reference.offset = num(d, "reference", "offset");
-    sc.sim = {num(d, "sim", "dt"), num(d, "sim", "t_final"), num(d, "limits", "max_deflection")};
+    flexarm::visit_scenario_fields(sc, [&](const char* section, const char* key, auto&& field) {
+        using T = std::decay_t<decltype(field)>;
+        nb::handle v = d[section][key];
+        if constexpr (std::is_same_v<T, double>) {
+            field = nb::cast<double>(v);
+        } else {
+            const auto list = nb::cast<std::vector<double>>(v);
+            if constexpr (flexarm::is_bounds<T>::value) {
+                field.min = list.at(0);
+                field.max = list.at(1);
+            } else if constexpr (std::is_same_v<T, std::array<double, 4>>) {
+                for (std::size_t i = 0; i < 4; ++i) field[i] = list.at(i);
+            } else {
+                field = list;
+            }
+        }
+    });
     return sc;
 }
 
@@ -75,20 +72,8 @@ nb::tuple simulate(const nb::dict& d) {
     const auto& names = flexarm::Trace::columns();
     const auto data = res.trace.column_data();
     for (std::size_t j = 0; j < names.size(); ++j) cols[names[j].c_str()] = to_numpy(std::move(*data[j]));
-    const auto& s = res.summary;
     nb::dict summary;
-    summary["status"] = flexarm::to_string(s.status);
-    summary["reason"] = s.reason;
-    summary["stop_time"] = s.stop_time;
-    summary["steps"] = s.steps;
-    summary["rms_error"] = s.rms_error;
-    summary["max_abs_error"] = s.max_abs_error;
-    summary["J_hat_final"] = s.J_hat_final;
-    summary["b_hat_final"] = s.b_hat_final;
-    summary["q_final"] = s.q_final;
-    summary["q_dot_final"] = s.q_dot_final;
-    summary["theta_final"] = s.theta_final;
-    summary["theta_dot_final"] = s.theta_dot_final;
+    flexarm::visit_summary_fields(res.summary, [&](const char* name, const auto& value) { summary[name] = value; });
     return nb::make_tuple(cols, summary);
 }
 

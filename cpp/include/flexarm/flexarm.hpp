@@ -5,6 +5,7 @@
 #include "controller.hpp"
 #include "csv.hpp"
 #include "dynamics.hpp"
+#include "fields.hpp"
 #include "parameters.hpp"
 #include "projection.hpp"
 #include "reference.hpp"
