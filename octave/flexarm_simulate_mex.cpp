@@ -9,7 +9,6 @@
 
 #include "mex.h"
 
-#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -56,14 +55,6 @@ std::vector<double> list(const mxArray* sec, const char* sec_name, const char* k
     return std::vector<double>(p, p + n);
 }
 
-std::vector<double> fixed_list(const mxArray* sec, const char* sec_name, const char* key, std::size_t n) {
-    std::vector<double> v = list(sec, sec_name, key);
-    if (v.size() != n)
-        throw InputError(std::string(sec_name) + "." + key + ": must have " + std::to_string(n) + " entries (got " +
-                         std::to_string(v.size()) + ")");
-    return v;
-}
-
 flexarm::Scenario to_scenario(const mxArray* m) {
     flexarm::Scenario sc;
     const mxArray* name = mxGetField(m, 0, "name");
@@ -73,22 +64,9 @@ flexarm::Scenario to_scenario(const mxArray* m) {
         sc.name = s ? s : "";
         mxFree(s);
     }
-    flexarm::visit_scenario_fields(sc, [&](const char* sec_name, const char* key, auto&& field) {
-        using T = std::decay_t<decltype(field)>;
-        const auto sec = section(m, sec_name);
-        if constexpr (std::is_same_v<T, double>) {
-            field = number(sec, sec_name, key);
-        } else if constexpr (flexarm::is_bounds<T>::value) {
-            const std::vector<double> v = fixed_list(sec, sec_name, key, 2);
-            field.min = v[0];
-            field.max = v[1];
-        } else if constexpr (std::is_same_v<T, std::array<double, 4>>) {
-            const std::vector<double> v = fixed_list(sec, sec_name, key, 4);
-            std::copy(v.begin(), v.end(), field.begin());
-        } else {
-            field = list(sec, sec_name, key);
-        }
-    });
+    flexarm::assign_scenario_fields(
+        sc, [&](const char* sec_name, const char* key) { return number(section(m, sec_name), sec_name, key); },
+        [&](const char* sec_name, const char* key) { return list(section(m, sec_name), sec_name, key); });
     return sc;
 }
 

@@ -17,7 +17,6 @@
 #include <octave/ov-struct.h>
 #include <octave/Cell.h>
 
-#include <algorithm>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -57,15 +56,6 @@ std::vector<double> list(const octave_scalar_map& sec, const std::string& sec_na
     return out;
 }
 
-std::vector<double> fixed_list(const octave_scalar_map& sec, const std::string& sec_name, const std::string& key,
-                               std::size_t n) {
-    std::vector<double> v = list(sec, sec_name, key);
-    if (v.size() != n)
-        error_with_id("flexarm:invalid", "%s.%s: must have %d entries (got %d)", sec_name.c_str(), key.c_str(),
-                      static_cast<int>(n), static_cast<int>(v.size()));
-    return v;
-}
-
 flexarm::Scenario to_scenario(const octave_scalar_map& m) {
     flexarm::Scenario sc;
     const octave_value name = m.getfield("name");
@@ -73,22 +63,9 @@ flexarm::Scenario to_scenario(const octave_scalar_map& m) {
         if (!name.is_string()) error_with_id("flexarm:invalid", "name: must be a string");
         sc.name = name.string_value();
     }
-    flexarm::visit_scenario_fields(sc, [&](const char* sec_name, const char* key, auto&& field) {
-        using T = std::decay_t<decltype(field)>;
-        const auto sec = section(m, sec_name);
-        if constexpr (std::is_same_v<T, double>) {
-            field = number(sec, sec_name, key);
-        } else if constexpr (flexarm::is_bounds<T>::value) {
-            const std::vector<double> v = fixed_list(sec, sec_name, key, 2);
-            field.min = v[0];
-            field.max = v[1];
-        } else if constexpr (std::is_same_v<T, std::array<double, 4>>) {
-            const std::vector<double> v = fixed_list(sec, sec_name, key, 4);
-            std::copy(v.begin(), v.end(), field.begin());
-        } else {
-            field = list(sec, sec_name, key);
-        }
-    });
+    flexarm::assign_scenario_fields(
+        sc, [&](const char* sec_name, const char* key) { return number(section(m, sec_name), sec_name, key); },
+        [&](const char* sec_name, const char* key) { return list(section(m, sec_name), sec_name, key); });
     return sc;
 }
 
@@ -111,8 +88,9 @@ DEFUN_DLD(flexarm_simulate_oct, args, ,
 {
     if (args.length() != 1 || !args(0).isstruct() || args(0).numel() != 1)
         print_usage();
-    const flexarm::Scenario sc = to_scenario(args(0).scalar_map_value());
+    flexarm::Scenario sc;
     try {
+        sc = to_scenario(args(0).scalar_map_value());
         sc.validate();
     } catch (const flexarm::ValidationError& e) {
         error_with_id("flexarm:invalid", "%s", e.what());

@@ -8,7 +8,6 @@
 #include <nanobind/stl/vector.h>
 
 #include <optional>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -22,23 +21,9 @@ namespace {
 flexarm::Scenario to_scenario(const nb::dict& d) {
     flexarm::Scenario sc;
     sc.name = nb::cast<std::string>(d["name"]);
-    flexarm::visit_scenario_fields(sc, [&](const char* section, const char* key, auto&& field) {
-        using T = std::decay_t<decltype(field)>;
-        nb::handle v = d[section][key];
-        if constexpr (std::is_same_v<T, double>) {
-            field = nb::cast<double>(v);
-        } else {
-            const auto list = nb::cast<std::vector<double>>(v);
-            if constexpr (flexarm::is_bounds<T>::value) {
-                field.min = list.at(0);
-                field.max = list.at(1);
-            } else if constexpr (std::is_same_v<T, std::array<double, 4>>) {
-                for (std::size_t i = 0; i < 4; ++i) field[i] = list.at(i);
-            } else {
-                field = list;
-            }
-        }
-    });
+    flexarm::assign_scenario_fields(
+        sc, [&](const char* section, const char* key) { return nb::cast<double>(d[section][key]); },
+        [&](const char* section, const char* key) { return nb::cast<std::vector<double>>(d[section][key]); });
     return sc;
 }
 

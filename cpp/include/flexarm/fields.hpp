@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -55,6 +56,33 @@ void visit_scenario_fields(S& sc, Visitor&& visit) {
     visit("sim", "dt", sc.sim.dt);
     visit("sim", "t_final", sc.sim.t_final);
     visit("limits", "max_deflection", sc.sim.max_deflection);
+}
+
+/// Fills every field of `sc` from a complete source: `number(section, key)` returns a double,
+/// `list(section, key)` a std::vector<double>. A [min, max] pair or initial.state of the wrong
+/// length throws ValidationError naming the key.
+template <typename Number, typename List>
+void assign_scenario_fields(Scenario& sc, Number&& number, List&& list) {
+    visit_scenario_fields(sc, [&](const char* section, const char* key, auto&& field) {
+        using T = std::decay_t<decltype(field)>;
+        if constexpr (std::is_same_v<T, double>) {
+            field = number(section, key);
+        } else {
+            std::vector<double> v = list(section, key);
+            constexpr std::size_t want = is_bounds<T>::value ? 2 : (std::is_same_v<T, std::array<double, 4>> ? 4 : 0);
+            if (want && v.size() != want)
+                throw ValidationError(std::string(section) + "." + key,
+                                      "must have " + std::to_string(want) + " entries (got " + std::to_string(v.size()) + ")");
+            if constexpr (is_bounds<T>::value) {
+                field.min = v[0];
+                field.max = v[1];
+            } else if constexpr (std::is_same_v<T, std::array<double, 4>>) {
+                for (std::size_t i = 0; i < 4; ++i) field[i] = v[i];
+            } else {
+                field = std::move(v);
+            }
+        }
+    });
 }
 
 /// Calls `visit(name, value)` for every figure of summary.json (spec/SEMANTICS.md "Outputs"), in
