@@ -20,8 +20,8 @@ setup_cpp() { apt_install g++ make cmake ninja-build libgtest-dev nlohmann-json3
 
 setup_python() {
   setup_cpp  # the package compiles the C++ core
-  "$PYTHON" -m pip install -q --disable-pip-version-check -r requirements.txt
-  "$PYTHON" -m pip install -q --disable-pip-version-check ./python
+  "$PYTHON" -m pip install -q --disable-pip-version-check --root-user-action=ignore -r requirements.txt
+  "$PYTHON" -m pip install -q --disable-pip-version-check --root-user-action=ignore ./python
 }
 
 setup_java() {
@@ -31,7 +31,7 @@ setup_java() {
 
 setup_octave() { apt_install octave liboctave-dev gnuplot-nox fonts-freefont-otf; }
 
-setup_wolfram() { "$PYTHON" -m pip install -q --disable-pip-version-check -r wolfram/requirements.txt; }
+setup_wolfram() { "$PYTHON" -m pip install -q --disable-pip-version-check --root-user-action=ignore -r wolfram/requirements.txt; }
 
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=(python)
