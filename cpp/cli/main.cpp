@@ -1,6 +1,6 @@
 // flexarm-cpp: the command-line tool of the C++ core (spec/SEMANTICS.md "Command line").
-//   flexarm-cpp run [SCENARIO.json] [--set KEY=VALUE ...] [--out DIR]
-//   flexarm-cpp scenario show|validate [SCENARIO.json] [--set KEY=VALUE ...]
+//   flexarm-cpp run [SCENARIO.toml|SCENARIO.json] [--set KEY=VALUE ...] [--out DIR]
+//   flexarm-cpp scenario show|validate [SCENARIO] [--set KEY=VALUE ...]
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +12,7 @@
 
 #include "flexarm/flexarm.hpp"
 #include "scenario_json.hpp"
+#include "scenario_toml.hpp"
 
 namespace fs = std::filesystem;
 using flexarm::cli::json;
@@ -26,8 +27,8 @@ struct Args {
 };
 
 const char* kUsage =
-    "usage: flexarm-cpp run [SCENARIO.json] [--set KEY=VALUE ...] [--out DIR]\n"
-    "       flexarm-cpp scenario show|validate [SCENARIO.json] [--set KEY=VALUE ...]\n";
+    "usage: flexarm-cpp run [SCENARIO.toml|SCENARIO.json] [--set KEY=VALUE ...] [--out DIR]\n"
+    "       flexarm-cpp scenario show|validate [SCENARIO] [--set KEY=VALUE ...]\n";
 
 struct UsageError : std::runtime_error {
     using std::runtime_error::runtime_error;
@@ -74,7 +75,9 @@ Args parse_args(int argc, char** argv) {
 }
 
 flexarm::Scenario load(const Args& a, std::string& description) {
-    json doc = a.scenario_path.empty() ? json::object() : flexarm::cli::read_json_file(a.scenario_path);
+    const auto& p = a.scenario_path;
+    const bool is_toml = p.size() > 5 && p.compare(p.size() - 5, 5, ".toml") == 0;
+    json doc = p.empty() ? json::object() : is_toml ? flexarm::cli::read_toml_file(p) : flexarm::cli::read_json_file(p);
     for (const auto& [key, value] : a.overrides) flexarm::cli::set_key(doc, key, value);
     flexarm::Scenario sc;
     flexarm::cli::apply_document(doc, sc);

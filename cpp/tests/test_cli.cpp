@@ -43,12 +43,30 @@ TEST(Cli, RunsTheBenchmark) {
     fs::remove_all(dir);
 }
 
+TEST(Cli, ReadsTomlLikeJson) {
+    const auto a = fresh_dir("toml"), b = fresh_dir("json");
+    ASSERT_EQ(run_cli("run " + flexarm::test::spec_path("scenarios/heavy_motor.toml") + " --set sim.t_final=0.5 --out " + a.string()), 0);
+    ASSERT_EQ(run_cli("run " + flexarm::test::spec_path("scenarios/json/heavy_motor.json") + " --set sim.t_final=0.5 --out " + b.string()), 0);
+    std::ifstream ta(a / "trace.csv"), tb(b / "trace.csv");
+    const std::string sa((std::istreambuf_iterator<char>(ta)), {}), sb((std::istreambuf_iterator<char>(tb)), {});
+    EXPECT_EQ(sa, sb);
+    EXPECT_GT(sa.size(), 1000u);
+    fs::remove_all(a);
+    fs::remove_all(b);
+}
+
 TEST(Cli, InvalidInputWritesNothing) {
     const auto dir = fresh_dir("bad");
     EXPECT_EQ(run_cli("run --set plant.stiffness=-1 --out " + dir.string()), 2);
     EXPECT_EQ(run_cli("run --set plant.stifness=1 --out " + dir.string()), 2);
     EXPECT_EQ(run_cli("run /nonexistent.json --out " + dir.string()), 2);
     EXPECT_EQ(run_cli("frobnicate"), 2);
+    const fs::path bad = fs::temp_directory_path() / ("flexarm-bad-" + std::to_string(::getpid()) + ".toml");
+    std::ofstream(bad) << "[plant]\nstiffness = nan\n";
+    EXPECT_EQ(run_cli("run " + bad.string() + " --out " + dir.string()), 2);
+    std::ofstream(bad) << "[plant]\nstiffness = = 3\n";
+    EXPECT_EQ(run_cli("run " + bad.string() + " --out " + dir.string()), 2);
+    fs::remove(bad);
     EXPECT_FALSE(fs::exists(dir));
 }
 
