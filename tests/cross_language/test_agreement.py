@@ -165,13 +165,22 @@ def test_wolfram_rejects_bad_input(tmp_path):
         assert not out.exists()
 
 
+@pytest.mark.parametrize("override, status", [("limits.max_deflection=0.02", "deflection_limit"),
+                                              ("controller.k_pm=1e7", "diverged")])
 @pytest.mark.parametrize("impl", FULL)
-def test_safety_limit_stops_every_cli_at_the_same_sample(tmp_path, impl):
+def test_stopped_runs_stop_every_cli_at_the_same_sample(tmp_path, impl, override, status):
+    import flexarm
+
     out = tmp_path / "out"
-    p = run(impl, [_scenario_arg(impl, "benchmark"), "--set", "limits.max_deflection=0.02"], out)
+    p = run(impl, [_scenario_arg(impl, "benchmark"), "--set", override], out)
     assert p.returncode == 3, f"{impl}: exit {p.returncode} {p.stderr}"
     s = json.loads((out / "summary.json").read_text())
-    assert s["status"] == "deflection_limit"
-    ref = __import__("flexarm").simulate(limits__max_deflection=0.02).summary
+    assert s["status"] == status
+    key, value = flexarm.scenario.parse_override(override)
+    ref = flexarm.simulate(flexarm.load_scenario(None, {key: value})).summary
     assert s["steps"] == ref.steps and abs(s["stop_time"] - ref.stop_time) < 1e-12
     assert len(read_trace(out / "trace.csv")["t"]) == ref.steps + 1
+    expected = ref.to_dict()
+    for k, g in golden("benchmark")["summary"].items():  # the figures SEMANTICS.md names
+        if isinstance(g, float):
+            assert (s[k] is None) == (expected[k] is None), f"{impl} {k}: {s[k]} vs {expected[k]}"

@@ -50,21 +50,26 @@ public record Summary(Status status, String reason, double stopTime, int steps, 
                 trace.value(Trace.Column.THETA, last), trace.value(Trace.Column.THETA_DOT, last));
     }
 
+    /** JSON has no NaN or infinity: a non-finite figure is written as null (SEMANTICS.md "Outputs"). */
+    private static Double finiteOrNull(double v) {
+        return Double.isFinite(v) ? v : null;
+    }
+
     /** The fields under their summary.json names, in the order of SEMANTICS.md. */
     public Map<String, Object> toMap() {
         Map<String, Object> m = new LinkedHashMap<>();
         m.put("status", status.wireName());
         m.put("reason", reason);
-        m.put("stop_time", stopTime);
+        m.put("stop_time", finiteOrNull(stopTime));
         m.put("steps", steps);
-        m.put("rms_error", rmsError);
-        m.put("max_abs_error", maxAbsError);
-        m.put("J_hat_final", jHatFinal);
-        m.put("b_hat_final", bHatFinal);
-        m.put("q_final", qFinal);
-        m.put("q_dot_final", qDotFinal);
-        m.put("theta_final", thetaFinal);
-        m.put("theta_dot_final", thetaDotFinal);
+        m.put("rms_error", finiteOrNull(rmsError));
+        m.put("max_abs_error", finiteOrNull(maxAbsError));
+        m.put("J_hat_final", finiteOrNull(jHatFinal));
+        m.put("b_hat_final", finiteOrNull(bHatFinal));
+        m.put("q_final", finiteOrNull(qFinal));
+        m.put("q_dot_final", finiteOrNull(qDotFinal));
+        m.put("theta_final", finiteOrNull(thetaFinal));
+        m.put("theta_dot_final", finiteOrNull(thetaDotFinal));
         return m;
     }
 }
