@@ -1,0 +1,650 @@
+(* ::Package:: *)
+
+(* FlexArm.wl -- Wolfram Language implementation of flexarm, the one-joint flexible-joint
+   benchmark with an adaptive outer loop and a motor-side servo.
+
+   The algorithm, stopping rules and outputs follow spec/SEMANTICS.md exactly; the keys, defaults,
+   ranges and cross-field rules follow spec/schema/scenario.schema.json.
+
+   The package runs unchanged in Mathematica and under Mathics3 (which CI uses).  To stay inside
+   what Mathics3 implements, scenarios are plain nested rule lists (as Import[..., "JSON"] gives
+   them), no associations, and no Clip / Lookup / KeyValueMap / AssociateTo. *)
+
+BeginPackage["FlexArm`"];
+
+FlexArmDefaultScenario::usage =
+  "FlexArmDefaultScenario[] gives the fully resolved default scenario (the lesson's benchmark) as \
+a nested rule list {\"name\" -> ..., \"plant\" -> {\"link_inertia\" -> ..., ...}, ...}.";
+
+FlexArmScenario::usage =
+  "FlexArmScenario[\"file.json\"] loads a scenario in the JSON form, overlays it over the \
+defaults and validates every rule of the schema; on failure it issues FlexArmScenario::invalid \
+naming the dotted key and the rule and returns $Failed.\n\
+FlexArmScenario[overlay] does the same for a (partial) scenario given as a nested rule list.";
+
+FlexArmValidate::usage =
+  "FlexArmValidate[overlay] gives Null when the scenario (partial or resolved, as a nested rule \
+list) is valid, else {key, rule} for the first broken rule, key being the dotted key.";
+
+FlexArmSet::usage =
+  "FlexArmSet[scenario, \"plant.stiffness\", 10] overrides one key (dotted path) and validates \
+the result, returning the new scenario or $Failed.\n\
+FlexArmSet[scenario, {key1 -> v1, key2 -> v2, ...}] applies several overrides, then validates \
+once.";
+
+FlexArmGet::usage =
+  "FlexArmGet[scenario, \"plant.stiffness\"] gives the value at a dotted key (Missing[...] if \
+absent).";
+
+FlexArmReference::usage =
+  "FlexArmReference[scenario, t] gives {q_d, q_d', q_d''} of the reference at time t.";
+
+FlexArmProjection::usage =
+  "FlexArmProjection[v, r, {lo, hi}] gives 0 if (v <= lo and r < 0) or (v >= hi and r > 0), \
+else r.";
+
+FlexArmClamp::usage = "FlexArmClamp[v, {lo, hi}] gives Min[Max[v, lo], hi].";
+
+FlexArmDynamics::usage =
+  "FlexArmDynamics[scenario, t, x] gives dx/dt of the closed loop for the state \
+x = {q, q_dot, theta, theta_dot, J_hat, b_hat}.";
+
+FlexArmRK4Step::usage =
+  "FlexArmRK4Step[scenario, t, x] gives the state after one classical RK4 step of sim.dt from \
+time t, with J_hat and b_hat clamped to their bounds.  FlexArmRK4Step[scenario, t, x, dt] uses \
+the step dt.";
+
+FlexArmSimulate::usage =
+  "FlexArmSimulate[scenario] runs the canonical grid t_k = k dt (k = 0..N, N = round(t_final/dt)) \
+with the stopping rules of SEMANTICS.md and gives {\"trace\" -> {\"t\" -> {...}, \"q\" -> ..., \
+\"q_ref\" -> ..., \"theta\" -> ..., \"J_hat\" -> ..., \"b_hat\" -> ..., \"error\" -> ...}, \
+\"summary\" -> {\"status\" -> ..., \"reason\" -> ..., \"stop_time\" -> ..., \"steps\" -> ..., \
+\"rms_error\" -> ..., \"max_abs_error\" -> ..., \"J_hat_final\" -> ..., \"b_hat_final\" -> ..., \
+\"q_final\" -> ..., \"q_dot_final\" -> ..., \"theta_final\" -> ..., \"theta_dot_final\" -> ...}}.";
+
+FlexArmWriteTrace::usage =
+  "FlexArmWriteTrace[file, result] writes the trace of FlexArmSimulate as CSV with the header \
+t,q,q_ref,theta,J_hat,b_hat,error and numbers in %.17g (round-trip), atomically (temporary file \
+in the same folder, then renamed).  Gives the file name.";
+
+FlexArmWriteSummary::usage =
+  "FlexArmWriteSummary[file, result] writes the summary of FlexArmSimulate as JSON, atomically. \
+Gives the file name.";
+
+FlexArmSummaryJSON::usage = "FlexArmSummaryJSON[result] gives the summary as a JSON string.";
+
+FlexArmFormatNumber::usage =
+  "FlexArmFormatNumber[x] formats a real number exactly as C's printf(\"%.17g\", x) does \
+(round-trip).";
+
+FlexArmElasticFrequency::usage =
+  "FlexArmElasticFrequency[scenario] gives omega_e = Sqrt[K (1/J_m + 1/J_l)] in rad/s, the \
+frequency of the elastic (anti-phase) mode of the free two-inertia system.";
+
+FlexArmParseValue::usage =
+  "FlexArmParseValue[\"text\"] parses a command-line override value: a number (JSON syntax, also \
+inf and nan), a list such as [0.1,2], true/false, or else a plain string.";
+
+FlexArmScenarioFromJSON::usage =
+  "FlexArmScenarioFromJSON[file] imports a JSON scenario file as a rule list (not yet validated); \
+$Failed if it cannot be read.";
+
+$FlexArmLastError::usage =
+  "$FlexArmLastError is the text \"key: rule\" of the last validation failure (\"\" if none).";
+
+FlexArmScenario::invalid = "`1`: `2`";
+FlexArmScenario::file = "cannot read scenario file `1`: `2`";
+FlexArmSimulate::cut = "the run was cut short: `1` samples recorded, `2` expected";
+
+Begin["`Private`"];
+
+$FlexArmLastError = "";
+
+(* ------------------------------------------------------------------------------------------ *)
+(* Schema: {section, key, type, default, constraint}.  section "" is the top level.            *)
+(* types: "string", "number", "pair" (2 numbers), "state" (4 numbers), "list" (any length).     *)
+(* constraints: "pos" (> 0), "nonneg" (>= 0), "entriesNonneg", "name", None.                    *)
+(* ------------------------------------------------------------------------------------------ *)
+
+$sections = {"plant", "controller", "adaptation", "initial", "reference", "sim", "limits"};
+
+$schema = {
+  {"", "name", "string", "benchmark", "name"},
+  {"", "description", "string", "", None},
+  {"plant", "link_inertia", "number", 0.35, "pos"},
+  {"plant", "link_damping", "number", 0.08, "nonneg"},
+  {"plant", "motor_inertia", "number", 0.05, "pos"},
+  {"plant", "motor_damping", "number", 0.03, "nonneg"},
+  {"plant", "stiffness", "number", 40.0, "pos"},
+  {"controller", "lambda", "number", 3.0, "pos"},
+  {"controller", "k_s", "number", 5.0, "pos"},
+  {"controller", "k_pm", "number", 120.0, "pos"},
+  {"controller", "k_dm", "number", 4.0, "nonneg"},
+  {"adaptation", "gamma_J", "number", 0.40, "nonneg"},
+  {"adaptation", "gamma_b", "number", 0.15, "nonneg"},
+  {"adaptation", "J_bounds", "pair", {0.05, 2.0}, None},
+  {"adaptation", "b_bounds", "pair", {0.0, 2.0}, None},
+  {"initial", "J_hat", "number", 0.18, None},
+  {"initial", "b_hat", "number", 0.02, None},
+  {"initial", "state", "state", {0.0, 0.0, 0.0, 0.0}, None},
+  {"reference", "amplitudes", "list", {0.5, 0.2}, None},
+  {"reference", "frequencies", "list", {1.2, 0.4}, "entriesNonneg"},
+  {"reference", "phases", "list", {}, None},
+  {"reference", "offset", "number", 0.0, None},
+  {"sim", "dt", "number", 5.0*^-4, "pos"},
+  {"sim", "t_final", "number", 12.0, "pos"},
+  {"limits", "max_deflection", "number", 0.0, "nonneg"}
+};
+
+$maxSteps = 50000000;
+
+(* ---- small helpers on rule lists (no associations: Mathics3 handles them only in part) ---- *)
+
+ruleListQ[x_] := ListQ[x] && (Length[x] == 0 || MatchQ[x, {(_String -> _) ..}]);
+objectQ[x_] := ListQ[x] && MatchQ[x, {(_String -> _) ...}];
+
+keyOf[Rule[k_, _]] := k;
+keyOf[_] := Null;
+
+getKey[rules_List, key_String] :=
+  Module[{pos = Position[Map[keyOf, rules], key, {1}]},
+    If[pos === {}, Missing["KeyAbsent", key], rules[[pos[[1, 1]], 2]]]];
+getKey[_, key_String] := Missing["KeyAbsent", key];
+
+hasKey[rules_List, key_String] := MemberQ[Map[keyOf, rules], key];
+hasKey[_, _] := False;
+
+setKey[rules_List, key_String, value_] :=
+  Module[{pos = Position[Map[keyOf, rules], key, {1}]},
+    If[pos === {}, Append[rules, Rule[key, value]],
+      (* no Part assignment here: Mathics3 10 crashes assigning a Rule into a list of rules *)
+      Join[Take[rules, pos[[1, 1]] - 1], {Rule[key, value]}, Drop[rules, pos[[1, 1]]]]]];
+
+dotted[sec_String, key_String] := If[sec === "", key, sec <> "." <> key];
+
+splitKey[key_String] := StringSplit[key, "."];
+
+FlexArmGet[sc_, key_String] :=
+  Module[{parts = splitKey[key], v = sc},
+    Scan[Function[p, v = If[ListQ[v], getKey[v, p], Missing["KeyAbsent", key]]], parts];
+    v];
+
+(* ---- defaults, overlay, resolution ---- *)
+
+FlexArmDefaultScenario[] :=
+  Join[
+    Map[Rule[#[[2]], #[[4]]] &, Select[$schema, #[[1]] === "" &]],
+    Map[Function[sec, Rule[sec, Map[Rule[#[[2]], #[[4]]] &, Select[$schema, #[[1]] === sec &]]]],
+      $sections]];
+
+numberQ[x_] := (Head[x] === Integer || Head[x] === Real);
+nonFiniteQ[x_] := MatchQ[x, _DirectedInfinity | Indeterminate | ComplexInfinity | Overflow[] | Underflow[]] ||
+  (Head[x] === Real && !(Abs[x] <= $MaxMachineNumber));
+finiteQ[x_] := numberQ[x] && Abs[x] <= $MaxMachineNumber;
+
+(* overlay a partial scenario over the defaults; gives {scenario, problem} where problem is Null
+   or {key, rule}.  Unknown keys and wrongly shaped sections are found here. *)
+overlay[partial_] :=
+  Catch[
+    Module[{out = FlexArmDefaultScenario[]},
+      If[!objectQ[partial], Throw[{out, {"(scenario)", "must be a JSON object"}}, "flexarm"]];
+      Scan[
+        Function[r,
+          Module[{k = r[[1]], v = r[[2]]},
+            Which[
+              MemberQ[{"name", "description"}, k], out = setKey[out, k, v],
+              MemberQ[$sections, k],
+                If[!objectQ[v], Throw[{out, {k, "must be an object (a table of keys)"}}, "flexarm"]];
+                Module[{sec = getKey[out, k]},
+                  Scan[
+                    Function[r2,
+                      If[!hasKey[sec, r2[[1]]],
+                        Throw[{out, {k <> "." <> r2[[1]], "unknown key"}}, "flexarm"]];
+                      sec = setKey[sec, r2[[1]], r2[[2]]]],
+                    v];
+                  out = setKey[out, k, sec]],
+              True, Throw[{out, {k, "unknown key"}}, "flexarm"]]]],
+        partial];
+      {out, Null}],
+    "flexarm"];
+
+(* per-key type and range checks; gives Null or {key, rule} *)
+checkEntry[{sec_, key_, type_, default_, constraint_}, value_] :=
+  Module[{dk = dotted[sec, key]},
+    Catch[
+      Switch[type,
+        "string",
+          If[!StringQ[value], Throw[{dk, "must be a string"}, "e"]];
+          If[constraint === "name" && !StringMatchQ[value, RegularExpression["[A-Za-z0-9_][A-Za-z0-9_.-]*"]],
+            Throw[{dk, "must start with a letter, digit or _ and contain only letters, digits, _ . - (^[A-Za-z0-9_][A-Za-z0-9_.-]*$)"}, "e"]],
+        "number",
+          If[nonFiniteQ[value], Throw[{dk, "must be finite"}, "e"]];
+          If[!numberQ[value], Throw[{dk, "must be a number"}, "e"]];
+          If[constraint === "pos" && !(value > 0), Throw[{dk, "must be > 0"}, "e"]];
+          If[constraint === "nonneg" && !(value >= 0), Throw[{dk, "must be >= 0"}, "e"]],
+        "pair" | "state" | "list",
+          If[!ListQ[value], Throw[{dk, "must be a list of numbers"}, "e"]];
+          If[anyTrue[value, nonFiniteQ], Throw[{dk, "entries must be finite"}, "e"]];
+          If[!allTrue[value, numberQ], Throw[{dk, "must be a list of numbers"}, "e"]];
+          If[type === "pair" && Length[value] =!= 2, Throw[{dk, "must have 2 entries [min, max]"}, "e"]];
+          If[type === "state" && Length[value] =!= 4,
+            Throw[{dk, "must have 4 entries [q, q_dot, theta, theta_dot]"}, "e"]];
+          If[constraint === "entriesNonneg" && !allTrue[value, # >= 0 &],
+            Throw[{dk, "entries must be >= 0"}, "e"]]
+      ];
+      Null,
+      "e"]];
+
+anyTrue[l_List, f_] := Or @@ Map[f, l];
+allTrue[l_List, f_] := And @@ Map[f, l];
+
+(* cross-field rules (x-rules), on a scenario whose entries passed checkEntry *)
+checkRules[sc_] :=
+  Catch[
+    Module[{jb = FlexArmGet[sc, "adaptation.J_bounds"], bb = FlexArmGet[sc, "adaptation.b_bounds"],
+            jh = FlexArmGet[sc, "initial.J_hat"], bh = FlexArmGet[sc, "initial.b_hat"],
+            amp = FlexArmGet[sc, "reference.amplitudes"], fr = FlexArmGet[sc, "reference.frequencies"],
+            ph = FlexArmGet[sc, "reference.phases"], dt = FlexArmGet[sc, "sim.dt"],
+            tf = FlexArmGet[sc, "sim.t_final"], md = FlexArmGet[sc, "limits.max_deflection"],
+            st = FlexArmGet[sc, "initial.state"], n, we},
+      If[!(jb[[1]] > 0), Throw[{"adaptation.J_bounds", "min must be > 0"}, "r"]];
+      If[!(jb[[1]] <= jb[[2]]), Throw[{"adaptation.J_bounds", "min must be <= max"}, "r"]];
+      If[!(bb[[1]] >= 0), Throw[{"adaptation.b_bounds", "min must be >= 0"}, "r"]];
+      If[!(bb[[1]] <= bb[[2]]), Throw[{"adaptation.b_bounds", "min must be <= max"}, "r"]];
+      If[!(jb[[1]] <= jh <= jb[[2]]),
+        Throw[{"initial.J_hat", "must lie in adaptation.J_bounds [" <> fmt[jb[[1]]] <> ", " <>
+          fmt[jb[[2]]] <> "]"}, "r"]];
+      If[!(bb[[1]] <= bh <= bb[[2]]),
+        Throw[{"initial.b_hat", "must lie in adaptation.b_bounds [" <> fmt[bb[[1]]] <> ", " <>
+          fmt[bb[[2]]] <> "]"}, "r"]];
+      If[Length[fr] =!= Length[amp],
+        Throw[{"reference.frequencies", "must have the same length as amplitudes (" <>
+          ToString[Length[amp]] <> ")"}, "r"]];
+      If[Length[ph] =!= 0 && Length[ph] =!= Length[amp],
+        Throw[{"reference.phases", "must be empty or have the same length as amplitudes (" <>
+          ToString[Length[amp]] <> ")"}, "r"]];
+      n = Round[tf/dt];
+      If[!(Abs[n dt - tf] <= 1.*^-9 tf),
+        Throw[{"sim.t_final", "t_final/dt must be an integer (within a relative 1e-9)"}, "r"]];
+      If[!(1 <= n <= $maxSteps),
+        Throw[{"sim.t_final", "t_final/dt must be between 1 and " <> ToString[$maxSteps] <>
+          " steps (got " <> ToString[n] <> ")"}, "r"]];
+      we = FlexArmElasticFrequency[sc];
+      If[!(dt <= 2. Pi/(20. we)),
+        Throw[{"sim.dt", "must resolve the elastic mode: dt <= 2 pi/(20 omega_e) = " <>
+          fmt[N[2 Pi/(20 we)]] <> " s (omega_e = " <> fmt[we] <> " rad/s)"}, "r"]];
+      If[md > 0 && Abs[st[[3]] - st[[1]]] > md,
+        Throw[{"limits.max_deflection", "exceeded by initial.state (|theta - q| = " <>
+          fmt[N[Abs[st[[3]] - st[[1]]]]] <> ")"}, "r"]];
+      Null],
+    "r"];
+
+fmt[x_] := FlexArmFormatNumber[N[x]];
+
+(* full validation of a partial scenario; gives {resolved, problem} *)
+validate[partial_] :=
+  Module[{ov = overlay[partial], sc, prob = Null},
+    sc = ov[[1]];
+    If[ov[[2]] =!= Null, Return[{sc, ov[[2]]}]];
+    Scan[
+      Function[e,
+        If[prob === Null,
+          prob = checkEntry[e, FlexArmGet[sc, dotted[e[[1]], e[[2]]]]]]],
+      $schema];
+    If[prob === Null, prob = checkRules[sc]];
+    {If[prob === Null, normalize[sc], sc], prob}];
+
+(* integers become reals, so that the arithmetic is machine arithmetic everywhere *)
+normalize[sc_] :=
+  Map[
+    Function[r,
+      If[MemberQ[$sections, r[[1]]],
+        Rule[r[[1]], Map[Function[r2, Rule[r2[[1]], toReal[r2[[2]]]]], r[[2]]]],
+        r]],
+    sc];
+toReal[x_?numberQ] := N[x];
+toReal[x_List] := Map[toReal, x];
+toReal[x_] := x;
+
+FlexArmValidate[partial_] := Block[{$IterationLimit = Infinity}, validate[partial][[2]]];
+
+fail[{key_, rule_}] := (
+  $FlexArmLastError = key <> ": " <> rule;
+  Message[FlexArmScenario::invalid, key, rule];
+  $Failed);
+
+FlexArmScenario[partial_List] :=
+  Block[{$IterationLimit = Infinity}, Module[{v = validate[partial]},
+    If[v[[2]] === Null, $FlexArmLastError = ""; v[[1]], fail[v[[2]]]]]];
+
+FlexArmScenarioFromJSON[file_String] :=
+  Module[{r},
+    If[!FileExistsQ[file], Message[FlexArmScenario::file, file, "no such file"];
+      $FlexArmLastError = file <> ": no such file"; Return[$Failed]];
+    r = Quiet[Import[file, "JSON"]];
+    If[!ListQ[r], Message[FlexArmScenario::file, file, "not valid JSON"];
+      $FlexArmLastError = file <> ": not valid JSON"; Return[$Failed]];
+    r];
+
+FlexArmScenario[file_String] :=
+  Module[{r = FlexArmScenarioFromJSON[file]},
+    If[r === $Failed, $Failed, FlexArmScenario[r]]];
+
+(* overrides: work on the raw (partial or resolved) rule list, then validate *)
+setRaw[sc_List, key_String, value_] :=
+  Module[{parts = splitKey[key]},
+    Which[
+      Length[parts] == 1, setKey[sc, parts[[1]], value],
+      Length[parts] == 2,
+        setKey[sc, parts[[1]],
+          setKey[With[{s = getKey[sc, parts[[1]]]}, If[objectQ[s], s, {}]], parts[[2]], value]],
+      True, Throw[{key, "unknown key"}, "flexarmset"]]];
+
+FlexArmSet[sc_List, key_String, value_] := FlexArmSet[sc, {key -> value}];
+FlexArmSet[sc_List, rules : {(_String -> _) ...}] :=
+  Module[{r},
+    r = Catch[Fold[setRaw[#1, #2[[1]], #2[[2]]] &, sc, rules], "flexarmset"];
+    If[MatchQ[r, {_String, _String}] && !objectQ[r], fail[r], FlexArmScenario[r]]];
+FlexArmSet[$Failed, ___] := $Failed;
+
+(* command-line values: JSON-ish number, list of numbers, true/false, else a string *)
+$numberPattern = RegularExpression["[+-]?([0-9]+\\.?[0-9]*|\\.[0-9]+)([eE][+-]?[0-9]+)?"];
+
+FlexArmParseValue[text_String] :=
+  Module[{s = StringTrim[text], low},
+    low = ToLowerCase[s];
+    Which[
+      StringMatchQ[s, $numberPattern], parseNumber[s],
+      MemberQ[{"inf", "+inf", "infinity", "+infinity"}, low], Infinity,
+      MemberQ[{"-inf", "-infinity"}, low], -Infinity,
+      low === "nan", Indeterminate,
+      low === "true", True,
+      low === "false", False,
+      StringLength[s] >= 2 && StringTake[s, 1] === "[" && StringTake[s, -1] === "]",
+        With[{inner = StringTrim[StringTake[s, {2, -2}]]},
+          If[inner === "", {}, Map[FlexArmParseValue, StringSplit[inner, ","]]]],
+      StringLength[s] >= 2 && StringTake[s, 1] === "\"" && StringTake[s, -1] === "\"",
+        StringTake[s, {2, -2}],
+      True, s]];
+
+parseNumber[s_String] :=
+  Module[{m = s, e = "0", parts},
+    If[StringContainsQ[m, "e"] || StringContainsQ[m, "E"],
+      parts = StringSplit[m, {"e", "E"}]; m = parts[[1]]; e = parts[[2]]];
+    If[StringTake[m, 1] === "+", m = StringDrop[m, 1]];
+    If[StringTake[e, 1] === "+", e = StringDrop[e, 1]];
+    If[StringContainsQ[m, "."] || e =!= "0",
+      (* exact decimal, then one rounding to the nearest double, like strtod *)
+      N[decimalExact[m] * 10^ToExpression[e]],
+      ToExpression[m]]];
+
+decimalExact[m_String] :=
+  Module[{neg = StringTake[m, 1] === "-", a = If[StringTake[m, 1] === "-", StringDrop[m, 1], m],
+          ip = "", fp = "", pos},
+    pos = StringPosition[a, "."];
+    If[pos === {}, ip = a,
+      ip = StringTake[a, pos[[1, 1]] - 1]; fp = StringDrop[a, pos[[1, 1]]]];
+    ip = If[ip === "", 0, ToExpression[ip]];
+    fp = If[fp === "", 0, ToExpression[fp]/10^StringLength[fp]];
+    If[neg, -(ip + fp), ip + fp]];
+
+(* ------------------------------------------------------------------------------------------ *)
+(* Model                                                                                       *)
+(* ------------------------------------------------------------------------------------------ *)
+
+FlexArmElasticFrequency[sc_List] :=
+  Module[{k = FlexArmGet[sc, "plant.stiffness"], jm = FlexArmGet[sc, "plant.motor_inertia"],
+          jl = FlexArmGet[sc, "plant.link_inertia"]},
+    N[Sqrt[k (1/jm + 1/jl)]]];
+
+FlexArmProjection[v_, r_, {lo_, hi_}] := If[(v <= lo && r < 0) || (v >= hi && r > 0), 0. r, r];
+
+FlexArmClamp[v_, {lo_, hi_}] := Min[Max[v, lo], hi];
+
+(* reference data {offset, {{a, w, phi}, ...}} with empty phases read as zeros *)
+refData[sc_List] :=
+  Module[{a = FlexArmGet[sc, "reference.amplitudes"], w = FlexArmGet[sc, "reference.frequencies"],
+          p = FlexArmGet[sc, "reference.phases"]},
+    If[p === {}, p = Table[0., {Length[a]}]];
+    {N[FlexArmGet[sc, "reference.offset"]],
+     If[a === {}, {}, N[Table[{a[[i]], w[[i]], p[[i]]}, {i, Length[a]}]]]}];
+
+refEval[{off_, terms_}, t_] :=
+  Module[{q = off, qd = 0., qdd = 0., sn, cs},
+    Scan[
+      Function[c,
+        sn = Sin[c[[2]] t + c[[3]]]; cs = Cos[c[[2]] t + c[[3]]];
+        q = q + c[[1]] sn;
+        qd = qd + c[[1]] c[[2]] cs;
+        qdd = qdd - c[[1]] c[[2]] c[[2]] sn],
+      terms];
+    {q, qd, qdd}];
+
+FlexArmReference[sc_List, t_?NumericQ] := refEval[refData[sc], N[t]];
+
+(* The closed-loop right-hand side as a pure function of (x, r), r = {q_d, q_d', q_d''}, with
+   every parameter inserted as a literal (fast under Mathics3). *)
+derivFunction[sc_List] :=
+  With[{jl = FlexArmGet[sc, "plant.link_inertia"], bl = FlexArmGet[sc, "plant.link_damping"],
+        jm = FlexArmGet[sc, "plant.motor_inertia"], bm = FlexArmGet[sc, "plant.motor_damping"],
+        kk = FlexArmGet[sc, "plant.stiffness"], lam = FlexArmGet[sc, "controller.lambda"],
+        ks = FlexArmGet[sc, "controller.k_s"], kpm = FlexArmGet[sc, "controller.k_pm"],
+        kdm = FlexArmGet[sc, "controller.k_dm"], gj = FlexArmGet[sc, "adaptation.gamma_J"],
+        gb = FlexArmGet[sc, "adaptation.gamma_b"],
+        jlo = FlexArmGet[sc, "adaptation.J_bounds"][[1]], jhi = FlexArmGet[sc, "adaptation.J_bounds"][[2]],
+        blo = FlexArmGet[sc, "adaptation.b_bounds"][[1]], bhi = FlexArmGet[sc, "adaptation.b_bounds"][[2]]},
+    Function[{x, r},
+      With[{q = x[[1]], qdot = x[[2]], th = x[[3]], thdot = x[[4]], jh = x[[5]], bh = x[[6]],
+            e = x[[1]] - r[[1]], edot = x[[2]] - r[[2]]},
+        With[{qdotr = r[[2]] - lam e, qddotr = r[[3]] - lam edot, taus = kk (th - q)},
+          With[{s = qdot - qdotr, tausd0 = jh qddotr + bh qdotr},
+            With[{thd = q + (tausd0 - ks s)/kk},
+              With[{u = taus - kpm (th - thd) - kdm (thdot - qdotr),
+                    rj = -gj qddotr s, rb = -gb qdotr s},
+                {qdot,
+                 (taus - bl qdot)/jl,
+                 thdot,
+                 (u - bm thdot - taus)/jm,
+                 If[(jh <= jlo && rj < 0) || (jh >= jhi && rj > 0), 0., rj],
+                 If[(bh <= blo && rb < 0) || (bh >= bhi && rb > 0), 0., rb]}]]]]]]];
+
+FlexArmDynamics[sc_List, t_?NumericQ, x_List] :=
+  derivFunction[sc][N[x], FlexArmReference[sc, t]];
+
+(* one RK4 step given the derivative function, the three reference samples and the bounds *)
+(* Under Mathics3 a machine overflow gives the symbol Overflow[], which would turn the rest of the
+   step into symbolic expressions (and Min/Max on them into a Python error), so a stage that is
+   not a vector of numbers ends the step at once with a non-finite state.  (Under Mathematica an
+   overflow gives an arbitrary-precision number, which stateFiniteQ reports as non-finite.) *)
+$nonFinite = {Indeterminate, Indeterminate, Indeterminate, Indeterminate, Indeterminate, Indeterminate};
+stageOK[k_] := NumberQ[Total[k]] || Throw[$nonFinite, "rk4"];
+
+rk4[f_, x_, r0_, rh_, r1_, dt_, {jlo_, jhi_}, {blo_, bhi_}] :=
+  Catch[
+    Module[{h = 0.5 dt, k1, k2, k3, k4, y},
+      k1 = f[x, r0]; stageOK[k1];
+      k2 = f[x + h k1, rh]; stageOK[k2];
+      k3 = f[x + h k2, rh]; stageOK[k3];
+      k4 = f[x + dt k3, r1]; stageOK[k4];
+      y = x + (dt/6.) (k1 + 2. k2 + 2. k3 + k4); stageOK[y];
+      {y[[1]], y[[2]], y[[3]], y[[4]], Min[Max[y[[5]], jlo], jhi], Min[Max[y[[6]], blo], bhi]}],
+    "rk4"];
+
+FlexArmRK4Step[sc_List, t_?NumericQ, x_List] := FlexArmRK4Step[sc, t, x, FlexArmGet[sc, "sim.dt"]];
+FlexArmRK4Step[sc_List, t_?NumericQ, x_List, dt_?NumericQ] :=
+  Module[{rd = refData[sc], tt = N[t], h = N[dt]},
+    rk4[derivFunction[sc], N[x], refEval[rd, tt], refEval[rd, tt + 0.5 h], refEval[rd, tt + h], h,
+      FlexArmGet[sc, "adaptation.J_bounds"], FlexArmGet[sc, "adaptation.b_bounds"]]];
+
+(* a state is finite when every entry is a real number of machine range (under Mathematica an
+   overflow gives an arbitrary-precision number, under Mathics3 Overflow[]; both count as the
+   IEEE infinity they stand for) *)
+stateFiniteQ[x_List] := allTrue[x, finiteQ];
+
+FlexArmSimulate[sc_List] := Block[{$IterationLimit = Infinity}, simulate[sc]];
+
+simulate[sc_List] :=
+  Module[{dt = FlexArmGet[sc, "sim.dt"], n, lim = FlexArmGet[sc, "limits.max_deflection"],
+          f = derivFunction[sc], rd = refData[sc], jb = FlexArmGet[sc, "adaptation.J_bounds"],
+          bb = FlexArmGet[sc, "adaptation.b_bounds"], x, nxt, k = 0, tk, r0, rh, r1, rows,
+          ts, qs, qrefs, ths, jhs, bhs, errs, status = "ok", reason = "", stopTime, m},
+    n = Round[FlexArmGet[sc, "sim.t_final"]/dt];
+    stopTime = n dt;
+    x = N[Join[FlexArmGet[sc, "initial.state"], {FlexArmGet[sc, "initial.J_hat"],
+          FlexArmGet[sc, "initial.b_hat"]}]];
+    (* samples are collected as a linked list {{{}, row0}, row1}, ... and flattened at the end: no
+       Part assignment, since under Mathics3 equal Table[0., {n}] results may share storage *)
+    rows = {};
+    r0 = refEval[rd, 0.];
+    rows = {rows, {0., x[[1]], r0[[1]], x[[3]], x[[5]], x[[6]], x[[1]] - r0[[1]]}};
+    Catch[
+      Do[
+        (* k1 at t_k = k dt, k2 and k3 at t_k + dt/2, k4 at t_k + dt; the next sample is
+           t_(k+1) = (k + 1) dt, which can differ from t_k + dt in the last bit *)
+        tk = k dt;
+        rh = refEval[rd, tk + 0.5 dt];
+        r1 = refEval[rd, tk + dt];
+        nxt = Quiet[rk4[f, x, r0, rh, r1, dt, jb, bb]];
+        k = k + 1;
+        If[tk + dt - k dt != 0, r1 = refEval[rd, k dt]];
+        If[!stateFiniteQ[nxt],
+          status = "diverged"; reason = "non-finite state"; stopTime = k dt; Throw[k, "stop"]];
+        If[lim > 0 && Abs[nxt[[3]] - nxt[[1]]] > lim,
+          status = "deflection_limit"; reason = "|theta - q| exceeds limits.max_deflection";
+          stopTime = k dt; Throw[k, "stop"]];
+        x = nxt; r0 = r1;
+        rows = {rows, {k dt, x[[1]], r1[[1]], x[[3]], x[[5]], x[[6]], x[[1]] - r1[[1]]}},
+        {n}],
+      "stop"];
+    (* samples 0..m passed *)
+    m = If[status === "ok", n, k - 1];
+    rows = Partition[Flatten[rows], 7];
+    If[!MatrixQ[rows, NumberQ] || Length[rows] =!= m + 1,
+      Message[FlexArmSimulate::cut, Length[rows], m + 1]; Return[$Failed]];
+    ts = rows[[All, 1]]; qs = rows[[All, 2]]; qrefs = rows[[All, 3]]; ths = rows[[All, 4]];
+    jhs = rows[[All, 5]]; bhs = rows[[All, 6]]; errs = rows[[All, 7]];
+    {"trace" -> {"t" -> ts, "q" -> qs, "q_ref" -> qrefs, "theta" -> ths, "J_hat" -> jhs,
+                 "b_hat" -> bhs, "error" -> errs},
+     "summary" -> {"status" -> status, "reason" -> reason, "stop_time" -> N[stopTime],
+                   "steps" -> m, "rms_error" -> Sqrt[Total[errs^2]/(m + 1)],
+                   "max_abs_error" -> Max[Abs[errs]], "J_hat_final" -> x[[5]],
+                   "b_hat_final" -> x[[6]], "q_final" -> x[[1]], "q_dot_final" -> x[[2]],
+                   "theta_final" -> x[[3]], "theta_dot_final" -> x[[4]]}}];
+
+(* ------------------------------------------------------------------------------------------ *)
+(* Output                                                                                      *)
+(* ------------------------------------------------------------------------------------------ *)
+
+(* printf("%.17g") from the exact binary value of x, in integer arithmetic only (exact
+   rationals are slow under Mathics3): x = m / 2^k with m = Round[|x| 2^k] an integer (scaling a
+   double by a power of two is exact), then d = round(|x| 10^(16 - e)) to 17 significant digits,
+   ties to even as glibc rounds, and the digits laid out like %g (trailing zeros dropped). *)
+FlexArmFormatNumber[x_Integer] := FlexArmFormatNumber[N[x]];
+FlexArmFormatNumber[x_Real] :=
+  Module[{a = Abs[x], k, m, e, d, tz, s, len},
+    If[!(a > 0.), Return["0"]];
+    If[!(a <= $MaxMachineNumber), Return[If[x < 0., "-inf", "inf"]]];
+    k = 60 - Floor[Log[2., a]];
+    (* a 2^k is an integer-valued double (a power-of-two scaling is exact), so Floor is exact *)
+    m = If[k <= 1000, Floor[a 2.^k], Floor[(a 2.^1000) 2.^(k - 1000)]];
+    e = Floor[Log10[a]];
+    (* the estimate e is off by one at most, near powers of ten *)
+    d = digits17[m, k, e];
+    If[d >= $p17, e = e + 1; d = digits17[m, k, e]];
+    If[d < $p16, e = e - 1; d = digits17[m, k, e]];
+    tz = IntegerExponent[d, 10];
+    s = IntegerString[Quotient[d, 10^tz]]; len = 17 - tz;
+    If[x < 0., "-", ""] <>
+    Which[
+      e < -4 || e >= 17,
+        StringTake[s, 1] <> If[len > 1, "." <> StringDrop[s, 1], ""] <> "e" <>
+          If[e < 0, "-", "+"] <> If[Abs[e] < 10, "0", ""] <> IntegerString[Abs[e]],
+      e < 0, "0." <> StringTake[$zeros, -e - 1] <> s,
+      len <= e + 1, s <> StringTake[$zeros, e + 1 - len],
+      True, StringTake[s, e + 1] <> "." <> StringDrop[s, e + 1]]];
+FlexArmFormatNumber[x_] := ToString[x];
+
+$p16 = 10^16;
+$p17 = 10^17;
+
+(* round(m 2^-k 10^(16 - e)) to the nearest integer, ties to even, in integer arithmetic *)
+digits17[m_, k_, e_] :=
+  Module[{num = m If[e <= 16, 10^(16 - e), 1] If[k < 0, 2^(-k), 1],
+          den = If[e > 16, 10^(e - 16), 1] If[k > 0, 2^k, 1], q, r},
+    {q, r} = QuotientRemainder[num, den];
+    If[2 r > den || (2 r == den && OddQ[q]), q + 1, q]];
+
+$zeros = "0000000000000000000000";
+
+(* create a folder and its missing parents one level at a time (Mathics3 10's CreateDirectory
+   stops with a Python error on a missing parent) *)
+makeDirectories[dir_String] :=
+  Module[{parts = FileNameSplit[ExpandFileName[dir]], path},
+    Do[
+      path = FileNameJoin[Take[parts, i]];
+      If[StringTake[dir, 1] === "/" && StringTake[path, 1] =!= "/", path = "/" <> path];
+      If[!DirectoryQ[path], Quiet[CreateDirectory[path]]],
+      {i, Length[parts]}];
+    DirectoryQ[dir]];
+
+(* write text to a temporary file beside target, then rename it onto target *)
+atomicWrite[file_String, text_String] :=
+  Module[{dir = DirectoryName[ExpandFileName[file]], tmp, s, r},
+    If[dir =!= "" && !DirectoryQ[dir], makeDirectories[dir]];
+    tmp = FileNameJoin[{dir, "." <> FileNameTake[file] <> ".tmp" <> ToString[$ProcessID] <>
+      ToString[Round[1000000 AbsoluteTime[]]]}];
+    s = OpenWrite[tmp];
+    If[Head[s] =!= OutputStream, Return[$Failed]];
+    WriteString[s, text];
+    Close[s];
+    r = Quiet[RenameFile[tmp, ExpandFileName[file], OverwriteTarget -> True]];
+    If[!StringQ[r],
+      (* Mathics3 has no OverwriteTarget: rename(2) through mv, which replaces atomically *)
+      r = If[!FileExistsQ[file], Quiet[RenameFile[tmp, ExpandFileName[file]]],
+        If[runWords[{"mv", "-f", tmp, ExpandFileName[file]}] === 0, file,
+          (* last resort: not atomic, but never a partly written file *)
+          Quiet[DeleteFile[file]]; Quiet[RenameFile[tmp, ExpandFileName[file]]]]]];
+    If[StringQ[r], file, Quiet[DeleteFile[tmp]]; $Failed]];
+
+(* run a command given as words through the shell.  Mathics3 10's Run hands the shell the string
+   wrapped in double quotes, so there the words are joined as  w1" "w2" "w3 ; Mathematica's Run
+   takes a plain command line, so there they are single-quoted. *)
+$mathics = StringQ[$Version] && StringContainsQ[$Version, "Mathics"];
+runWords[words_List] :=
+  If[$mathics,
+    If[anyTrue[words, StringContainsQ[#, {"\"", "\\", "$", "`"}] &], 1,
+      Run[StringRiffle[words, "\" \""]]],
+    Run[StringRiffle[Map[shellQuote, words], " "]]];
+
+shellQuote[s_String] := "'" <> StringReplace[s, "'" -> "'\\''"] <> "'";
+
+$traceColumns = {"t", "q", "q_ref", "theta", "J_hat", "b_hat", "error"};
+
+FlexArmWriteTrace[file_String, result_List] := Block[{$IterationLimit = Infinity}, writeTrace[file, result]];
+
+writeTrace[file_String, result_List] :=
+  Module[{tr = getKey[result, "trace"], cols, rows},
+    cols = Map[Map[FlexArmFormatNumber, getKey[tr, #]] &, $traceColumns];
+    (* row by row with StringJoin: Mathics3 10 cannot Transpose a matrix of strings *)
+    rows = Table[StringJoin[Riffle[Map[#[[i]] &, cols], ","], "\n"], {i, Length[cols[[1]]]}];
+    atomicWrite[file, StringJoin[Riffle[$traceColumns, ","], "\n", rows]]];
+
+jsonString[s_String] :=
+  "\"" <> StringReplace[s, {"\\" -> "\\\\", "\"" -> "\\\"", "\n" -> "\\n", "\t" -> "\\t"}] <> "\"";
+jsonValue[v_String] := jsonString[v];
+jsonValue[v_Integer] := ToString[v];
+jsonValue[v_Real] := If[finiteQ[v], FlexArmFormatNumber[v], "null"];
+jsonValue[v_] := "null";
+
+FlexArmSummaryJSON[result_List] :=
+  Module[{sm = getKey[result, "summary"]},
+    "{\n" <> StringRiffle[
+      Map["  " <> jsonString[#[[1]]] <> ": " <>
+          jsonValue[#[[2]]] &, sm], ",\n"] <>
+    "\n}\n"];
+
+FlexArmWriteSummary[file_String, result_List] := atomicWrite[file, FlexArmSummaryJSON[result]];
+
+End[];
+
+EndPackage[];
