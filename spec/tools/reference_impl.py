@@ -106,10 +106,10 @@ def rk4_step(sc: dict, t: float, x: list[float], dt: float) -> list[float]:
     return nxt
 
 
-def simulate(sc: dict, steps: int | None = None) -> dict:
+def simulate(sc: dict) -> dict:
     """Run the canonical grid; returns the sampled trace columns and the summary."""
     dt = sc["sim"]["dt"]
-    n = round(sc["sim"]["t_final"] / dt) if steps is None else steps
+    n = round(sc["sim"]["t_final"] / dt)
     limit = sc["limits"]["max_deflection"]
     x = list(sc["initial"]["state"]) + [sc["initial"]["J_hat"], sc["initial"]["b_hat"]]
     cols = {c: [] for c in ("t", "q", "q_ref", "theta", "J_hat", "b_hat", "error")}
