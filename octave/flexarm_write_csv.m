@@ -27,25 +27,5 @@ for j = 1:m
     M(:, j) = res.trace.(columns{j});
 end
 
-tmp = flexarm_temp_path(path);
-fid = fopen(tmp, 'w');
-if fid < 0
-    error('flexarm:io', 'cannot write %s', tmp);
-end
-try
-    fprintf(fid, '%s\n', strjoin(columns, ','));
-    fprintf(fid, [repmat('%.17g,', 1, m - 1) '%.17g\n'], M');
-    if fclose(fid) ~= 0
-        error('flexarm:io', 'cannot write %s', tmp);
-    end
-catch err
-    if any(fopen('all') == fid)
-        fclose(fid);
-    end
-    if exist(tmp, 'file')
-        delete(tmp);
-    end
-    rethrow(err);
-end
-flexarm_rename(tmp, path);
+flexarm_atomic_write(path, [strjoin(columns, ',') sprintf('\n') sprintf([repmat('%.17g,', 1, m - 1) '%.17g\n'], M')]);
 end

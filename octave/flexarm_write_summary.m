@@ -45,17 +45,7 @@ text = sprintf('{\n%s\n}\n', strjoin(lines, sprintf(',\n')));
 if nargin < 2
     return;
 end
-tmp = flexarm_temp_path(path);
-fid = fopen(tmp, 'w');
-if fid < 0
-    error('flexarm:io', 'cannot write %s', tmp);
-end
-fprintf(fid, '%s', text);
-if fclose(fid) ~= 0
-    delete(tmp);
-    error('flexarm:io', 'cannot write %s', tmp);
-end
-flexarm_rename(tmp, path);
+flexarm_atomic_write(path, text);
 if nargout == 0
     clear text;
 end
