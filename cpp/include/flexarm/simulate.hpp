@@ -39,11 +39,14 @@ struct Trace {
         return names;
     }
     /// Columns in the order of columns().
-    std::vector<const std::vector<double>*> column_data() const {
-        return {&t, &q, &q_ref, &theta, &J_hat, &b_hat, &error, &q_dot, &theta_dot, &filtered_error, &elastic_torque, &desired_torque, &motor_torque};
-    }
-    std::vector<std::vector<double>*> column_data() {
-        return {&t, &q, &q_ref, &theta, &J_hat, &b_hat, &error, &q_dot, &theta_dot, &filtered_error, &elastic_torque, &desired_torque, &motor_torque};
+    std::vector<const std::vector<double>*> column_data() const { return columns_of(*this); }
+    std::vector<std::vector<double>*> column_data() { return columns_of(*this); }
+
+private:
+    template <typename Self>
+    static auto columns_of(Self& s) -> std::vector<decltype(&s.t)> {
+        return {&s.t,     &s.q,         &s.q_ref,          &s.theta,          &s.J_hat,         &s.b_hat,       &s.error,
+                &s.q_dot, &s.theta_dot, &s.filtered_error, &s.elastic_torque, &s.desired_torque, &s.motor_torque};
     }
 };
 
