@@ -127,7 +127,8 @@ ArmLoopModel::ArmLoopModel(ArmModel model, const Scenario& sc)
       feedforward(sc.controller.inner_loop == "servo_feedforward"), sigma(sc.adaptation.leakage),
       freeze_on_saturation(sc.adaptation.on_saturation == "freeze"), actuator(sc.actuator), disturbance(sc.disturbance),
       disturbed(!is_zero(sc.disturbance.link) || !is_zero(sc.disturbance.motor)), reference(sc.reference), limits(sc.limits),
-      dt(sc.sim.dt), steps(sc.steps()), steps_per_sample(sc.steps_per_sample()), delay(sc.controller.delay_samples),
+      dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every), steps_per_sample(sc.steps_per_sample()),
+      delay(sc.controller.delay_samples),
       sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt) {
     reject_unsupported(sc);
     const auto& a = sc.arm;
@@ -363,35 +364,44 @@ const char* check_stop(const ArmLoopModel& L, const std::vector<const StopRule*>
 
 VectorXd joint_reference(const ArmLoopModel& L, const ReferenceSample& r) { return L.ref_offset + L.ref_scale * r.q; }
 
-void finish_summary(const ArmLoopModel& L, const ArmSignals& S, Summary& sm, const Trace& tr, long long last) {
+/// The recorder's running figures an arm summary needs, per joint.
+struct ArmSummaryTracks {
+    std::vector<std::size_t> error, elastic_torque, deflection;
+    std::size_t saturated{0};
+};
+
+ArmSummaryTracks track_summary(const ArmLoopModel& L, const ArmSignals& S, Recorder& rec) {
+    ArmSummaryTracks k;
+    const auto& names = S.layout.names();
+    for (int j = 0; j < L.n; ++j) {
+        k.error.push_back(rec.track(S.layout, names[S.error + j]));
+        k.elastic_torque.push_back(rec.track(S.layout, names[S.elastic_torque + j]));
+        k.deflection.push_back(rec.track_difference(S.layout, names[S.theta + j], names[S.q + j]));
+    }
+    if (S.saturated != kNoSlot) k.saturated = rec.track(S.layout, names[S.saturated]);
+    return k;
+}
+
+void finish_summary(const ArmLoopModel& L, const ArmSignals& S, const Recorder& rec, const ArmSummaryTracks& tracks, Summary& sm,
+                    const Trace& tr, long long last) {
     const int n = L.n;
-    const std::size_t samples = tr.size();
+    const std::size_t samples = rec.samples();
     double sum_sq = 0.0, max_abs = 0.0;
-    auto col = [&](std::size_t slot) -> const std::vector<double>& { return *tr.column(S.layout.names()[slot]); };
     for (int j = 0; j < n; ++j) {
-        for (double e : col(S.error + j)) {
-            sum_sq += e * e;
-            max_abs = std::max(max_abs, std::fabs(e));
-        }
-        const auto& q = col(S.q + j);
-        const auto& th = col(S.theta + j);
-        const auto& tau = col(S.elastic_torque + j);
-        for (std::size_t k = 0; k < samples; ++k) {
-            sm.peak_deflection = std::max(sm.peak_deflection, std::fabs(th[k] - q[k]));
-            sm.peak_elastic_torque = std::max(sm.peak_elastic_torque, std::fabs(tau[k]));
-        }
+        const ColumnFigures& e = rec.figures(tracks.error[static_cast<std::size_t>(j)]);
+        sum_sq += e.sum_sq;
+        max_abs = std::max(max_abs, e.max_abs);
+        sm.peak_deflection = std::max(sm.peak_deflection, rec.max_difference(tracks.deflection[static_cast<std::size_t>(j)]));
+        sm.peak_elastic_torque = std::max(sm.peak_elastic_torque, rec.figures(tracks.elastic_torque[static_cast<std::size_t>(j)]).max_abs);
     }
     sm.steps = last;
     sm.rms_error = std::sqrt(sum_sq / static_cast<double>(samples * static_cast<std::size_t>(n)));
     sm.max_abs_error = max_abs;
-    if (S.saturated != kNoSlot) {
-        double k = 0.0;
-        for (double v : col(S.saturated)) k += v;
-        sm.saturation_fraction = k / static_cast<double>(samples);
-    }
+    if (S.saturated != kNoSlot) sm.saturation_fraction = rec.figures(tracks.saturated).sum / static_cast<double>(samples);
     // The one-joint figures are those of the joint when there is one, else not a number.
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    const auto k = samples - 1;
+    const auto k = tr.size() - 1;
+    auto col = [&](std::size_t slot) -> const std::vector<double>& { return *tr.column(S.layout.names()[slot]); };
     auto one = [&](std::size_t slot) { return n == 1 ? col(slot)[k] : nan; };
     sm.q_final = one(S.q);
     sm.q_dot_final = one(S.q_dot);
@@ -405,7 +415,8 @@ Result run_continuous(const ArmLoopModel& L) {
     const long long N = L.steps;
     const double dt = L.dt;
     const ArmSignals S(L);
-    Recorder rec(S.layout, static_cast<std::size_t>(N + 1));
+    Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
+    const ArmSummaryTracks tracks = track_summary(L, S, rec);
     std::vector<double> sig(S.layout.size(), 0.0);
     const auto rules = active_stop_rules(L.limits);
     ArmLoopData d(L);
@@ -448,7 +459,7 @@ Result run_continuous(const ArmLoopModel& L) {
         rec.record(static_cast<std::size_t>(N), sig.data());
     }
     res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    finish_summary(L, S, sm, res.trace, last);
+    finish_summary(L, S, rec, tracks, sm, res.trace, last);
     return res;
 }
 
@@ -457,7 +468,8 @@ Result run_sampled(const ArmLoopModel& L) {
     const double dt = L.dt;
     const int n = L.n;
     const ArmSignals S(L);
-    Recorder rec(S.layout, static_cast<std::size_t>(N + 1));
+    Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
+    const ArmSummaryTracks tracks = track_summary(L, S, rec);
     std::vector<double> sig(S.layout.size(), 0.0);
     const auto rules = active_stop_rules(L.limits);
     ArmLoopData d(L);
@@ -517,7 +529,7 @@ Result run_sampled(const ArmLoopModel& L) {
         xp = next;
     }
     res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    finish_summary(L, S, sm, res.trace, last);
+    finish_summary(L, S, rec, tracks, sm, res.trace, last);
     return res;
 }
 

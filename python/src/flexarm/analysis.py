@@ -732,13 +732,19 @@ def _warnings(sc: Scenario, step: StepStability, result: Result) -> list[tuple[s
 
 
 def _as_result(source: Any, overrides: Mapping[str, Any] | None) -> Result:
+    """The run to analyse. The analyses differentiate the trace, so they need every sample: a
+    scenario is simulated with sim.record_every = 1, and a thinned Result is refused."""
+    every = {"sim.record_every": 1}
     if isinstance(source, Result):
         if overrides:
-            return simulate(source.scenario.with_overrides(dict(overrides)))
+            return simulate(source.scenario.with_overrides({**dict(overrides), **every}))
+        if source.scenario.sim.record_every != 1:
+            raise ScenarioError("sim.record_every", "analyze needs every sample of the run (got a trace that keeps "
+                                f"every {source.scenario.sim.record_every}th); simulate it with sim.record_every = 1")
         return source
     if isinstance(source, Scenario):
-        return simulate(source.with_overrides(dict(overrides)) if overrides else source)
-    return simulate(load_scenario(source, dict(overrides or {})))
+        return simulate(source.with_overrides({**dict(overrides or {}), **every}))
+    return simulate(load_scenario(source, {**dict(overrides or {}), **every}))
 
 
 def analyze(source: Result | Scenario | str | pathlib.Path | Mapping[str, Any] | None = None, *,

@@ -226,6 +226,8 @@ void describe(S& sc, Visitor&& v) {
             "RK4 step; must resolve the elastic mode (see x-rules)."}, sc.sim.dt);
     v(Field{"sim", "t_final", Kind::number, Rule::positive, "s", false, "",
             "Final time; t_final/dt must be an integer N."}, sc.sim.t_final);
+    v(Field{"sim", "record_every", Kind::integer, Rule::positive, "samples", true, "",
+            "The trace keeps every this-th sample (t_0, t_e, t_2e, ...) and the last one; the summary is taken over every sample."}, sc.sim.record_every);
     v(Field{"limits", "max_deflection", Kind::number, Rule::nonnegative, "rad", false, "",
             "Safety limit on |theta - q|; the run stops when a sample exceeds it. 0 disables the limit."}, sc.limits.max_deflection);
     v(Field{"limits", "max_elastic_torque", Kind::number, Rule::nonnegative, "N·m", true, "",

@@ -114,6 +114,7 @@ struct SensingParameters {
 struct SimSettings {
     double dt{5.0e-4};     ///< [s]
     double t_final{12.0};  ///< [s]
+    long long record_every{1};  ///< the trace keeps t_0, t_e, t_2e, ... and t_N; the summary uses every sample
 };
 
 /// [limits] safety limits; 0 = off. The run stops at the first sample that exceeds one.

@@ -60,7 +60,8 @@ struct FieldChecker {
         if constexpr (std::is_same_v<T, double>) {
             check_number(key, f.rule, value);
         } else if constexpr (std::is_same_v<T, long long>) {
-            if (f.rule != Rule::any && value < 0) throw ValidationError(key, "must be >= 0 (got " + std::to_string(value) + ")");
+            if (f.rule == Rule::positive && value < 1) throw ValidationError(key, "must be >= 1 (got " + std::to_string(value) + ")");
+            if (f.rule == Rule::nonnegative && value < 0) throw ValidationError(key, "must be >= 0 (got " + std::to_string(value) + ")");
             if (value > (1LL << 53) || value < -(1LL << 53))
                 throw ValidationError(key, "must be an integer of magnitude at most 2^53 (got " + std::to_string(value) + ")");
         } else if constexpr (std::is_same_v<T, std::string>) {
@@ -121,10 +122,15 @@ inline void Scenario::validate() const {
     const long long n_steps = steps();
     if (n_steps < 1 || std::fabs(static_cast<double>(n_steps) * sim.dt - sim.t_final) > 1e-9 * sim.t_final)
         throw ValidationError("sim.t_final", "t_final/dt must be an integer (got " + show(ratio) + ")");
-    if (n_steps + 1 > kMaxSamples)
-        throw ValidationError("sim.t_final", "the trace would hold " + std::to_string(n_steps + 1) + " samples (about " +
-                                                 std::to_string((n_steps + 1) * 13 * 8 / 1000000) + " MB); at most " +
-                                                 std::to_string(kMaxSamples) + " are recorded: shorten sim.t_final or raise sim.dt");
+    // Rows the trace keeps: t_0, t_e, t_2e, ... and t_N (e = sim.record_every).
+    const long long every = sim.record_every;
+    const long long rows = n_steps / every + 1 + (n_steps % every != 0 ? 1 : 0);
+    if (rows > kMaxSamples)
+        throw ValidationError("sim.t_final", "the trace would hold " + std::to_string(rows) + " samples (about " +
+                                                 std::to_string(rows * 13 * 8 / 1000000) + " MB); at most " +
+                                                 std::to_string(kMaxSamples) +
+                                                 " are recorded: shorten sim.t_final, raise sim.dt or keep every k-th sample with sim.record_every = " +
+                                                 std::to_string((n_steps + kMaxSamples - 3) / (kMaxSamples - 2)));
     const double h_max = max_step(plant);
     if (sim.dt > h_max)
         throw ValidationError("sim.dt", "must resolve the elastic mode: dt <= 2*pi/(20*omega_e) = " + show(h_max) +

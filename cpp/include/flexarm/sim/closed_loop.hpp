@@ -42,6 +42,7 @@ struct LoopModel {
     Limits limits;
     double dt;
     long long steps;             ///< N
+    long long record_every;      ///< the trace keeps every this-th sample and the last
     long long steps_per_sample;  ///< m; 0 = continuous
     long long delay;             ///< whole samples
     double sample_period;        ///< T = m dt [s]
@@ -50,7 +51,7 @@ struct LoopModel {
     explicit LoopModel(const Scenario& sc)
         : plant(sc.plant), controller(sc.controller, sc.adaptation, sc.plant), actuator(sc.actuator), sensor(sc.sensing),
           disturbance(sc.disturbance), disturbed(!is_zero(sc.disturbance.link) || !is_zero(sc.disturbance.motor)),
-          reference(sc.reference), limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), steps_per_sample(sc.steps_per_sample()),
+          reference(sc.reference), limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every), steps_per_sample(sc.steps_per_sample()),
           delay(sc.controller.delay_samples), sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt) {
         const auto& s0 = sc.initial.state;
         initial << s0[0], s0[1], s0[2], s0[3], sc.initial.J_hat, sc.initial.b_hat;

@@ -62,15 +62,16 @@ struct LinkLoop {
     ReferenceParameters reference;
     Limits limits;
     double dt;
-    long long steps, steps_per_sample, delay;
+    long long steps, record_every, steps_per_sample, delay;
     double sample_period;
     Eigen::VectorXd initial;  ///< [x (2 (r + 1)), J_hat, b_hat]
 
     explicit LinkLoop(const Scenario& sc)
         : plant(sc.plant), controller(sc.controller, sc.adaptation, sc.plant), actuator(sc.actuator), sensor(sc.sensing),
           disturbance(sc.disturbance), disturbed(!is_zero(sc.disturbance.link) || !is_zero(sc.disturbance.motor)),
-          reference(sc.reference), limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), steps_per_sample(sc.steps_per_sample()),
-          delay(sc.controller.delay_samples), sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt) {
+          reference(sc.reference), limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every),
+          steps_per_sample(sc.steps_per_sample()), delay(sc.controller.delay_samples),
+          sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt) {
         const int nx = plant.nx();
         initial = Eigen::VectorXd::Zero(nx + 2);
         initial[0] = sc.initial.state[0];
@@ -150,11 +151,21 @@ const char* check_link_stop(const std::vector<const StopRule*>& rules, const Lin
     return nullptr;
 }
 
+/// The recorder's figures a link summary needs: the one-joint ones and |w(L)|.
+struct LinkSummaryTracks {
+    SummaryTracks joint;
+    std::size_t tip_deflection;
+};
+
+inline LinkSummaryTracks track_link_summary(Recorder& rec, const SignalLayout& layout) {
+    return {track_summary(rec, layout), rec.track(layout, "tip_deflection")};
+}
+
 /// The profile's figures, with peak_deflection the largest |w(L)| / L [rad].
-inline void finish_link_summary(Summary& sm, const Trace& tr, long long last, double length) {
-    finish_summary(sm, tr, last);
-    sm.peak_deflection = 0.0;
-    for (double w : *tr.column("tip_deflection")) sm.peak_deflection = std::max(sm.peak_deflection, std::fabs(w) / length);
+inline void finish_link_summary(Summary& sm, const Recorder& rec, const LinkSummaryTracks& k, const Trace& tr, long long last,
+                                double length) {
+    finish_summary(sm, rec, k.joint, tr, last);
+    sm.peak_deflection = rec.figures(k.tip_deflection).max_abs / length;
 }
 
 }  // namespace detail
@@ -165,7 +176,8 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
     const int nx = L.plant.nx(), n = L.plant.r + 1;
     const long long N = L.steps;
     const LinkLoopSignals S(L);
-    Recorder rec(S.layout, static_cast<std::size_t>(N + 1));
+    Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
+    const detail::LinkSummaryTracks tracks = detail::track_link_summary(rec, S.layout);
     std::vector<double> sig(S.layout.size(), 0.0);
     const auto rules = active_stop_rules(L.limits);
     Rk4Data<X> w;
@@ -221,7 +233,7 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
         rec.record(static_cast<std::size_t>(N), sig.data());
     }
     res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    detail::finish_link_summary(sm, res.trace, last, L.plant.geometry.length);
+    detail::finish_link_summary(sm, rec, tracks, res.trace, last, L.plant.geometry.length);
     return res;
 }
 
@@ -232,7 +244,8 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
     const int nx = L.plant.nx(), n = L.plant.r + 1;
     const long long N = L.steps, m = L.steps_per_sample;
     const LinkLoopSignals S(L);
-    Recorder rec(S.layout, static_cast<std::size_t>(N + 1));
+    Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
+    const detail::LinkSummaryTracks tracks = detail::track_link_summary(rec, S.layout);
     std::vector<double> sig(S.layout.size(), 0.0);
     const auto rules = active_stop_rules(L.limits);
     SensorData sensor_data(L.sensor);
@@ -287,7 +300,7 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
         x.swap(next);
     }
     res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    detail::finish_link_summary(sm, res.trace, last, L.plant.geometry.length);
+    detail::finish_link_summary(sm, rec, tracks, res.trace, last, L.plant.geometry.length);
     return res;
 }
 

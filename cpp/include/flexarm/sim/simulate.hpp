@@ -43,36 +43,35 @@ struct Result {
 
 namespace detail {
 
-/// Peaks, saturation share and the final figures, from the recorded trace.
-inline void finish_summary(Summary& sm, const Trace& tr, long long last) {
-    const std::size_t samples = tr.size();
-    double sum_sq = 0.0, max_abs = 0.0;
-    for (double e : *tr.column("error")) {
-        sum_sq += e * e;
-        max_abs = std::max(max_abs, std::fabs(e));
-    }
+/// The recorder's running figures a one-joint summary needs (over every sample, whatever the stride).
+struct SummaryTracks {
+    std::size_t error, elastic_torque, saturated, deflection;
+};
+
+/// Tracks error, elastic_torque, saturated and |theta - q| in `rec`.
+inline SummaryTracks track_summary(Recorder& rec, const SignalLayout& layout) {
+    return {rec.track(layout, "error"), rec.track(layout, "elastic_torque"), rec.track(layout, "saturated"),
+            rec.track_difference(layout, "theta", "q")};
+}
+
+/// Peaks, saturation share and RMS from the recorder's figures; the final figures from the trace's
+/// last row (always kept).
+inline void finish_summary(Summary& sm, const Recorder& rec, const SummaryTracks& k, const Trace& tr, long long last) {
+    const double samples = static_cast<double>(rec.samples());
+    const ColumnFigures& e = rec.figures(k.error);
     sm.steps = last;
-    sm.rms_error = std::sqrt(sum_sq / static_cast<double>(samples));
-    sm.max_abs_error = max_abs;
-    const auto& q = *tr.column("q");
-    const auto& th = *tr.column("theta");
-    const auto& tau = *tr.column("elastic_torque");
-    for (std::size_t k = 0; k < samples; ++k) {
-        sm.peak_deflection = std::max(sm.peak_deflection, std::fabs(th[k] - q[k]));
-        sm.peak_elastic_torque = std::max(sm.peak_elastic_torque, std::fabs(tau[k]));
-    }
-    if (const auto* sat = tr.column("saturated")) {
-        double n = 0.0;
-        for (double v : *sat) n += v;
-        sm.saturation_fraction = n / static_cast<double>(samples);
-    }
-    const auto k = samples - 1;
-    sm.q_final = q[k];
-    sm.q_dot_final = (*tr.column("q_dot"))[k];
-    sm.theta_final = th[k];
-    sm.theta_dot_final = (*tr.column("theta_dot"))[k];
-    sm.J_hat_final = (*tr.column("J_hat"))[k];
-    sm.b_hat_final = (*tr.column("b_hat"))[k];
+    sm.rms_error = std::sqrt(e.sum_sq / samples);
+    sm.max_abs_error = e.max_abs;
+    sm.peak_deflection = rec.max_difference(k.deflection);
+    sm.peak_elastic_torque = rec.figures(k.elastic_torque).max_abs;
+    if (tr.column("saturated")) sm.saturation_fraction = rec.figures(k.saturated).sum / samples;
+    const auto row = tr.size() - 1;
+    sm.q_final = (*tr.column("q"))[row];
+    sm.q_dot_final = (*tr.column("q_dot"))[row];
+    sm.theta_final = (*tr.column("theta"))[row];
+    sm.theta_dot_final = (*tr.column("theta_dot"))[row];
+    sm.J_hat_final = (*tr.column("J_hat"))[row];
+    sm.b_hat_final = (*tr.column("b_hat"))[row];
 }
 
 /// (rules, new plant state) => the first rule it breaks (non-finite first), or nullptr.
@@ -103,7 +102,8 @@ inline Result simulate_continuous(const LoopModel& L) {
     const long long n = L.steps;
     const double dt = L.dt;
     const LoopSignals S(L);
-    Recorder rec(S.layout, static_cast<std::size_t>(n + 1));
+    Recorder rec(S.layout, static_cast<std::size_t>(n + 1), L.record_every);
+    const detail::SummaryTracks tracks = detail::track_summary(rec, S.layout);
     std::vector<double> sig(S.layout.size(), 0.0);
     const auto rules = active_stop_rules(L.limits);
     Rk4Data<X> w;
@@ -154,7 +154,7 @@ inline Result simulate_continuous(const LoopModel& L) {
         record(n, t, x, r0);
     }
     res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    detail::finish_summary(sm, res.trace, last);
+    detail::finish_summary(sm, rec, tracks, res.trace, last);
     return res;
 }
 
@@ -173,7 +173,8 @@ public:
     using XP = FlexibleJoint1::State;
 
     explicit SampledRun(const LoopModel& L)
-        : L_(L), S_(L), rec_(S_.layout, static_cast<std::size_t>(L.steps + 1)), sig_(S_.layout.size(), 0.0),
+        : L_(L), S_(L), rec_(S_.layout, static_cast<std::size_t>(L.steps + 1), L.record_every),
+          tracks_(detail::track_summary(rec_, S_.layout)), sig_(S_.layout.size(), 0.0),
           rules_(active_stop_rules(L.limits)), sensor_data_(L.sensor), queue_(static_cast<std::size_t>(L.delay + 1), 0.0),
           xp_(L.initial.template head<4>()) {
         res_.summary.stop_time = static_cast<double>(L.steps) * L.dt;
@@ -219,7 +220,7 @@ public:
     /// The trace and summary; call once, after done().
     Result finish() {
         res_.trace = rec_.finish(static_cast<std::size_t>(last_ + 1));
-        detail::finish_summary(res_.summary, res_.trace, last_);
+        detail::finish_summary(res_.summary, rec_, tracks_, res_.trace, last_);
         return std::move(res_);
     }
 
@@ -278,6 +279,7 @@ private:
     const LoopModel& L_;
     LoopSignals S_;
     Recorder rec_;
+    detail::SummaryTracks tracks_;
     std::vector<double> sig_;
     std::vector<const StopRule*> rules_;
     SensorData sensor_data_;

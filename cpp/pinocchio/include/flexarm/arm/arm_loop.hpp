@@ -44,7 +44,7 @@ struct ArmLoopModel {
     Eigen::VectorXd ref_offset, ref_scale;
     Limits limits;
     double dt;
-    long long steps, steps_per_sample, delay;
+    long long steps, record_every, steps_per_sample, delay;
     double sample_period;
     Eigen::VectorXd initial;  ///< X(0)
 
