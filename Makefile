@@ -22,7 +22,7 @@ test-%:
 
 bench:
 	@scripts/setup.sh python
-	cmake -S cpp -B cpp/build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null && cmake --build cpp/build --target flexarm-bench
+	cmake -S cpp -B cpp/build -G Ninja -DCMAKE_BUILD_TYPE=Release -Wno-dev >/dev/null && cmake --build cpp/build --target flexarm-bench
 	$(PYTHON) bench/bench.py
 
 golden:

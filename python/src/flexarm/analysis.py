@@ -731,10 +731,17 @@ def _warnings(sc: Scenario, step: StepStability, result: Result) -> list[tuple[s
     return out
 
 
-def _as_result(source: Any, overrides: Mapping[str, Any] | None) -> Result:
+def _as_result(source: Any, overrides: Mapping[str, Any] | None, scenario: Any = None) -> Result:
     """The run to analyse. The analyses differentiate the trace, so they need every sample: a
-    scenario is simulated with sim.record_every = 1, and a thinned Result is refused."""
+    scenario is simulated with sim.record_every = 1, and a thinned Result is refused. A run folder
+    (any CLI's trace.csv and summary.json) is read back and checked against its scenario."""
     every = {"sim.record_every": 1}
+    if isinstance(source, (str, pathlib.Path)) and pathlib.Path(source).is_dir():
+        if overrides:
+            raise ScenarioError("--set", "applies to a scenario, not to a run folder (pass the run's scenario with --scenario)")
+        return _from_run_folder(pathlib.Path(source), scenario)
+    if scenario is not None:
+        raise ScenarioError("--scenario", "is for run folders; give the scenario itself as the source")
     if isinstance(source, Result):
         if overrides:
             return simulate(source.scenario.with_overrides({**dict(overrides), **every}))
@@ -747,16 +754,45 @@ def _as_result(source: Any, overrides: Mapping[str, Any] | None) -> Result:
     return simulate(load_scenario(source, {**dict(overrides or {}), **every}))
 
 
+def _from_run_folder(folder: pathlib.Path, scenario: Any) -> Result:
+    from .rundir import RunFolderError, read_run
+
+    result, _, source = read_run(folder, scenario)
+    sc = result.scenario
+    if sc.plant.kind != "flexible_joint_1":
+        raise RunFolderError(str(folder), f"holds a {sc.plant.kind} run: analyze reads one-joint runs")
+    if sc.sim.record_every != 1:
+        raise RunFolderError(str(folder), "its trace keeps every "
+                             f"{sc.sim.record_every}th sample; analyze needs every sample (sim.record_every = 1)")
+    need = ("t", "q", "q_dot", "theta", "theta_dot", "J_hat", "b_hat", "error", "elastic_torque", "desired_torque")
+    missing = [c for c in need if c not in result.columns]
+    if missing:
+        raise RunFolderError(str(folder / "trace.csv"), f"lacks the columns {', '.join(missing)}")
+    # The trace must be the scenario's run: the same samples, within the five implementations' agreement.
+    ref = simulate(sc)
+    n = min(len(ref), len(result))
+    for c in ("q", "theta", "J_hat", "b_hat"):
+        d = float(np.max(np.abs(result.columns[c][:n] - ref.columns[c][:n]))) if n else 0.0
+        if not d <= 1e-9:
+            raise RunFolderError(str(folder), f"its trace is not the run of the scenario ({source}): {c} differs by "
+                                 f"{d:.3g}; pass the run's scenario with --scenario")
+    return result
+
+
 def analyze(source: Result | Scenario | str | pathlib.Path | Mapping[str, Any] | None = None, *,
             overrides: Mapping[str, Any] | None = None, t0: float = 2.0, window: float | None = None,
-            points: int = 41) -> Analysis:
-    """Analyse a run (a :class:`Result`) or simulate a scenario first (a Scenario, name, file, mapping, None).
+            points: int = 41, scenario: Any = None) -> Analysis:
+    """Analyse a run (a :class:`Result`, or a run folder any flexarm CLI wrote) or simulate a scenario
+    first (a Scenario, name, file, mapping, None).
+
+    ``scenario``: for a run folder without a scenario file, the scenario it was run from (default:
+    the built-in scenario its summary names);
 
     ``t0``: the transient skipped by the pointwise radii and the excitation verdict [s];
     ``window``: the Gram-matrix window W [s] (default: the reference's longest period);
     ``points``: how many samples along the run are linearised for the step-size check.
     """
-    result = _as_result(source, overrides)
+    result = _as_result(source, overrides, scenario)
     sc = result.scenario
     if not (isinstance(t0, (int, float)) and math.isfinite(t0) and 0 <= t0 < sc.sim.t_final):
         raise ScenarioError("t0", f"must be in [0, t_final = {sc.sim.t_final:g}) (got {t0})")
@@ -879,7 +915,10 @@ def _parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="python -m flexarm.analysis",
                  description="Analyse a scenario: bandwidth separation, RK4 step-size stability, Lyapunov identity, "
                              "the ultimate bounds of Problem 3, excitation (docs/analysis.md).")
-    ap.add_argument("scenario", nargs="?", default=None, help="built-in name or .toml/.json file (default: benchmark)")
+    ap.add_argument("scenario", nargs="?", default=None,
+                    help="built-in name, .toml/.json file, or a run folder (trace.csv + summary.json) (default: benchmark)")
+    ap.add_argument("--scenario", dest="run_scenario", default=None, metavar="SCENARIO",
+                    help="for a run folder without a scenario file: the scenario it was run from")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                     help="override a scenario key, e.g. --set plant.stiffness=10 (repeatable)")
     ap.add_argument("--t0", type=float, default=2.0, help="transient skipped by the pointwise radii [s] (default 2)")
@@ -894,7 +933,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         overrides = dict(parse_override(o) for o in args.overrides)
-        a = analyze(args.scenario, overrides=overrides, t0=args.t0, window=args.window, points=args.points)
+        a = analyze(args.scenario, overrides=overrides, t0=args.t0, window=args.window, points=args.points,
+                    scenario=args.run_scenario)
     except ScenarioError as e:
         print(f"python -m flexarm.analysis: error: {e}", file=sys.stderr)
         return 2

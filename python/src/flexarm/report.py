@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import base64
-import csv
 import html
 import io
 import json
@@ -30,6 +29,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from .rundir import RunFolderError, read_run
 from .scenario import Scenario, ScenarioError, builtin_scenarios, load_scenario
 
 __all__ = ["run_report", "sweep_report", "write_report", "main"]
@@ -122,64 +122,16 @@ def _toml(d: Mapping[str, Any]) -> str:
 # A run
 # ------------------------------------------------------------------------------------------------
 
-def _read_trace(path: pathlib.Path) -> dict[str, np.ndarray]:
-    with path.open(newline="", encoding="utf-8") as fh:
-        header = next(csv.reader(fh))
-        data = np.loadtxt(fh, delimiter=",", ndmin=2) if path.stat().st_size else np.empty((0, len(header)))
-    if data.shape[1] != len(header):
-        raise ReportError(str(path), f"rows have {data.shape[1]} values for {len(header)} columns")
-    return {name: data[:, j] for j, name in enumerate(header)}
-
-
-def _run_scenario(run_dir: pathlib.Path, summary: Mapping[str, Any], scenario: Any) -> tuple[Scenario, str]:
-    for name in ("scenario.toml", "scenario.json"):
-        if scenario is None and (run_dir / name).is_file():
-            return load_scenario(run_dir / name), f"{name} in the run folder"
-    if scenario is not None:
-        sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-        return sc, "given" if isinstance(scenario, Scenario) else f"--scenario {scenario}"
-    name = summary.get("scenario")
-    if isinstance(name, str) and name in builtin_scenarios():
-        return load_scenario(name), f"the built-in scenario {name!r} (the run folder holds no scenario file)"
-    raise ReportError(str(run_dir), "holds no scenario file and names no built-in scenario: pass --scenario")
-
-
-def _summary_object(d: Mapping[str, Any], sc: Scenario):
-    from .simulation import Summary
-
-    fields = Summary.__dataclass_fields__
-    kw = {k: (math.nan if d.get(k) is None and k not in ("status", "reason", "scenario") else d.get(k)) for k in fields
-          if k != "warnings"}
-    kw["elastic_frequency"] = sc.elastic_frequency
-    kw["scenario"] = sc.name
-    kw["warnings"] = tuple((w["key"], w["message"]) for w in d.get("warnings", []) if isinstance(w, Mapping))
-    for k in ("peak_deflection", "peak_elastic_torque", "saturation_fraction"):
-        if kw.get(k) is None:
-            kw[k] = math.nan
-    return Summary(**kw)
-
-
 def run_report(run_dir: str | pathlib.Path, scenario: Any = None) -> str:
     """The HTML page of a run folder."""
     from . import analysis, plots
-    from .simulation import Result
 
     run_dir = pathlib.Path(run_dir)
-    trace_path, summary_path = run_dir / "trace.csv", run_dir / "summary.json"
-    if not trace_path.is_file() or not summary_path.is_file():
-        raise ReportError(str(run_dir), "is not a run folder (needs trace.csv and summary.json)")
     try:
-        summary = json.loads(summary_path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise ReportError(str(summary_path), f"is not valid JSON: {exc}") from None
-    columns = _read_trace(trace_path)
-    sc, source = _run_scenario(run_dir, summary, scenario)
-    rows = len(columns.get("t", ()))
-    steps = summary.get("steps")
-    if not isinstance(steps, int) or steps + 1 != rows or (summary.get("status") == "ok" and steps != sc.sim.steps):
-        raise ReportError(str(run_dir), f"its trace ({rows} samples) does not fit the scenario ({source}: "
-                                        f"{sc.sim.steps} steps): pass the run's scenario with --scenario")
-    result = Result(scenario=sc, columns=columns, summary=_summary_object(summary, sc))
+        result, summary, source = read_run(run_dir, scenario)
+    except RunFolderError as exc:
+        raise ReportError(exc.key, exc.rule) from None
+    sc = result.scenario
     body = [f"<h1>flexarm run: {_e(sc.name)}</h1>",
             f'<p class="note">Folder {_e(run_dir.name)}; scenario from {_e(source)}.</p>', "<h2>Summary</h2>"]
     body.append(_table(["figure", "value"], [[_e(k), _num(v)] for k, v in summary.items() if k != "warnings"]))

@@ -1,0 +1,101 @@
+"""A run folder read back: ``trace.csv`` and ``summary.json`` as a :class:`~flexarm.Result`.
+
+The scenario comes from ``scenario.toml``/``scenario.json`` in the folder, else the one given, else the
+built-in scenario the summary names. Any of the five command lines may have written the folder: they
+share the trace columns and the summary figures (spec/CLI.md).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import pathlib
+from typing import Any, Mapping
+
+import numpy as np
+
+from .scenario import Scenario, ScenarioError, builtin_scenarios, load_scenario
+
+__all__ = ["RunFolderError", "read_run", "read_trace"]
+
+
+class RunFolderError(ScenarioError):
+    """A run folder that cannot be read: ``key`` names the folder or the file."""
+
+
+def read_trace(path: pathlib.Path) -> dict[str, np.ndarray]:
+    """The columns of a trace CSV (header, then one row per sample; nan/inf spelled as CLI.md says)."""
+    try:
+        with path.open(newline="", encoding="utf-8") as fh:
+            header = next(csv.reader(fh), None)
+            if not header:
+                raise RunFolderError(str(path), "has no header row")
+            data = np.loadtxt(fh, delimiter=",", ndmin=2)
+    except (UnicodeDecodeError, ValueError) as exc:
+        raise RunFolderError(str(path), f"is not a trace CSV of numbers ({exc})") from None
+    if data.size == 0:
+        data = np.empty((0, len(header)))
+    if data.shape[1] != len(header):
+        raise RunFolderError(str(path), f"rows have {data.shape[1]} values for {len(header)} columns")
+    return {name: data[:, j] for j, name in enumerate(header)}
+
+
+def run_scenario(run_dir: pathlib.Path, summary: Mapping[str, Any], scenario: Any) -> tuple[Scenario, str]:
+    """(folder, its summary, a scenario given or None) => the run's scenario and where it came from."""
+    for name in ("scenario.toml", "scenario.json"):
+        if scenario is None and (run_dir / name).is_file():
+            return load_scenario(run_dir / name), f"{name} in the run folder"
+    if scenario is not None:
+        sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+        return sc, "given" if isinstance(scenario, Scenario) else f"--scenario {scenario}"
+    name = summary.get("scenario")
+    if isinstance(name, str) and name in builtin_scenarios():
+        return load_scenario(name), f"the built-in scenario {name!r} (the run folder holds no scenario file)"
+    raise RunFolderError(str(run_dir), "holds no scenario file and names no built-in scenario: pass --scenario")
+
+
+def summary_object(d: Mapping[str, Any], sc: Scenario):
+    """A :class:`~flexarm.Summary` from a summary.json mapping (figures it lacks become nan)."""
+    from .simulation import Summary
+
+    fields = Summary.__dataclass_fields__
+    kw = {k: (math.nan if d.get(k) is None and k not in ("status", "reason", "scenario") else d.get(k)) for k in fields
+          if k != "warnings"}
+    kw["elastic_frequency"] = sc.elastic_frequency
+    kw["scenario"] = sc.name
+    kw["warnings"] = tuple((w["key"], w["message"]) for w in d.get("warnings", []) if isinstance(w, Mapping))
+    for k in ("peak_deflection", "peak_elastic_torque", "saturation_fraction"):
+        if kw.get(k) is None:
+            kw[k] = math.nan
+    return Summary(**kw)
+
+
+def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
+    """(run folder, optional scenario) => (Result, its summary mapping, where the scenario came from).
+
+    The trace must fit the scenario: as many samples as its steps (or fewer, for a stopped run).
+    """
+    from .simulation import Result
+
+    run_dir = pathlib.Path(run_dir)
+    trace_path, summary_path = run_dir / "trace.csv", run_dir / "summary.json"
+    if not trace_path.is_file() or not summary_path.is_file():
+        raise RunFolderError(str(run_dir), "is not a run folder (needs trace.csv and summary.json)")
+    try:
+        summary = json.loads(summary_path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise RunFolderError(str(summary_path), f"is not valid JSON: {exc}") from None
+    if not isinstance(summary, dict):
+        raise RunFolderError(str(summary_path), "is not a JSON object")
+    columns = read_trace(trace_path)
+    sc, source = run_scenario(run_dir, summary, scenario)
+    rows = len(columns.get("t", ()))
+    steps = summary.get("steps")
+    every = sc.sim.record_every
+    expect = sc.sim.steps // every + 1 + (1 if sc.sim.steps % every else 0)
+    if (not isinstance(steps, int) or (every == 1 and steps + 1 != rows)
+            or (summary.get("status") == "ok" and (steps != sc.sim.steps or rows != expect))):
+        raise RunFolderError(str(run_dir), f"its trace ({rows} samples) does not fit the scenario ({source}: "
+                                           f"{sc.sim.steps} steps): pass the run's scenario with --scenario")
+    return Result(scenario=sc, columns=columns, summary=summary_object(summary, sc)), summary, source
