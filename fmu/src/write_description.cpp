@@ -29,7 +29,7 @@ std::string xml(const std::string& s) {
     return out;
 }
 
-/// SI exponents of a unit written as in the description table ("N·m·s/rad", "kg·m²·s/rad² per
+/// SI exponents of a unit written as in the description table ("N·m·s/rad", "N·m·s²/rad³", "kg·m² per
 /// (N·m)", "1/s"); false when a factor is not an SI unit (counts/rev, samples).
 bool base_unit(std::string u, std::map<std::string, int>& exp) {
     int sign = 1;

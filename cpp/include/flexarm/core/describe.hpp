@@ -154,9 +154,9 @@ void describe(S& sc, Visitor&& v) {
             "0: continuous control, evaluated in every RK4 stage. > 0: sampled control at this period (a whole multiple of sim.dt) with zero-order hold; the estimates then advance once per sample."}, sc.controller.sample_period);
     v(Field{"controller", "delay_samples", Kind::integer, Rule::nonnegative, "samples", true, "",
             "Whole samples between a measurement and the command it produces (needs sample_period > 0)."}, sc.controller.delay_samples);
-    v(Field{"adaptation", "gamma_J", Kind::number, Rule::nonnegative, "kg·m²·s/rad² per (N·m)", false, "",
+    v(Field{"adaptation", "gamma_J", Kind::number, Rule::nonnegative, "kg·m²·s²/rad²", false, "",
             "Adaptation gain of J_hat (0 freezes the estimate)."}, sc.adaptation.gamma_J);
-    v(Field{"adaptation", "gamma_b", Kind::number, Rule::nonnegative, "N·m·s²/rad² per (N·m)", false, "",
+    v(Field{"adaptation", "gamma_b", Kind::number, Rule::nonnegative, "N·m·s²/rad³", false, "",
             "Adaptation gain of b_hat (0 freezes the estimate)."}, sc.adaptation.gamma_b);
     v(Field{"adaptation", "J_bounds", Kind::bounds, Rule::positive, "kg·m²", false, "",
             "[min, max] projection interval of J_hat; 0 < min <= max."}, Bounds<D>{sc.adaptation.J_min, sc.adaptation.J_max});
