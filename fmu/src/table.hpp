@@ -40,6 +40,18 @@ inline void require_kind(const std::string& key, const std::string& value, const
 /// The dotted key of a table row.
 inline std::string key_of(const Field& f) { return *f.section ? std::string(f.section) + "." + f.key : std::string(f.key); }
 
+/// Whether a row is an FMU parameter. Not: sim.record_every (an FMU records nothing; the master
+/// samples it) and the stiffness estimate (adaptation.stiffness, gamma_K, stiffness_filter), which
+/// adds states that only simulate()'s continuous loop integrates.
+inline bool fmu_parameter(const Field& f) {
+    static const char* const skipped[] = {"sim.record_every", "adaptation.stiffness", "adaptation.gamma_K",
+                                          "adaptation.stiffness_filter"};
+    const std::string key = key_of(f);
+    for (const char* k : skipped)
+        if (key == k) return false;
+    return true;
+}
+
 /// Splits "rad, rad/s, rad, rad/s" into its entries.
 inline std::vector<std::string> split_units(const std::string& u) {
     std::vector<std::string> out;
@@ -66,7 +78,7 @@ public:
     void add_table(Uses&& uses, const OrPlant& or_plant) {
         describe(sc_, [&](const Field& f, auto&& field) {
             using T = std::decay_t<decltype(field)>;
-            if (f.kind == Kind::text || !one_joint_section(f) || !uses(f)) return;
+            if (f.kind == Kind::text || !one_joint_section(f) || !fmu_parameter(f) || !uses(f)) return;
             const std::string key = key_of(f);
             if constexpr (std::is_same_v<T, double>) {
                 add_real(key, f.unit, f.doc, &field);

@@ -14,6 +14,10 @@ FMI3_TYPES = {"Float64": "Real", "Int64": "Integer"}
 # The sections of plant.kind = flexible_joint_1, the kind the FMUs run.
 ONE_JOINT_SECTIONS = {"plant", "controller", "adaptation", "initial", "reference", "actuator", "disturbance", "sensing", "sim",
                       "limits"}
+# Rows the closed-loop FMU leaves out (fmu/src/table.hpp, fmu_parameter): t_final is the master's,
+# an FMU records no trace, and the stiffness estimate adds states only simulate() integrates.
+NOT_PARAMETERS = {"sim.t_final", "sim.record_every", "adaptation.stiffness", "adaptation.gamma_K",
+                  "adaptation.stiffness_filter"}
 COLUMNS = ["q", "theta", "J_hat", "b_hat", "q_dot", "theta_dot", "q_ref", "error", "filtered_error", "elastic_torque",
            "desired_torque", "motor_torque"]
 
@@ -68,7 +72,7 @@ def test_validates_without_messages(fmu):
 
 def test_parameters_are_the_description_table(fmu):
     md, params = parameters_of(fmu_path(fmu))
-    want = expected_parameters(lambda name: name != "sim.t_final")
+    want = expected_parameters(lambda name: name not in NOT_PARAMETERS)
     assert set(params) == set(want)
     plant_defaults = {k: v["default"] for k, v in schema()["properties"]["plant"]["properties"].items()}
     for name, (type_, start, unit) in want.items():

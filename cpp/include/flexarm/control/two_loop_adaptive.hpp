@@ -53,17 +53,18 @@ struct ControlOutput {
     TwoLoopAdaptive::State rate{TwoLoopAdaptive::State::Zero()};  ///< projected a_hat' (before any freeze)
 };
 
-/// (model, q_d(t), measurement, a_hat[2]) => (signals, u, projected a_hat').
-inline void control(const TwoLoopAdaptive& c, const ReferenceSample& r, const Measurement& m, const TwoLoopAdaptive::State& a_hat,
-                    ControlOutput& out) {
+/// (model, the stiffness the law uses, q_d(t), measurement, a_hat[2]) => (signals, u, projected a_hat').
+/// K is the model's c.K, or an on-line estimate (control/stiffness_estimator.hpp).
+inline void control(const TwoLoopAdaptive& c, double K, const ReferenceSample& r, const Measurement& m,
+                    const TwoLoopAdaptive::State& a_hat, ControlOutput& out) {
     out.error = m.q - r.q;
     const double e_dot = m.q_dot - r.q_dot;
     out.q_dot_r = r.q_dot - c.lambda * out.error;
     out.q_ddot_r = r.q_ddot - c.lambda * e_dot;
     out.filtered_error = m.q_dot - out.q_dot_r;
-    const double tau_s = c.K * (m.theta - m.q);
+    const double tau_s = K * (m.theta - m.q);
     out.desired_torque = a_hat[0] * out.q_ddot_r + a_hat[1] * out.q_dot_r - c.k_s * out.filtered_error;
-    out.theta_d = m.q + out.desired_torque / c.K;
+    out.theta_d = m.q + out.desired_torque / K;
     out.motor_torque = tau_s - c.k_pm * (m.theta - out.theta_d) - c.k_dm * (m.theta_dot - out.q_dot_r);
     if (c.feedforward) out.motor_torque += c.J_m * out.q_ddot_r + c.b_m * out.q_dot_r;
     const double s = out.filtered_error;
@@ -74,6 +75,12 @@ inline void control(const TwoLoopAdaptive& c, const ReferenceSample& r, const Me
         out.rate[1] -= c.sigma * c.gamma_b * (a_hat[1] - c.b_0);
     }
     project_rate(c.box, a_hat, out.rate);
+}
+
+/// (model, q_d(t), measurement, a_hat[2]) => (signals, u, projected a_hat') with the model's K.
+inline void control(const TwoLoopAdaptive& c, const ReferenceSample& r, const Measurement& m, const TwoLoopAdaptive::State& a_hat,
+                    ControlOutput& out) {
+    control(c, c.K, r, m, a_hat, out);
 }
 
 /// (model, a_hat[2]) => a_hat clamped into the box, after every continuous step.

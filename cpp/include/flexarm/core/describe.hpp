@@ -172,6 +172,12 @@ void describe(S& sc, Visitor&& v) {
             "a_0 for b_hat: the value leakage pulls toward."}, sc.adaptation.b_nominal);
     v(Field{"adaptation", "on_saturation", Kind::choice, Rule::any, "", true, "freeze|continue",
             "What the estimates do while the actuator saturates: freeze (hold them) or continue (adapt as if unsaturated)."}, sc.adaptation.on_saturation);
+    v(Field{"adaptation", "stiffness", Kind::choice, Rule::any, "", true, "known|estimate",
+            "known: the law uses the controller's K (controller.stiffness). estimate: K_hat from the motor side, K_hat' = gamma_K phi (y_f - K_hat phi) / (1 + phi^2) with phi = H[theta - q], y_f = H[u] - J_m H[theta''] - b_m H[theta'], H = a/(s + a), from the controller's K; used in theta_d and the servo (continuous control, one joint)."}, sc.adaptation.stiffness);
+    v(Field{"adaptation", "gamma_K", Kind::number, Rule::nonnegative, "1/(s·rad²)", true, "",
+            "Gain of the stiffness estimate (adaptation.stiffness = estimate)."}, sc.adaptation.gamma_K);
+    v(Field{"adaptation", "stiffness_filter", Kind::number, Rule::positive, "rad/s", true, "",
+            "Corner a of the filter H(s) = a/(s + a) of the stiffness estimate."}, sc.adaptation.stiffness_filter);
     v(Field{"initial", "J_hat", Kind::number, Rule::any, "kg·m²", false, "",
             "Initial link-inertia estimate; must lie in adaptation.J_bounds."}, sc.initial.J_hat);
     v(Field{"initial", "b_hat", Kind::number, Rule::any, "N·m·s/rad", false, "",

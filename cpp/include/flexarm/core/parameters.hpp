@@ -63,6 +63,9 @@ struct AdaptationParameters {
     double J_nominal{0.18};  ///< a_0 of J_hat [kg·m²]
     double b_nominal{0.02};  ///< a_0 of b_hat [N·m·s/rad]
     std::string on_saturation{"freeze"};
+    std::string stiffness{"known"};  ///< "known": the law uses the model's K; "estimate": K_hat on line
+    double gamma_K{2.0e4};           ///< [1/(s·rad²)] gain of the K_hat law
+    double stiffness_filter{20.0};   ///< a of H(s) = a/(s + a) [rad/s]
 };
 
 /// [initial] [q, q', theta, theta'] and the two estimates at t = 0.

@@ -139,6 +139,12 @@ inline void Scenario::validate() const {
     if (limits.max_deflection > 0.0 && d0 > limits.max_deflection)
         throw ValidationError("limits.max_deflection", "is exceeded by initial.state (|theta - q| = " + show(d0) + ")");
 
+    if (adaptation.stiffness == "estimate") {
+        if (plant.kind != "flexible_joint_1")
+            throw ValidationError("adaptation.stiffness", "estimate is for the one-joint plant (plant.kind = flexible_joint_1)");
+        if (controller.sample_period > 0.0)
+            throw ValidationError("adaptation.stiffness", "estimate needs continuous control (controller.sample_period = 0)");
+    }
     const double T = controller.sample_period;
     if (T > 0.0) {
         if (!whole_multiple(T, sim.dt))

@@ -154,7 +154,8 @@ inline std::vector<std::pair<std::string, std::string>> run_warnings(const Scena
 
 /// Whether a scenario takes the trace-free continuous path (else simulate() or the sampled loop).
 inline bool continuous_summary_path(const Scenario& sc, const BatchOptions& opt) {
-    return !opt.keep_traces && sc.plant.kind == "flexible_joint_1" && !(sc.controller.sample_period > 0.0);
+    return !opt.keep_traces && sc.plant.kind == "flexible_joint_1" && !(sc.controller.sample_period > 0.0) &&
+           sc.adaptation.stiffness != "estimate";
 }
 
 inline Result invalid_result(const ValidationError& e) {
@@ -170,7 +171,8 @@ inline Result run_one(const Scenario& sc, const BatchOptions& opt) {
     Result res;
     try {
         sc.validate();
-        if (opt.keep_traces || sc.plant.kind != "flexible_joint_1") {  // other plant kinds: simulate() itself
+        // Other plant kinds and the stiffness estimate: simulate() itself.
+        if (opt.keep_traces || sc.plant.kind != "flexible_joint_1" || sc.adaptation.stiffness == "estimate") {
             res = simulate(sc);
             if (!opt.keep_traces) res.trace = Trace{};
             return res;

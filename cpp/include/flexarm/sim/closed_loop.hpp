@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "../actuator/saturation.hpp"
+#include "../control/stiffness_estimator.hpp"
 #include "../control/two_loop_adaptive.hpp"
 #include "../core/parameters.hpp"
 #include "../plant/disturbance.hpp"
@@ -47,12 +48,16 @@ struct LoopModel {
     long long delay;             ///< whole samples
     double sample_period;        ///< T = m dt [s]
     State initial;               ///< [q, q', theta, theta', J_hat, b_hat] at t = 0
+    bool estimate_stiffness;     ///< adaptation.stiffness = "estimate": K_hat replaces the model's K
+    StiffnessEstimator estimator;
 
     explicit LoopModel(const Scenario& sc)
         : plant(sc.plant), controller(sc.controller, sc.adaptation, sc.plant), actuator(sc.actuator), sensor(sc.sensing),
           disturbance(sc.disturbance), disturbed(!is_zero(sc.disturbance.link) || !is_zero(sc.disturbance.motor)),
           reference(sc.reference), limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every), steps_per_sample(sc.steps_per_sample()),
-          delay(sc.controller.delay_samples), sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt) {
+          delay(sc.controller.delay_samples), sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt),
+          estimate_stiffness(sc.adaptation.stiffness == "estimate"),
+          estimator{sc.adaptation.gamma_K, sc.adaptation.stiffness_filter, controller.J_m, controller.b_m, sc.initial.state[3]} {
         const auto& s0 = sc.initial.state;
         initial << s0[0], s0[1], s0[2], s0[3], sc.initial.J_hat, sc.initial.b_hat;
     }
@@ -72,6 +77,7 @@ struct LoopSignals {
     std::size_t applied_torque{kNoSlot}, saturated{kNoSlot};
     std::size_t q_measured{kNoSlot}, q_dot_measured{kNoSlot}, theta_measured{kNoSlot}, theta_dot_measured{kNoSlot};
     std::size_t d_link{kNoSlot}, d_motor{kNoSlot};
+    std::size_t K_hat{kNoSlot};
 
     explicit LoopSignals(const LoopModel& L)
         : t(layout.add("t", "s")), q_ref(layout.add("q_ref", "rad")), error(layout.add("error", "rad")), plant(layout), controller(layout) {
@@ -87,6 +93,7 @@ struct LoopSignals {
             d_link = layout.add("d_link", "N·m");
             d_motor = layout.add("d_motor", "N·m");
         }
+        if (L.estimate_stiffness) K_hat = layout.add("K_hat", "N·m/rad");
     }
     void put(std::size_t slot, double v, double* sig) const {
         if (slot != kNoSlot) sig[slot] = v;
@@ -110,6 +117,17 @@ inline PlantInput disturbance_input(const LoopModel& L, double t, double u) {
     return in;
 }
 
+/// The controller's and actuator's signals at one evaluation.
+inline void write_loop_signals(const LoopSignals& S, const TwoLoopAdaptive::State& a_hat, const ControlOutput& c, double u, bool sat,
+                               const Measurement& m, const PlantInput& in, double* sig) {
+    S.controller.write(a_hat, c, sig);
+    S.put(S.applied_torque, u, sig);
+    S.put(S.saturated, sat ? 1.0 : 0.0, sig);
+    S.write_measurement(m, sig);
+    S.put(S.d_link, in.d_link, sig);
+    S.put(S.d_motor, in.d_motor, sig);
+}
+
 /// (loop, t, q_d(t), X[6]) => X'[6] under continuous control. When `sig` is given it receives the
 /// signals at (t, X); `saturated_out` whether the command saturates there.
 inline void loop_derivative(const LoopModel& L, const LoopSignals& S, double t, const ReferenceSample& r, const LoopModel::State& X,
@@ -127,15 +145,64 @@ inline void loop_derivative(const LoopModel& L, const LoopSignals& S, double t, 
     plant_derivative(L.plant, xp, in, xpdot);
     Xdot.template head<4>() = xpdot;
     Xdot.template tail<2>() = c.rate;
-    if (sig) {
-        S.controller.write(a_hat, c, sig);
-        S.put(S.applied_torque, u, sig);
-        S.put(S.saturated, sat ? 1.0 : 0.0, sig);
-        S.write_measurement(m, sig);
-        S.put(S.d_link, in.d_link, sig);
-        S.put(S.d_motor, in.d_motor, sig);
-    }
+    if (sig) write_loop_signals(S, a_hat, c, u, sat, m, in, sig);
     if (saturated_out) *saturated_out = sat;
 }
+
+/// The continuous loop as simulate_continuous() steps it: X = [q, q', theta, theta', J_hat, b_hat].
+struct ContinuousLoop {
+    using State = LoopModel::State;
+    const LoopModel& L;
+    const LoopSignals& S;
+    State initial() const { return L.initial; }
+    void derivative(double t, const ReferenceSample& r, const State& x, State& xdot, double* sig) const {
+        loop_derivative(L, S, t, r, x, xdot, sig);
+    }
+    void post_step(State& x) const {
+        auto a_hat = x.template tail<2>();
+        clamp_into(L.controller.box, a_hat);
+    }
+};
+
+/// The continuous loop with the stiffness estimate (adaptation.stiffness = "estimate"):
+/// X = [q, q', theta, theta', J_hat, b_hat, K_hat, H[u], H[theta'], H[theta - q]].
+struct StiffnessEstimatingLoop {
+    static constexpr int nx = LoopModel::nx + StiffnessEstimator::nx;
+    using State = Eigen::Matrix<double, nx, 1>;
+    const LoopModel& L;
+    const LoopSignals& S;
+    State initial() const {
+        State x;
+        x << L.initial, L.estimator.initial(L.controller.K);
+        return x;
+    }
+    void derivative(double t, const ReferenceSample& r, const State& X, State& Xdot, double* sig) const {
+        const FlexibleJoint1::State xp = X.template head<4>();
+        const TwoLoopAdaptive::State a_hat = X.template segment<2>(4);
+        const StiffnessEstimator::State e = X.template tail<StiffnessEstimator::nx>();
+        const Measurement m = measure_continuous(L.sensor, xp);
+        ControlOutput c;
+        control(L.controller, e[StiffnessEstimator::kKHat], r, m, a_hat, c);
+        const double u = apply_actuator(L.actuator, c.motor_torque);
+        const bool sat = saturates(L.actuator, c.motor_torque);
+        if (sat && L.controller.freeze_on_saturation) c.rate.setZero();
+        const PlantInput in = disturbance_input(L, t, u);
+        FlexibleJoint1::State xpdot;
+        plant_derivative(L.plant, xp, in, xpdot);
+        StiffnessEstimator::State edot;
+        L.estimator.derivative(t, e, u, m.theta_dot, m.theta - m.q, edot);
+        Xdot.template head<4>() = xpdot;
+        Xdot.template segment<2>(4) = c.rate;
+        Xdot.template tail<StiffnessEstimator::nx>() = edot;
+        if (sig) {
+            write_loop_signals(S, a_hat, c, u, sat, m, in, sig);
+            S.put(S.K_hat, e[StiffnessEstimator::kKHat], sig);
+        }
+    }
+    void post_step(State& x) const {
+        auto a_hat = x.template segment<2>(4);
+        clamp_into(L.controller.box, a_hat);
+    }
+};
 
 }  // namespace flexarm

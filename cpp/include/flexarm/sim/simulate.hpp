@@ -96,18 +96,21 @@ const char* check_stop(const std::vector<const StopRule*>& rules, const Limits& 
 
 }  // namespace detail
 
-/// Continuous control (the golden semantics). All memory is allocated before the first step.
-inline Result simulate_continuous(const LoopModel& L) {
-    using X = LoopModel::State;
+namespace detail {
+
+/// Continuous control over a loop kind (ContinuousLoop, StiffnessEstimatingLoop): the golden
+/// semantics. All memory is allocated before the first step.
+template <typename Loop>
+Result run_continuous(const LoopModel& L, const LoopSignals& S, const Loop& loop) {
+    using X = typename Loop::State;
     const long long n = L.steps;
     const double dt = L.dt;
-    const LoopSignals S(L);
     Recorder rec(S.layout, static_cast<std::size_t>(n + 1), L.record_every);
-    const detail::SummaryTracks tracks = detail::track_summary(rec, S.layout);
+    const SummaryTracks tracks = track_summary(rec, S.layout);
     std::vector<double> sig(S.layout.size(), 0.0);
     const auto rules = active_stop_rules(L.limits);
     Rk4Data<X> w;
-    X x = L.initial, next, xd;
+    X x = loop.initial(), next, xd;
     Result res;
     Summary& sm = res.summary;
     sm.stop_time = static_cast<double>(n) * dt;
@@ -118,7 +121,7 @@ inline Result simulate_continuous(const LoopModel& L) {
     ReferenceSample r0 = grid.at(0), rh, r1;
     auto f = [&](int stage, double t, const X& xs, X& xdot) {
         const ReferenceSample& r = stage == 0 ? r0 : (stage == 3 ? r1 : rh);
-        loop_derivative(L, S, t, r, xs, xdot, stage == 0 ? sig.data() : nullptr);
+        loop.derivative(t, r, xs, xdot, stage == 0 ? sig.data() : nullptr);
     };
     auto record = [&](long long k, double t, const X& xk, const ReferenceSample& r) {
         sig[S.t] = t;
@@ -133,11 +136,10 @@ inline Result simulate_continuous(const LoopModel& L) {
         rh = grid.at(2 * k + 1);
         r1 = grid.at(2 * k + 2);
         rk4_step(f, t, x, dt, w, next);
-        auto a_hat = next.template tail<2>();
-        clamp_into(L.controller.box, a_hat);
+        loop.post_step(next);
         record(k, t, x, r0);
         const char* reason = nullptr;
-        if (const char* status = detail::check_stop(rules, L.limits, L, next, next.template head<4>(), &reason)) {
+        if (const char* status = check_stop(rules, L.limits, L, next, next.template head<4>(), &reason)) {
             sm.status = status;
             sm.reason = reason;
             sm.stop_time = static_cast<double>(k + 1) * dt;
@@ -150,12 +152,21 @@ inline Result simulate_continuous(const LoopModel& L) {
         // The last sample's controller signals need one more evaluation at (t_N, x_N).
         const double t = static_cast<double>(n) * dt;
         r0 = grid.at(2 * n);
-        loop_derivative(L, S, t, r0, x, xd, sig.data());
+        loop.derivative(t, r0, x, xd, sig.data());
         record(n, t, x, r0);
     }
     res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    detail::finish_summary(sm, rec, tracks, res.trace, last);
+    finish_summary(sm, rec, tracks, res.trace, last);
     return res;
+}
+
+}  // namespace detail
+
+/// Continuous control (the golden semantics), with the model's K or the stiffness estimate.
+inline Result simulate_continuous(const LoopModel& L) {
+    const LoopSignals S(L);
+    if (L.estimate_stiffness) return detail::run_continuous(L, S, StiffnessEstimatingLoop{L, S});
+    return detail::run_continuous(L, S, ContinuousLoop{L, S});
 }
 
 /// What an outside controller may report at a sample, recorded in the trace (NaN = not given).
