@@ -2,7 +2,7 @@ function rc = flexarm_cli(varargin)
 %FLEXARM_CLI  The command line of spec/CLI.md; returns the exit status.
 %   RC = FLEXARM_CLI('run', [SCENARIO], '--set', 'KEY=VALUE', ..., '--out', DIR, ...
 %                    '--backend', 'auto'|'oct'|'mex'|'m', '--plot', '--no-plots')
-%   RC = FLEXARM_CLI('scenario', 'list' | 'show' [SCENARIO] | 'validate' SCENARIO)
+%   RC = FLEXARM_CLI('scenario', 'list' | 'show' [SCENARIO] | 'validate' SCENARIO ..., '--set', 'KEY=VALUE', ...)
 %   RC = FLEXARM_CLI('--help')
 %   SCENARIO is a .json file or the name of a built-in scenario (spec/scenarios/json);
 %   none means benchmark. Each --set overrides one key (KEY=VALUE, the value read as a

@@ -6,6 +6,10 @@
      FLEXARM_COMMAND       run, show or validate
      FLEXARM_SCENARIO      the JSON file to read ("" for the embedded benchmark)
      FLEXARM_LABEL         SCENARIO as the user wrote it (for "SCENARIO: valid")
+     FLEXARM_COUNT         validate of several scenarios: how many (else 1), then for each i
+                           FLEXARM_LABEL_i (as written), FLEXARM_SCENARIO_i (the file) and
+                           FLEXARM_PRECHECK_i (the wrapper's message for a file that failed its
+                           checks, else ""); one line each goes to stdout
      FLEXARM_NSET, FLEXARM_SET_1, ...   the --set arguments, KEY=VALUE
      FLEXARM_OUT           --out DIR ("" for out/<scenario name>)
      FLEXARM_TMP_SUFFIX    the random part of the temporary folder's name
@@ -25,7 +29,10 @@ Get[FileNameJoin[{$cliDir, "FlexArm.wl"}]];
 
 env[name_String] := With[{v = Environment[name]}, If[StringQ[v], v, ""]];
 
-cliErr[s_String] := WriteString["stderr", "flexarm: " <> s <> "\n"];
+(* a message is one line: a line break in it (a key may hold one) becomes a space *)
+oneLine[s_String] := StringReplace[s, {"\r\n" -> " ", "\n" -> " ", "\r" -> " "}];
+
+cliErr[s_String] := WriteString["stderr", "flexarm: " <> oneLine[s] <> "\n"];
 
 writeText[file_String, text_String] :=
   If[file =!= "",
@@ -54,19 +61,48 @@ checkOutDir[dir_String] :=
           StringRiffle[Map[FileNameTake, Take[others, Min[3, Length[others]]]], ", "] <>
           If[Length[others] > 3, ", ...", ""] <> "); give another --out DIR"]]]];
 
+(* the --set arguments, each read once: {{key, value} or $Failed, its error or ""} *)
+readSets[n_] :=
+  Table[With[{r = ($FlexArmLastError = ""; FlexArmSetRule[env["FLEXARM_SET_" <> ToString[i]]])},
+      {r, If[r === $Failed, $FlexArmLastError, ""]}],
+    {i, If[IntegerQ[n], n, 0]}];
+
+(* the scenario of a JSON file ("" for the embedded benchmark) with the --set rules applied (in
+   order; the last of one key wins) and validated: the scenario, or $Failed with the reason in
+   $FlexArmLastError *)
+loadScenario[file_String, sets_List] :=
+  Module[{overlay = If[file === "", {}, Quiet[FlexArmScenarioFromJSON[file]]],
+          failed = Select[sets, #[[2]] =!= "" &]},
+    Which[
+      overlay === $Failed, $Failed,
+      failed =!= {}, $FlexArmLastError = failed[[1, 2]]; $Failed,
+      sets === {}, Quiet[FlexArmScenario[overlay]],
+      True, Quiet[FlexArmSet[overlay, Map[#[[1, 1]] -> #[[1, 2]] &, sets]]]]];
+
+(* scenario validate of several: one line each, "LABEL: valid" or "LABEL: invalid: KEY: RULE";
+   2 if any is invalid *)
+validateEach[n_Integer, sets_List] :=
+  Module[{code = 0, label, pre, line},
+    Do[
+      label = env["FLEXARM_LABEL_" <> ToString[i]];
+      pre = env["FLEXARM_PRECHECK_" <> ToString[i]];
+      line = Which[
+        pre =!= "", code = 2; label <> ": invalid: " <> pre,
+        loadScenario[env["FLEXARM_SCENARIO_" <> ToString[i]], sets] === $Failed,
+          code = 2; label <> ": invalid: " <> $FlexArmLastError,
+        True, label <> ": valid"];
+      WriteString["stdout", oneLine[line] <> "\n"],
+      {i, n}];
+    code];
+
 cliMain[] := Catch[
   Module[{cmd = env["FLEXARM_COMMAND"], file = env["FLEXARM_SCENARIO"], label = env["FLEXARM_LABEL"],
-          nset = ToExpression[env["FLEXARM_NSET"]], sets, overlay, sc, out, parent, base, tmp, res,
-          sm, status, trace, summary},
-    (* the scenario: a JSON file, else the embedded benchmark *)
-    overlay = If[file === "", {}, Quiet[FlexArmScenarioFromJSON[file]]];
-    If[overlay === $Failed, invalid[$FlexArmLastError]];
+          count = ToExpression[env["FLEXARM_COUNT"]], sets = readSets[ToExpression[env["FLEXARM_NSET"]]],
+          sc, out, parent, base, tmp, res, sm, status, trace, summary},
+    If[cmd === "validate" && IntegerQ[count] && count > 1, exit[validateEach[count, sets]]];
 
-    (* overrides in order (the last of one key wins), then validation; nothing is written
-       before this passes *)
-    sets = Table[FlexArmSetRule[env["FLEXARM_SET_" <> ToString[i]]], {i, If[IntegerQ[nset], nset, 0]}];
-    Scan[If[# === $Failed, invalid[$FlexArmLastError]] &, sets];
-    sc = Quiet[If[sets === {}, FlexArmScenario[overlay], FlexArmSet[overlay, Map[#[[1]] -> #[[2]] &, sets]]]];
+    (* the scenario, the overrides, then validation; nothing is written before this passes *)
+    sc = loadScenario[file, sets];
     If[sc === $Failed, invalid[$FlexArmLastError]];
 
     Which[

@@ -1,6 +1,6 @@
 // flexarm-cpp: the command line of the C++ core, as spec/CLI.md says every flexarm tool behaves.
 //   flexarm-cpp run [SCENARIO] [--set KEY=VALUE ...] [--out DIR] [--no-plots]
-//   flexarm-cpp scenario list | show [SCENARIO] | validate SCENARIO   [--set KEY=VALUE ...]
+//   flexarm-cpp scenario list | show [SCENARIO] | validate SCENARIO [SCENARIO ...]   [--set KEY=VALUE ...]
 //   flexarm-cpp --help
 // Exit status: 0 ok, 1 environment failure, 2 invalid input or usage, 3 run stopped,
 // 130/143 interrupted by SIGINT/SIGTERM (output_folder.hpp says how nothing is left behind).
@@ -46,10 +46,12 @@ const char* kUsage =
     "usage: flexarm-cpp run [SCENARIO] [--set KEY=VALUE ...] [--out DIR] [--no-plots]\n"
     "       flexarm-cpp scenario list\n"
     "       flexarm-cpp scenario show [SCENARIO] [--set KEY=VALUE ...]\n"
-    "       flexarm-cpp scenario validate SCENARIO [--set KEY=VALUE ...]\n"
+    "       flexarm-cpp scenario validate SCENARIO [SCENARIO ...] [--set KEY=VALUE ...]\n"
     "       flexarm-cpp --help\n"
     "\n"
-    "SCENARIO         a .toml or .json file, or a built-in scenario name (default: benchmark)\n"
+    "SCENARIO         a .toml or .json file, or a built-in scenario name (default: benchmark);\n"
+    "                 validate takes several: one line each, 'SCENARIO: valid' or\n"
+    "                 'SCENARIO: invalid: KEY: RULE', exit 2 if any is invalid\n"
     "--set KEY=VALUE  override one key (plant.stiffness=10, sim.t_final=1, name=my_run);\n"
     "                 VALUE is read as a TOML value, else taken as a string\n"
     "--out DIR        output folder for trace.csv and summary.json (default: out/<scenario name>);\n"
@@ -63,6 +65,7 @@ enum class Command { run, list, show, validate };
 struct Args {
     Command command{Command::run};
     std::string scenario;  // empty: benchmark
+    std::vector<std::string> more;  // validate: the scenarios after the first
     std::string out_dir;
     std::vector<std::string> sets;
 };
@@ -125,9 +128,11 @@ Args parse_args(int argc, char** argv) {
     if (a.command != Command::run && !run_only.empty()) throw UsageError(run_only[0] + " is an option of run only");
     if (a.command == Command::list && (!a.sets.empty() || positional.size() > next))
         throw UsageError("scenario list takes no arguments");
-    if (positional.size() > next + 1)
+    if (a.command == Command::validate && positional.size() > next + 1)
+        a.more.assign(positional.begin() + static_cast<std::ptrdiff_t>(next) + 1, positional.end());
+    else if (positional.size() > next + 1)
         throw UsageError("more than one scenario given ('" + positional[next] + "', '" + positional[next + 1] + "')");
-    if (positional.size() == next + 1) a.scenario = positional[next];
+    if (positional.size() >= next + 1) a.scenario = positional[next];
     if (a.command == Command::validate && a.scenario.empty()) throw UsageError("scenario validate needs SCENARIO");
     return a;
 }
@@ -201,10 +206,19 @@ json scenario_document(const std::string& arg) {
     throw ValidationError(arg, "is neither a scenario file (.toml or .json) nor a built-in scenario (built-in: " + joined(builtin_names()) + ")");
 }
 
-flexarm::Scenario load(const Args& a) {
-    json doc = scenario_document(a.scenario);
-    for (const auto& s : a.sets) flexarm::cli::apply_set(doc, s);
+flexarm::Scenario load(const std::string& scenario, const std::vector<std::string>& sets) {
+    json doc = scenario_document(scenario);
+    for (const auto& s : sets) flexarm::cli::apply_set(doc, s);
     return flexarm::cli::scenario_from(doc);
+}
+
+flexarm::Scenario load(const Args& a) { return load(a.scenario, a.sets); }
+
+/// A message as one line: a line break in it becomes a space.
+std::string one_line(std::string line) {
+    for (char& c : line)
+        if (c == '\n' || c == '\r') c = ' ';
+    return line;
 }
 
 int finish_stdout(int status) {
@@ -221,6 +235,22 @@ int run(const Args& a) {
         if (names.empty()) throw std::runtime_error("the built-in scenarios are missing");
         for (const auto& n : names) std::printf("%s\n", n.c_str());
         return finish_stdout(kExitOk);
+    }
+    if (a.command == Command::validate && !a.more.empty()) {
+        // several scenarios (spec/CLI.md): one line each on stdout, exit 2 if any is invalid
+        std::vector<std::string> all{a.scenario};
+        all.insert(all.end(), a.more.begin(), a.more.end());
+        int status = kExitOk;
+        for (const auto& name : all) {
+            try {
+                (void)load(name, a.sets);
+                std::printf("%s\n", one_line(name + ": valid").c_str());
+            } catch (const ValidationError& e) {
+                std::printf("%s\n", one_line(name + ": invalid: " + e.what()).c_str());
+                status = kExitInvalid;
+            }
+        }
+        return finish_stdout(status);
     }
     const flexarm::Scenario sc = load(a);
     if (a.command == Command::show) {
@@ -268,10 +298,7 @@ int run(const Args& a) {
 
 /// Messages are one line on stderr (spec/CLI.md).
 void say(const std::string& message) {
-    std::string line = "flexarm-cpp: " + message;
-    for (char& c : line)
-        if (c == '\n' || c == '\r') c = ' ';
-    std::fprintf(stderr, "%s\n", line.c_str());
+    std::fprintf(stderr, "%s\n", one_line("flexarm-cpp: " + message).c_str());
 }
 
 }  // namespace

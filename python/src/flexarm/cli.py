@@ -3,7 +3,7 @@
     flexarm run [SCENARIO] [--set KEY=VALUE ...] [--out DIR] [--no-plots]
     flexarm scenario list
     flexarm scenario show [SCENARIO] [--set KEY=VALUE ...]
-    flexarm scenario validate SCENARIO [--set KEY=VALUE ...]
+    flexarm scenario validate SCENARIO [SCENARIO ...] [--set KEY=VALUE ...]
     flexarm describe [--schema]
     flexarm analyze [SCENARIO] ...       the lesson's analyses (flexarm.analysis)
     flexarm study NAME ...               a parameter study (flexarm.study)
@@ -73,8 +73,11 @@ def _parser() -> argparse.ArgumentParser:
     show = actions.add_parser("show", help="the resolved scenario as TOML", **common)
     show.add_argument("scenario", nargs="?", metavar="SCENARIO", help=scenario_help)
     show.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE", help=set_help)
-    validate = actions.add_parser("validate", help='exit 0 and "SCENARIO: valid", or exit 2 and the error', **common)
-    validate.add_argument("scenario", metavar="SCENARIO", help="scenario file (.toml or .json) or built-in name")
+    validate = actions.add_parser("validate", help='exit 0 and "SCENARIO: valid", or exit 2 and the error; with '
+                                  'several, one line each ("SCENARIO: valid" or "SCENARIO: invalid: KEY: RULE"), '
+                                  'exit 2 if any is invalid', **common)
+    validate.add_argument("scenario", metavar="SCENARIO", nargs="+",
+                          help="scenario file (.toml or .json) or built-in name; several are validated in turn")
     validate.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                           help=set_help)
 
@@ -212,6 +215,10 @@ def _scenario(args) -> int:
             desc = load_scenario(path).description
             print(f"{name:<16} {desc}")
         return EXIT_OK
+    if args.action == "validate" and len(args.scenario) > 1:
+        return _validate_each(args.scenario, args.overrides)
+    if args.action == "validate":
+        args.scenario = args.scenario[0]
     scenario = _load(args)
     if args.action == "show":
         print(_to_toml(scenario.to_dict()), end="")
@@ -221,8 +228,27 @@ def _scenario(args) -> int:
     return EXIT_OK
 
 
+def _validate_each(scenarios: Sequence[str], overrides: Sequence[str]) -> int:
+    """``scenario validate`` of several scenarios (spec/CLI.md): each read as ``run`` reads it, the
+    ``--set`` values applied to each; one line each on stdout; exit 2 if any is invalid."""
+    status = EXIT_OK
+    for name in scenarios:
+        try:
+            load_scenario(name, [parse_override(o) for o in overrides])
+        except ScenarioError as exc:
+            print(_one_line(f"{name}: invalid: {exc}"))
+            status = EXIT_INVALID
+        else:
+            print(_one_line(f"{name}: valid"))
+    return status
+
+
 def _dispatch(argv: Sequence[str] | None) -> int:
-    args = _parser().parse_args(argv)
+    args, extra = _parser().parse_known_args(argv)
+    if extra and getattr(args, "action", None) == "validate" and not any(x.startswith("-") for x in extra):
+        args.scenario += extra  # scenarios after a --set (argparse takes one run of positionals)
+    elif extra:
+        raise UsageError(f"unrecognized arguments: {' '.join(extra)}")
     if args.command is None:
         raise UsageError("needs a command: run, scenario, describe, analyze, study, sweep or report")
     if args.command == "describe":

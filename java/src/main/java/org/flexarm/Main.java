@@ -24,7 +24,7 @@ import java.util.Locale;
  * flexarm run [SCENARIO] [--set KEY=VALUE ...] [--out DIR] [--no-plots]
  * flexarm scenario list
  * flexarm scenario show [SCENARIO] [--set KEY=VALUE ...]
- * flexarm scenario validate SCENARIO [--set KEY=VALUE ...]
+ * flexarm scenario validate SCENARIO [SCENARIO ...] [--set KEY=VALUE ...]
  * flexarm --help | -h
  * </pre>
  *
@@ -44,11 +44,13 @@ public final class Main {
             "usage: flexarm run [SCENARIO] [--set KEY=VALUE ...] [--out DIR] [--no-plots]",
             "       flexarm scenario list",
             "       flexarm scenario show [SCENARIO] [--set KEY=VALUE ...]",
-            "       flexarm scenario validate SCENARIO [--set KEY=VALUE ...]",
+            "       flexarm scenario validate SCENARIO [SCENARIO ...] [--set KEY=VALUE ...]",
             "       flexarm --help",
             "",
             "SCENARIO         a .toml or .json file, or a built-in scenario name (see 'scenario list');",
-            "                 a file of that name wins; none means the built-in benchmark",
+            "                 a file of that name wins; none means the built-in benchmark; validate takes",
+            "                 several: one line each, 'SCENARIO: valid' or 'SCENARIO: invalid: KEY: RULE',",
+            "                 exit 2 if any is invalid",
             "--set KEY=VALUE  set one key before validation: SECTION.KEY or name/description; VALUE is",
             "                 a TOML value (10, 1e-3, [0.5, 0.2], \"text\", true) or else a bare string",
             "--out DIR        output folder for trace.csv and summary.json (default: out/<scenario name>);",
@@ -101,7 +103,7 @@ public final class Main {
     }
 
     /** The parsed arguments of a command. */
-    private record Options(String scenario, List<String> sets, String outDir) {
+    private record Options(String scenario, List<String> sets, String outDir, List<String> more) {
     }
 
     /** Which options a command takes. */
@@ -168,6 +170,7 @@ public final class Main {
         String scenario = null;
         String outDir = null;
         List<String> sets = new ArrayList<>();
+        List<String> more = new ArrayList<>();
         boolean optionsEnd = false;
         for (int i = 0; i < args.size(); i++) {
             String a = args.get(i);
@@ -191,6 +194,8 @@ public final class Main {
                 }
             } else if (scenario == null) {
                 scenario = a;
+            } else if (kind == Kind.VALIDATE) {
+                more.add(a);
             } else {
                 throw new UsageException("more than one scenario given ('" + scenario + "', '" + a + "')");
             }
@@ -198,7 +203,7 @@ public final class Main {
         if (kind == Kind.VALIDATE && scenario == null) {
             throw new UsageException("scenario validate: missing SCENARIO");
         }
-        return new Options(scenario, sets, outDir);
+        return new Options(scenario, sets, outDir, more);
     }
 
     private static String value(List<String> args, int i, String option, String what) {
@@ -242,7 +247,11 @@ public final class Main {
     }
 
     private Scenario load(Options options) {
-        return ScenarioLoader.fromTree(ScenarioLoader.withOverrides(scenarioTree(options.scenario()), options.sets()));
+        return load(options.scenario(), options.sets());
+    }
+
+    private Scenario load(String scenario, List<String> sets) {
+        return ScenarioLoader.fromTree(ScenarioLoader.withOverrides(scenarioTree(scenario), sets));
     }
 
     private int runCommand(Options options) throws IOException {
@@ -298,6 +307,23 @@ public final class Main {
     }
 
     private int validateCommand(Options options) {
+        if (!options.more().isEmpty()) {
+            // several scenarios (spec/CLI.md): one line each on stdout, exit 2 if any is invalid
+            List<String> all = new ArrayList<>();
+            all.add(options.scenario());
+            all.addAll(options.more());
+            int status = EXIT_OK;
+            for (String name : all) {
+                try {
+                    load(name, options.sets());
+                    out.println(oneLine(name + ": valid"));
+                } catch (ScenarioException e) {
+                    out.println(oneLine(name + ": invalid: " + e.getMessage()));
+                    status = EXIT_INVALID;
+                }
+            }
+            return status;
+        }
         load(options);
         out.println(options.scenario() + ": valid");
         return EXIT_OK;
