@@ -152,22 +152,28 @@ $maxSamples = 10000001;   (* spec/CLI.md: the trace is kept in memory, N + 1 sam
 
 (* ---- small helpers on rule lists (no associations: Mathics3 handles them only in part) ---- *)
 
-ruleListQ[x_] := ListQ[x] && (Length[x] == 0 || MatchQ[x, {(_String -> _) ..}]);
-objectQ[x_] := ListQ[x] && MatchQ[x, {(_String -> _) ...}];
+(* predicates by pattern: Mathics3 dispatches on a pattern about ten times faster than it
+   evaluates the same test written with && and || *)
+ruleListQ[{(_String -> _) ...}] := True;
+ruleListQ[_] := False;
+objectQ[{(_String -> _) ...}] := True;
+objectQ[_] := False;
 
 keyOf[Rule[k_, _]] := k;
 keyOf[_] := Null;
 
+(* Cases and Position on the rules themselves: several times faster under Mathics3 than a Map of
+   keyOf first (validating a scenario makes a few hundred lookups) *)
 getKey[rules_List, key_String] :=
-  Module[{pos = Position[Map[keyOf, rules], key, {1}]},
-    If[pos === {}, Missing["KeyAbsent", key], rules[[pos[[1, 1]], 2]]]];
+  Module[{hits = Cases[rules, HoldPattern[key -> v_] :> v, {1}]},
+    If[hits === {}, Missing["KeyAbsent", key], First[hits]]];
 getKey[_, key_String] := Missing["KeyAbsent", key];
 
-hasKey[rules_List, key_String] := MemberQ[Map[keyOf, rules], key];
+hasKey[rules_List, key_String] := MemberQ[rules, HoldPattern[key -> _]];
 hasKey[_, _] := False;
 
 setKey[rules_List, key_String, value_] :=
-  Module[{pos = Position[Map[keyOf, rules], key, {1}]},
+  Module[{pos = Position[rules, HoldPattern[key -> _], {1}]},
     If[pos === {}, Append[rules, Rule[key, value]],
       (* no Part assignment here: Mathics3 10 crashes assigning a Rule into a list of rules *)
       Join[Take[rules, pos[[1, 1]] - 1], {Rule[key, value]}, Drop[rules, pos[[1, 1]]]]]];
@@ -176,23 +182,30 @@ dotted[sec_String, key_String] := If[sec === "", key, sec <> "." <> key];
 
 splitKey[key_String] := StringSplit[key, "."];
 
-FlexArmGet[sc_, key_String] :=
-  Module[{parts = splitKey[key], v = sc},
-    Scan[Function[p, v = If[ListQ[v], getKey[v, p], Missing["KeyAbsent", key]]], parts];
-    v];
+FlexArmGet[sc_, key_String] := getPath[sc, splitKey[key], key];
+getPath[v_, {}, _] := v;
+getPath[v_List, {p_, rest___}, key_] := getPath[getKey[v, p], {rest}, key];
+getPath[_, {_, ___}, key_] := Missing["KeyAbsent", key];
 
 (* ---- defaults, overlay, resolution ---- *)
 
-FlexArmDefaultScenario[] :=
+(* computed once: every validation starts from it *)
+$defaultScenario =
   Join[
     Map[Rule[#[[2]], #[[4]]] &, Select[$schema, #[[1]] === "" &]],
     Map[Function[sec, Rule[sec, Map[Rule[#[[2]], #[[4]]] &, Select[$schema, #[[1]] === sec &]]]],
       $sections]];
+FlexArmDefaultScenario[] := $defaultScenario;
 
-numberQ[x_] := (Head[x] === Integer || Head[x] === Real);
-nonFiniteQ[x_] := MatchQ[x, _DirectedInfinity | Indeterminate | ComplexInfinity | Overflow[] | Underflow[]] ||
-  (Head[x] === Real && !(Abs[x] <= $MaxMachineNumber));
-finiteQ[x_] := numberQ[x] && Abs[x] <= $MaxMachineNumber;
+numberQ[_Integer] := True;
+numberQ[_Real] := True;
+numberQ[_] := False;
+nonFiniteQ[x_Real] := !(Abs[x] <= $MaxMachineNumber);
+nonFiniteQ[_DirectedInfinity | Indeterminate | ComplexInfinity | Overflow[] | Underflow[]] := True;
+nonFiniteQ[_] := False;
+finiteQ[x_Integer] := Abs[x] <= $MaxMachineNumber;
+finiteQ[x_Real] := Abs[x] <= $MaxMachineNumber;
+finiteQ[_] := False;
 
 (* ---- the core-v2 profile, read from the schema file ---- *)
 (* Keys marked "x-profile": "core" (on the key or on its whole section) are options that only the
@@ -231,9 +244,9 @@ $coreKeys = Block[{$IterationLimit = Infinity}, readCoreKeys[$schemaFile]];
 (* sections that hold core keys only (actuator, disturbance, sensing) *)
 $coreSections = Complement[Union[Map[First, $coreKeys]], Append[$sections, ""]];
 
-coreDefault[sec_String, key_String] :=
-  Module[{hit = Select[$coreKeys, #[[1]] === sec && #[[2]] === key &]},
-    If[hit === {}, Missing["NotCore"], hit[[1, 3]]]];
+(* the default of a core key, Missing["NotCore"] for any other: one definition per core key *)
+Scan[With[{sec = #[[1]], key = #[[2]], d = #[[3]]}, coreDefault[sec, key] = d] &, Reverse[$coreKeys]];
+coreDefault[_String, _String] := Missing["NotCore"];
 
 (* "exactly its default": the same string, or a number of the same value (an integer 0 for 0.0) *)
 atDefaultQ[v_, d_String] := v === d;
@@ -287,7 +300,13 @@ overlay[partial_] :=
       {out, Null}],
     "flexarm"];
 
-(* per-key type and range checks; gives Null or {key, rule} *)
+(* per-key type and range checks; gives Null or {key, rule}.  The first definitions pass the
+   common valid numbers and strings at once (under Mathics3 a pattern is much cheaper than the
+   general checks below, which give Null for these too) *)
+checkEntry[{_, _, "number", _, None}, v_Real] /; Abs[v] <= $MaxMachineNumber := Null;
+checkEntry[{_, _, "number", _, "pos"}, v_Real] /; 0 < v <= $MaxMachineNumber := Null;
+checkEntry[{_, _, "number", _, "nonneg"}, v_Real] /; 0 <= v <= $MaxMachineNumber := Null;
+checkEntry[{_, _, "string", _, None}, _String] := Null;
 checkEntry[{sec_, key_, type_, default_, constraint_}, value_] :=
   Module[{dk = dotted[sec, key]},
     Catch[
@@ -325,14 +344,16 @@ anyTrue[l_List, f_] := Or @@ Map[f, l];
 allTrue[l_List, f_] := And @@ Map[f, l];
 
 (* cross-field rules (x-rules), on a scenario whose entries passed checkEntry *)
-checkRules[sc_] :=
+(* VALS: the values of SC in the order of $schema (schemaValues) *)
+checkRules[sc_] := checkRules[sc, schemaValues[sc]];
+checkRules[sc_, vals_List] :=
   Catch[
-    Module[{jb = FlexArmGet[sc, "adaptation.J_bounds"], bb = FlexArmGet[sc, "adaptation.b_bounds"],
-            jh = FlexArmGet[sc, "initial.J_hat"], bh = FlexArmGet[sc, "initial.b_hat"],
-            amp = FlexArmGet[sc, "reference.amplitudes"], fr = FlexArmGet[sc, "reference.frequencies"],
-            ph = FlexArmGet[sc, "reference.phases"], dt = FlexArmGet[sc, "sim.dt"],
-            tf = FlexArmGet[sc, "sim.t_final"], md = FlexArmGet[sc, "limits.max_deflection"],
-            st = FlexArmGet[sc, "initial.state"], n, we},
+    Module[{jb = vals[[schemaAt["adaptation.J_bounds"]]], bb = vals[[schemaAt["adaptation.b_bounds"]]],
+            jh = vals[[schemaAt["initial.J_hat"]]], bh = vals[[schemaAt["initial.b_hat"]]],
+            amp = vals[[schemaAt["reference.amplitudes"]]], fr = vals[[schemaAt["reference.frequencies"]]],
+            ph = vals[[schemaAt["reference.phases"]]], dt = vals[[schemaAt["sim.dt"]]],
+            tf = vals[[schemaAt["sim.t_final"]]], md = vals[[schemaAt["limits.max_deflection"]]],
+            st = vals[[schemaAt["initial.state"]]], n, we},
       If[!(jb[[1]] > 0), Throw[{"adaptation.J_bounds", "min must be > 0"}, "r"]];
       If[!(jb[[1]] <= jb[[2]]), Throw[{"adaptation.J_bounds", "min must be <= max"}, "r"]];
       If[!(bb[[1]] >= 0), Throw[{"adaptation.b_bounds", "min must be >= 0"}, "r"]];
@@ -372,17 +393,30 @@ checkRules[sc_] :=
 
 fmt[x_] := FlexArmFormatNumber[N[x]];
 
+(* the values of a resolved scenario in the order of $schema: read off its entries when they are in
+   that order (an overlay of the defaults keeps it), else looked up one by one *)
+$schemaPaths = Map[{#[[1]], #[[2]]} &, $schema];
+(* schemaAt["sim.dt"]: the position of a dotted key in $schema *)
+Do[schemaAt[dotted[$schema[[i, 1]], $schema[[i, 2]]]] = i, {i, Length[$schema]}];
+schemaValues[sc_List] :=
+  Module[{entries = Quiet[Join[
+      Map[{"", #[[1]], #[[2]]} &, Take[sc, Min[2, Length[sc]]]],
+      Flatten[Map[Function[r, Map[{r[[1]], #[[1]], #[[2]]} &, r[[2]]]], Drop[sc, Min[2, Length[sc]]]], 1]]]},
+    If[ListQ[entries] && Length[entries] === Length[$schemaPaths] && entries[[All, {1, 2}]] === $schemaPaths,
+      entries[[All, 3]],
+      Map[FlexArmGet[sc, dotted[#[[1]], #[[2]]]] &, $schema]]];
+
 (* full validation of a partial scenario; gives {resolved, problem} *)
 validate[partial_] :=
-  Module[{ov = overlay[partial], sc, prob = Null},
+  Module[{ov = overlay[partial], sc, prob = Null, vals},
     sc = ov[[1]];
     If[ov[[2]] =!= Null, Return[{sc, ov[[2]]}]];
-    Scan[
-      Function[e,
-        If[prob === Null,
-          prob = checkEntry[e, FlexArmGet[sc, dotted[e[[1]], e[[2]]]]]]],
-      $schema];
-    If[prob === Null, prob = checkRules[sc]];
+    prob = Catch[
+      vals = schemaValues[sc];
+      MapThread[If[# =!= Null, Throw[#, "entry"]] &[checkEntry[#1, #2]] &, {$schema, vals}];
+      Null,
+      "entry"];
+    If[prob === Null, prob = checkRules[sc, vals]];
     {If[prob === Null, normalize[sc], sc], prob}];
 
 (* integers become reals, so that the arithmetic is machine arithmetic everywhere *)
