@@ -485,8 +485,20 @@ $tomlBin = RegularExpression["0b[01](_?[01])*"];
 
 FlexArmParseValue[text_String] :=
   Module[{s = StringTrim[text], r},
-    r = Catch[tomlValue[s], "toml"];
-    If[ListQ[r] && Length[r] == 2 && StringTrim[r[[2]]] === "", r[[1]], s]];
+    If[valueDepth[s] > $maxValueDepth,
+      {{}},   (* nested deeper than any key's value: a list of lists, which every key refuses *)
+      r = Catch[tomlValue[s], "toml"];
+      If[ListQ[r] && Length[r] == 2 && StringTrim[r[[2]]] === "", r[[1]], s]]];
+
+(* The parser recurses for each [ or { and Mathics3 stops a recursion at 200 levels of evaluation
+   (about 28 brackets), so a value nested deeper than $maxValueDepth is not parsed: no key takes a
+   list of lists. valueDepth gives the deepest nesting of brackets outside strings. *)
+$maxValueDepth = 8;
+valueDepth[s_String] :=
+  Module[{t = StringReplace[s, RegularExpression["\"(?:[^\"\\\\]|\\\\.)*\"|'[^']*'"] -> ""]},
+    If[Length[StringPosition[t, RegularExpression["[\\[{]"]]] <= $maxValueDepth, 0,
+      Max[Accumulate[Map[Which[# == 91 || # == 123, 1, # == 93 || # == 125, -1, True, 0] &,
+        ToCharacterCode[t]]]]]];
 
 tomlFail[] := Throw[$Failed, "toml"];
 
