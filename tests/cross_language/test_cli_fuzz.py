@@ -1,0 +1,409 @@
+"""Fuzzed scenario files and ``--set`` values through every command line (spec/CLI.md).
+
+The generators of python/tests/test_fuzz_reader.py (imported, not copied) write a few hundred JSON
+scenario files -- valid ones, and malformed, wrongly typed, out of range, duplicated, over-nested,
+overflowing, huge-integer and non-finite ones, and texts cut or corrupted after writing -- and each
+tool validates all of them in one process start, ``scenario validate FILE FILE ...``. Every file's
+line must be ``FILE: valid`` or ``FILE: invalid: MESSAGE`` naming a key (of the table, or of the
+document) or the file, and the five tools must agree on which files are valid: the C++ tool exactly
+as the Python one; Java, Octave and Wolfram (the one-joint profile) too, except that a file the
+Python tool accepts and that sets a key marked ``"x-profile": "core"`` away from its default is
+refused by them with the profile message of spec/SEMANTICS.md, naming a core key.
+
+Then a few dozen fuzzed ``--set KEY=VALUE`` values (fewer for Wolfram, whose interpreter takes
+seconds to start), one process each: the same outcomes and the same agreement.
+
+No tracebacks, crashes or hangs: each process has a timeout. The examples are derandomized (the
+same every run).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import importlib.util
+import json
+import pathlib
+import subprocess
+import sys
+import time
+
+import pytest
+
+from test_agreement import ALL, ROOT, SPEC, _cli
+
+pytest.importorskip("hypothesis")
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+def _load_generators():
+    path = ROOT / "python" / "tests" / "test_fuzz_reader.py"
+    spec = importlib.util.spec_from_file_location("flexarm_fuzz_generators", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look themselves up there
+    spec.loader.exec_module(module)
+    return module
+
+
+fz = _load_generators()
+
+CORE_PROFILE = {"python", "cpp"}
+PROFILE_RULE = "supported by the C++ and Python implementations only (this one runs the one-joint profile)"
+FILES = 300  # fuzzed scenario files, each through every tool
+SETS = {"python": 40, "cpp": 40, "java": 40, "octave": 30, "wolfram": 6}  # fuzzed --set values, one process each
+TIMEOUT = {"wolfram": 600}
+WORKERS = 2
+#: Seconds each tool took for the files and for its --set values (printed at the end with -s).
+TIMES: dict[str, dict[str, float]] = {}
+
+
+# --------------------------------------------------------------------------------------------
+# the schema's core keys and their defaults
+
+
+def _core_defaults() -> dict[str, object]:
+    schema = json.loads((SPEC / "schema" / "scenario.schema.json").read_text())
+    out: dict[str, object] = {}
+    for name, prop in schema["properties"].items():
+        if "properties" in prop:
+            whole = prop.get("x-profile") == "core"
+            for key, p in prop["properties"].items():
+                if whole or p.get("x-profile") == "core":
+                    out[f"{name}.{key}"] = p.get("default")
+        elif prop.get("x-profile") == "core":
+            out[name] = prop.get("default")
+    return out
+
+
+CORE = _core_defaults()
+CORE_SECTIONS = {k.partition(".")[0] for k in CORE} - {r["section"] for r in fz.TABLE if r["section"] and f"{r['section']}.{r['key']}" not in CORE}
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a is b
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return a == b
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return type(a) is type(b) and a == b
+
+
+def core_changes(data: dict) -> list[str]:
+    """The core keys a (parsed, valid) document sets away from their defaults."""
+    out = []
+    for section, value in data.items():
+        if isinstance(value, dict):
+            for key, v in value.items():
+                k = f"{section}.{key}"
+                if k in CORE and not _same(v, CORE[k]):
+                    out.append(k)
+        elif section in CORE and not _same(value, CORE[section]):
+            out.append(section)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# the files
+
+
+PROFILE_ROWS = {name: [r for r in rows if f"{name}.{r['key']}" not in CORE]
+                for name, rows in fz.ROWS.items() if name and name not in CORE_SECTIONS}
+PROFILE_ROWS = {k: v for k, v in PROFILE_ROWS.items() if v}
+CORE_ROWS = st.sampled_from([r for r in fz.TABLE if r["section"] and f"{r['section']}.{r['key']}" in CORE])
+NON_FINITE = st.sampled_from(["NaN", "Infinity", "-Infinity", "nan", "inf", "-inf", "1e400", "-1e999"])
+
+
+@st.composite
+def profile_documents(draw):
+    """A document of one-joint-profile keys only, valid in type (a value may still be out of range),
+    sometimes mutated like the reader fuzz's documents."""
+    entries: list = []
+    for key in fz.TOP_KEYS:
+        if draw(st.booleans()):
+            entries.append((key, draw(fz.VALID[key])))
+    for section in draw(st.lists(st.sampled_from(sorted(PROFILE_ROWS)), unique=True, max_size=5)):
+        chosen = draw(st.lists(st.sampled_from(PROFILE_ROWS[section]), unique_by=lambda r: r["key"], max_size=4))
+        entries.append((section, fz.Section(tuple((r["key"], draw(fz.VALID[fz._row_key(r)])) for r in chosen))))
+    doc = fz.Doc(entries)
+    if draw(st.integers(min_value=0, max_value=3)) == 0:
+        fz._mutate(draw, doc)
+    return doc
+
+
+def _non_finite(text: str, token: str, where: float) -> str:
+    """The text with one of its number literals replaced by a non-finite token."""
+    import re
+
+    spots = [m.span() for m in re.finditer(r"(?<=[:\[,] )-?[0-9][0-9.eE+-]*", text)]
+    if not spots:
+        return text.rstrip().rstrip("}") + (', ' if len(text) > 3 else '') + f'"plant": {{"stiffness": {token}}}}}\n'
+    a, b = spots[min(int(where * len(spots)), len(spots) - 1)]
+    return text[:a] + token + text[b:]
+
+
+@st.composite
+def scenario_texts(draw):
+    """(text, doc, known invalid) of one JSON file: the reader fuzz's documents and edits, documents
+    of profile keys only, and non-finite tokens put in place of a number."""
+    kind = draw(st.sampled_from(["fuzz", "fuzz", "profile", "profile", "core", "core", "non_finite"]))
+    if kind == "fuzz":
+        doc, edit = draw(fz.cases())
+        text, invalid = fz.render(doc, edit, "json", "")
+        return text, doc, invalid
+    doc = draw(profile_documents())
+    if kind == "core":  # and one core key, at a value of its type (its default now and then)
+        r = draw(CORE_ROWS)
+        value = draw(fz.VALID[fz._row_key(r)])
+        sections = [i for i, (k, v) in enumerate(doc.entries) if k == r["section"] and isinstance(v, fz.Section)]
+        if sections:
+            name, sec = doc.entries[sections[0]]
+            kept = tuple(e for e in sec.entries if e[0] != r["key"])
+            doc.entries[sections[0]] = (name, fz.Section(kept + ((r["key"], value),)))
+        else:
+            doc.entries.append((r["section"], fz.Section(((r["key"], value),))))
+    text, invalid = fz.json_text(doc), doc.invalid
+    if kind == "non_finite":
+        text, invalid = _non_finite(text, draw(NON_FINITE), draw(st.floats(0, 1))), True
+    return text, doc, invalid
+
+
+def _collect(strategy, n: int) -> list:
+    got: list = []
+
+    @fz.fuzz(n)
+    @given(strategy)
+    def collect(x):
+        got.append(x)
+
+    collect()
+    return got
+
+
+@pytest.fixture(scope="module")
+def sample(tmp_path_factory):
+    """FILES files in one folder: name -> (text, doc, known invalid, in-process outcome)."""
+    folder = tmp_path_factory.mktemp("cli_fuzz")
+    seen: set[str] = set()
+    files: dict[str, tuple] = {}
+    for text, doc, invalid in _collect(scenario_texts(), 3 * FILES)[FILES // 2:]:
+        if text in seen or len(files) >= FILES:
+            continue
+        seen.add(text)
+        name = f"f{len(files):03d}.json"
+        (folder / name).write_bytes(text.encode("utf-8", "surrogatepass"))
+        files[name] = (text, doc, invalid, fz.read_outcome(folder / name))
+    assert len(files) == FILES
+    return folder, files
+
+
+# --------------------------------------------------------------------------------------------
+# reading a tool's lines
+
+
+def _flat(s: str) -> str:
+    """A key or message as compared here: line breaks, tabs and runs of spaces as one space (the
+    tools show a line break in a key as a space, Python as an escape)."""
+    return " ".join(s.translate(str.maketrans("\t\r\n\x0b\x0c", "     ")).split(" ")).strip()
+
+
+def _shown(key: str) -> set[str]:
+    escaped = "".join(c if c.isprintable() else repr(c)[1:-1] for c in key)
+    return {_flat(key), _flat(escaped)}
+
+
+def names_a_key_or_file(message: str, name: str, text: str, doc) -> bool:
+    if name in message:
+        return True
+    keys = fz.KNOWN | fz.doc_keys(doc) | fz._reference_keys(text, "json")
+    flat = _flat(message)
+    if any(flat.startswith(s + ": ") for k in keys for s in _shown(k)):
+        return True
+    # a key as spelled in a text that was cut or corrupted after writing (escapes kept)
+    key = message.partition(": ")[0]
+    parts = [p for p in key.split(".") if p]
+    shown_text = _flat(text.encode("utf-8", "surrogatepass").decode("utf-8", "replace"))
+    return bool(parts) and all(_flat(p) in shown_text for p in parts)
+
+
+def _validate(impl: str, names: list[str], cwd: pathlib.Path) -> subprocess.CompletedProcess:
+    return subprocess.run(_cli(impl) + ["scenario", "validate", *names], cwd=cwd, capture_output=True,
+                          timeout=TIMEOUT.get(impl, 180))
+
+
+def lines_of(impl: str, folder: pathlib.Path, names: list[str]) -> dict[str, str]:
+    """name -> "valid" or the message, from one process (two for Wolfram, one a core)."""
+    chunks = [names[i::WORKERS] for i in range(WORKERS)] if impl == "wolfram" else [names]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=len(chunks)) as pool:
+        results = list(pool.map(lambda c: _validate(impl, c, folder), chunks))
+    out: dict[str, str] = {}
+    for chunk, p in zip(chunks, results):
+        stdout = p.stdout.decode("utf-8", "replace")
+        stderr = p.stderr.decode("utf-8", "replace")
+        assert p.returncode in (0, 2), f"{impl}: exit {p.returncode}\nstderr: {stderr[-2000:]}"
+        assert stderr == "", f"{impl}: wrote to stderr: {stderr[-2000:]}"
+        lines = stdout.split("\n")
+        assert lines[-1] == "" and len(lines) == len(chunk) + 1, f"{impl}: {len(lines) - 1} lines for {len(chunk)} files:\n{stdout[-3000:]}"
+        for name, line in zip(chunk, lines):
+            assert line.startswith(f"{name}: "), f"{impl}: line for {name}: {line!r}"
+            rest = line[len(name) + 2:]
+            assert rest == "valid" or rest.startswith("invalid: "), f"{impl}: {line!r}"
+            out[name] = "valid" if rest == "valid" else rest[len("invalid: "):]
+        assert p.returncode == (0 if all(out[n] == "valid" for n in chunk) else 2), f"{impl}: exit {p.returncode}"
+    return out
+
+
+@pytest.fixture(scope="module")
+def python_lines(sample):
+    folder, files = sample
+    t0 = time.monotonic()
+    got = lines_of("python", folder, sorted(files))
+    TIMES.setdefault("python", {})["files"] = time.monotonic() - t0
+    return got
+
+
+def _expected_valid(impl: str, python_valid: bool, changes: list[str]) -> bool:
+    return python_valid and (impl in CORE_PROFILE or not changes)
+
+
+@pytest.mark.parametrize("impl", ALL)
+def test_fuzzed_files_through_the_command_line(sample, python_lines, impl):
+    folder, files = sample
+    names = sorted(files)
+    if impl == "python":
+        got = python_lines
+    else:
+        t0 = time.monotonic()
+        got = lines_of(impl, folder, names)
+        TIMES.setdefault(impl, {})["files"] = time.monotonic() - t0
+    counts = {"valid": 0, "invalid": 0, "profile": 0}
+    for name in names:
+        text, doc, invalid, inproc = files[name]
+        what = f"{impl} {name}: {got[name][:400]!r}\n{text[:600]!r}"
+        p_valid = python_lines[name] == "valid"
+        if impl == "python":
+            assert p_valid == inproc.ok, f"python CLI and reader disagree: {what}"
+        if invalid:
+            assert got[name] != "valid", f"accepted a document that breaks a rule ({doc.reasons}): {what}"
+        changes = core_changes(json.loads(text)) if p_valid else []
+        want = _expected_valid(impl, p_valid, changes)
+        if want:
+            assert got[name] == "valid", f"refused, where the Python tool accepts it: {what}"
+            counts["valid"] += 1
+            continue
+        assert got[name] != "valid", f"accepted, where the Python tool refuses it{' (core keys ' + str(changes) + ')' if changes else ''}: {what}"
+        counts["invalid"] += 1
+        message = got[name]
+        assert names_a_key_or_file(message, name, text, doc), f"names neither a key nor the file: {what}"
+        if p_valid:  # refused for the profile only
+            counts["profile"] += 1
+            key = message.partition(": ")[0]
+            assert message.endswith(PROFILE_RULE) and key in CORE, f"refused without the profile message of a core key: {what}"
+    print(f"cli fuzz: {impl}: {counts}")
+    # the sample reaches every kind of outcome
+    assert counts["valid"] >= 40 and counts["invalid"] >= 100, counts
+    if impl not in CORE_PROFILE:
+        assert counts["profile"] >= 5, counts
+
+
+# --------------------------------------------------------------------------------------------
+# --set values
+
+
+def _encodable(s: str) -> bool:
+    if "\x00" in s:
+        return False
+    try:
+        s.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
+
+
+TABLE_ROWS = [r for r in fz.TABLE]
+
+
+@st.composite
+def set_texts(draw) -> str:
+    """KEY=VALUE with spaces around the parts: the reader fuzz's --set keys and values, or a key of
+    the table with a value of its type or of another, written as TOML."""
+    pad = draw(st.sampled_from(["", " ", "  "]))
+    kind = draw(st.sampled_from(["fuzz", "good", "good", "bad"]))
+    if kind == "fuzz":
+        key, value = draw(fz.set_keys), draw(fz.set_values)
+    else:
+        r = draw(st.sampled_from(TABLE_ROWS))
+        key = fz._row_key(r)
+        value = fz._toml_value(draw((fz.VALID if kind == "good" else fz.BAD)[key]))
+    return f"{pad}{key}{pad}={pad}{value}{pad}"
+
+
+@pytest.fixture(scope="module")
+def set_values():
+    """--set values, derandomized, in an order that mixes their kinds."""
+    out: list[str] = []
+    seen: set[str] = set()
+    for text in _collect(set_texts(), 400)[100:]:
+        plain = "".join(text.split(" "))  # one of the texts that differ only in their spaces
+        if _encodable(text) and plain not in seen:
+            seen.add(plain)
+            out.append(text)
+    return out
+
+
+def _set_reference(text: str):
+    """The Python reader's outcome of ``--set TEXT`` on the benchmark: (valid, key or changed core keys)."""
+    from flexarm.scenario import ScenarioError, load_scenario, parse_override
+
+    try:
+        key, value = parse_override(text)
+        load_scenario(None, [(key, value)])
+    except ScenarioError as exc:
+        return False, exc.key, []
+    changes = core_changes({key.partition(".")[0]: {key.partition(".")[2]: value}} if "." in key else {key: value})
+    return True, key, changes
+
+
+def _set_one(impl: str, text: str, cwd: pathlib.Path) -> subprocess.CompletedProcess:
+    return subprocess.run(_cli(impl) + ["scenario", "validate", "base.json", f"--set={text}"], cwd=cwd,
+                          capture_output=True, timeout=TIMEOUT.get(impl, 120))
+
+
+@pytest.mark.parametrize("impl", ALL)
+def test_fuzzed_set_values_through_the_command_line(tmp_path, set_values, impl):
+    (tmp_path / "base.json").write_text("{}\n")
+    values = set_values[: SETS[impl]]
+    t0 = time.monotonic()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=WORKERS) as pool:
+        results = list(pool.map(lambda v: _set_one(impl, v, tmp_path), values))
+    TIMES.setdefault(impl, {})["sets"] = time.monotonic() - t0
+    outcomes = {"valid": 0, "invalid": 0}
+    for text, p in zip(values, results):
+        stdout = p.stdout.decode("utf-8", "replace")
+        stderr = p.stderr.decode("utf-8", "replace")
+        what = f"{impl} --set={text!r}: exit {p.returncode}\nstdout: {stdout[-500:]}\nstderr: {stderr[-500:]}"
+        assert p.returncode in (0, 2), what
+        assert "Traceback" not in stderr and "terminate called" not in stderr, what
+        valid, key, changes = _set_reference(text)
+        if _expected_valid(impl, valid, changes):
+            assert p.returncode == 0 and stdout.startswith("base.json: valid") and stderr == "", what
+            outcomes["valid"] += 1
+            continue
+        assert p.returncode == 2 and stdout == "", what
+        outcomes["invalid"] += 1
+        lines = stderr.split("\n")
+        assert len(lines) == 2 and lines[1] == "", f"not one line: {what}"
+        given_key = text.partition("=")[0].strip()
+        shown = _flat(lines[0])
+        candidates = {key, given_key, "--set"} | set(changes) | fz.KNOWN
+        assert any(s and s in shown for k in candidates for s in _shown(k)), f"names no key: {what}"
+        if valid:
+            assert PROFILE_RULE in lines[0], f"refused without the profile message: {what}"
+    print(f"cli fuzz --set: {impl}: {outcomes}")
+    assert outcomes["invalid"] >= 1 and outcomes["valid"] >= 1, outcomes
+
+
+def test_report_times():
+    """Prints how long each tool took (run with -s to see it)."""
+    for impl, t in sorted(TIMES.items()):
+        print(f"cli fuzz: {impl}: {FILES} files in {t.get('files', 0):.1f} s, {SETS[impl]} --set values in {t.get('sets', 0):.1f} s")
