@@ -61,6 +61,7 @@ public:
         run.validate();
         require_kind("plant.kind", run.plant.kind, "flexible_joint_1");
         require_kind("controller.kind", run.controller.kind, "two_loop_adaptive");
+        require_servo(run.controller.inner_loop);
         trim_reference(run.reference);
         L_.emplace(run);
         rules_ = active_stop_rules(L_->limits);

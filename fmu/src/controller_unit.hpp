@@ -71,6 +71,7 @@ public:
         }
         run.validate();
         require_kind("controller.kind", run.controller.kind, "two_loop_adaptive");
+        require_servo(run.controller.inner_loop);
         controller_.emplace(run.controller, run.adaptation, run.plant);
         actuator_.emplace(run.actuator);
         sensor_.emplace(run.sensing);

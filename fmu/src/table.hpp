@@ -37,15 +37,23 @@ inline void require_kind(const std::string& key, const std::string& value, const
         throw ValidationError(key, std::string("this FMU runs ") + supported + " only (got '" + value + "')");
 }
 
+/// Refuses the inner loop this FMU does not run (backstepping: simulate() only).
+inline void require_servo(const std::string& inner_loop) {
+    if (inner_loop == "backstepping")
+        throw ValidationError("controller.inner_loop", "this FMU runs servo and servo_feedforward only (got 'backstepping')");
+}
+
 /// The dotted key of a table row.
 inline std::string key_of(const Field& f) { return *f.section ? std::string(f.section) + "." + f.key : std::string(f.key); }
 
 /// Whether a row is an FMU parameter. Not: sim.record_every (an FMU records nothing; the master
-/// samples it) and the stiffness estimate (adaptation.stiffness, gamma_K, stiffness_filter), which
-/// adds states that only simulate()'s continuous loop integrates.
+/// samples it), the stiffness estimate (adaptation.stiffness, gamma_K, stiffness_filter) and the
+/// backstepping gains (controller.k_z1, k_z2, adaptation.gamma_rho, gamma_beta): both add states
+/// that only simulate()'s continuous loop integrates.
 inline bool fmu_parameter(const Field& f) {
     static const char* const skipped[] = {"sim.record_every", "adaptation.stiffness", "adaptation.gamma_K",
-                                          "adaptation.stiffness_filter"};
+                                          "adaptation.stiffness_filter", "controller.k_z1", "controller.k_z2",
+                                          "adaptation.gamma_rho", "adaptation.gamma_beta"};
     const std::string key = key_of(f);
     for (const char* k : skipped)
         if (key == k) return false;

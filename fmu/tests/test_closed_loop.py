@@ -15,9 +15,11 @@ FMI3_TYPES = {"Float64": "Real", "Int64": "Integer"}
 ONE_JOINT_SECTIONS = {"plant", "controller", "adaptation", "initial", "reference", "actuator", "disturbance", "sensing", "sim",
                       "limits"}
 # Rows the closed-loop FMU leaves out (fmu/src/table.hpp, fmu_parameter): t_final is the master's,
-# an FMU records no trace, and the stiffness estimate adds states only simulate() integrates.
+# an FMU records no trace, and the stiffness estimate and backstepping add states only simulate()
+# integrates.
 NOT_PARAMETERS = {"sim.t_final", "sim.record_every", "adaptation.stiffness", "adaptation.gamma_K",
-                  "adaptation.stiffness_filter"}
+                  "adaptation.stiffness_filter", "controller.k_z1", "controller.k_z2", "adaptation.gamma_rho",
+                  "adaptation.gamma_beta"}
 COLUMNS = ["q", "theta", "J_hat", "b_hat", "q_dot", "theta_dot", "q_ref", "error", "filtered_error", "elastic_torque",
            "desired_torque", "motor_torque"]
 

@@ -710,6 +710,11 @@ def _bandwidth(sc: Scenario, result: Result, step: StepStability, q_ddot_r, q_do
 def _warnings(sc: Scenario, step: StepStability, result: Result) -> list[tuple[str, str]]:
     p, g = sc.plant, sc.adaptation
     out: list[tuple[str, str]] = []
+    if sc.controller.inner_loop == "backstepping":
+        out.append(("controller.inner_loop", "backstepping: the servo, step-size and frozen-loop checks describe the "
+                    "lesson's servo loop with these gains, not this one (its proof: docs/analysis.md)"))
+        out.append(("controller.inner_loop", "backstepping: the estimates are not projected, so the bounds of "
+                    "Problem 3 that use the projection box do not apply"))
     if not (g.J_bounds[0] <= p.link_inertia <= g.J_bounds[1]):
         out.append(("adaptation.J_bounds", f"[{g.J_bounds[0]:g}, {g.J_bounds[1]:g}] excludes the true J_l = "
                     f"{p.link_inertia:g}: projection no longer keeps dV/dt <= -(k_s + b_l) s^2 + s eps_tau, and the "

@@ -142,8 +142,12 @@ void describe(S& sc, Visitor&& v) {
             "Motor servo proportional gain on theta - theta_d."}, sc.controller.k_pm);
     v(Field{"controller", "k_dm", Kind::number, Rule::nonnegative, "N·m·s/rad", false, "",
             "Motor servo derivative gain on theta_dot - q_dot_r."}, sc.controller.k_dm);
-    v(Field{"controller", "inner_loop", Kind::choice, Rule::any, "", true, "servo|servo_feedforward",
-            "Motor-side loop: servo is the lesson's u = tau_s - k_pm (theta - theta_d) - k_dm (theta_dot - q_dot_r); servo_feedforward adds the motor-acceleration feed-forward J_m' q_ddot_r + b_m' q_dot_r of the controller's model."}, sc.controller.inner_loop);
+    v(Field{"controller", "inner_loop", Kind::choice, Rule::any, "", true, "servo|servo_feedforward|backstepping",
+            "Motor-side loop: servo is the lesson's u = tau_s - k_pm (theta - theta_d) - k_dm (theta_dot - q_dot_r); servo_feedforward adds the motor-acceleration feed-forward J_m' q_ddot_r + b_m' q_dot_r of the controller's model; backstepping realises tau_d through the joint with a Lyapunov proof for the whole loop (k_z1, k_z2, adaptation.gamma_rho, gamma_beta; continuous control, no projection)."}, sc.controller.inner_loop);
+    v(Field{"controller", "k_z1", Kind::number, Rule::positive, "1/s", true, "",
+            "Backstepping: gain on the torque error z1 = tau_s - tau_d."}, sc.controller.k_z1);
+    v(Field{"controller", "k_z2", Kind::number, Rule::positive, "1/s", true, "",
+            "Backstepping: gain on the torque-rate error z2 = tau_s' - alpha1."}, sc.controller.k_z2);
     v(Field{"controller", "stiffness", Kind::number_or_plant, Rule::positive, "N·m/rad", true, "",
             "The controller's nominal K; \"plant\" uses the plant's true value (the lesson's assumption)."}, sc.controller.stiffness);
     v(Field{"controller", "motor_inertia", Kind::number_or_plant, Rule::positive, "kg·m²", true, "",
@@ -178,6 +182,10 @@ void describe(S& sc, Visitor&& v) {
             "Gain of the stiffness estimate (adaptation.stiffness = estimate)."}, sc.adaptation.gamma_K);
     v(Field{"adaptation", "stiffness_filter", Kind::number, Rule::positive, "rad/s", true, "",
             "Corner a of the filter H(s) = a/(s + a) of the stiffness estimate."}, sc.adaptation.stiffness_filter);
+    v(Field{"adaptation", "gamma_rho", Kind::number, Rule::nonnegative, "(kg·m²)⁻² per (N·m)²", true, "",
+            "Backstepping: gain of rho_hat, the estimate of 1/J_l (from 1/J_hat at t = 0)."}, sc.adaptation.gamma_rho);
+    v(Field{"adaptation", "gamma_beta", Kind::number, Rule::nonnegative, "s⁻² per (N·m)²", true, "",
+            "Backstepping: gain of beta_hat, the estimate of b_l/J_l (from b_hat/J_hat at t = 0)."}, sc.adaptation.gamma_beta);
     v(Field{"initial", "J_hat", Kind::number, Rule::any, "kg·m²", false, "",
             "Initial link-inertia estimate; must lie in adaptation.J_bounds."}, sc.initial.J_hat);
     v(Field{"initial", "b_hat", Kind::number, Rule::any, "N·m·s/rad", false, "",

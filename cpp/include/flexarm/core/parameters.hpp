@@ -45,6 +45,8 @@ struct ControllerParameters {
     double k_pm{120.0};  ///< [N·m/rad]
     double k_dm{4.0};    ///< [N·m·s/rad]
     std::string inner_loop{"servo"};
+    double k_z1{20.0};  ///< [1/s] backstepping: torque-error gain
+    double k_z2{20.0};  ///< [1/s] backstepping: torque-rate-error gain
     std::optional<double> stiffness{};      ///< nominal K [N·m/rad]; empty = the plant's ("plant")
     std::optional<double> motor_inertia{};  ///< nominal J_m [kg·m²]; empty = the plant's
     std::optional<double> motor_damping{};  ///< nominal b_m [N·m·s/rad]; empty = the plant's
@@ -66,6 +68,8 @@ struct AdaptationParameters {
     std::string stiffness{"known"};  ///< "known": the law uses the model's K; "estimate": K_hat on line
     double gamma_K{2.0e4};           ///< [1/(s·rad²)] gain of the K_hat law
     double stiffness_filter{20.0};   ///< a of H(s) = a/(s + a) [rad/s]
+    double gamma_rho{0.1};    ///< backstepping: gain of rho_hat, the estimate of 1/J_l
+    double gamma_beta{0.01};  ///< backstepping: gain of beta_hat, the estimate of b_l/J_l
 };
 
 /// [initial] [q, q', theta, theta'] and the two estimates at t = 0.

@@ -155,7 +155,7 @@ inline std::vector<std::pair<std::string, std::string>> run_warnings(const Scena
 /// Whether a scenario takes the trace-free continuous path (else simulate() or the sampled loop).
 inline bool continuous_summary_path(const Scenario& sc, const BatchOptions& opt) {
     return !opt.keep_traces && sc.plant.kind == "flexible_joint_1" && !(sc.controller.sample_period > 0.0) &&
-           sc.adaptation.stiffness != "estimate";
+           sc.adaptation.stiffness != "estimate" && sc.controller.inner_loop != "backstepping";
 }
 
 inline Result invalid_result(const ValidationError& e) {
@@ -172,7 +172,8 @@ inline Result run_one(const Scenario& sc, const BatchOptions& opt) {
     try {
         sc.validate();
         // Other plant kinds and the stiffness estimate: simulate() itself.
-        if (opt.keep_traces || sc.plant.kind != "flexible_joint_1" || sc.adaptation.stiffness == "estimate") {
+        if (opt.keep_traces || sc.plant.kind != "flexible_joint_1" || sc.adaptation.stiffness == "estimate" ||
+            sc.controller.inner_loop == "backstepping") {
             res = simulate(sc);
             if (!opt.keep_traces) res.trace = Trace{};
             return res;

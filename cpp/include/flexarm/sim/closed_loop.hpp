@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "../actuator/saturation.hpp"
+#include "../control/backstepping.hpp"
 #include "../control/stiffness_estimator.hpp"
 #include "../control/two_loop_adaptive.hpp"
 #include "../core/parameters.hpp"
@@ -50,6 +51,8 @@ struct LoopModel {
     State initial;               ///< [q, q', theta, theta', J_hat, b_hat] at t = 0
     bool estimate_stiffness;     ///< adaptation.stiffness = "estimate": K_hat replaces the model's K
     StiffnessEstimator estimator;
+    bool backstepping_on;        ///< controller.inner_loop = "backstepping"
+    Backstepping backstepping;
 
     explicit LoopModel(const Scenario& sc)
         : plant(sc.plant), controller(sc.controller, sc.adaptation, sc.plant), actuator(sc.actuator), sensor(sc.sensing),
@@ -57,7 +60,8 @@ struct LoopModel {
           reference(sc.reference), limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every), steps_per_sample(sc.steps_per_sample()),
           delay(sc.controller.delay_samples), sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt),
           estimate_stiffness(sc.adaptation.stiffness == "estimate"),
-          estimator{sc.adaptation.gamma_K, sc.adaptation.stiffness_filter, controller.J_m, controller.b_m, sc.initial.state[3]} {
+          estimator{sc.adaptation.gamma_K, sc.adaptation.stiffness_filter, controller.J_m, controller.b_m, sc.initial.state[3]},
+          backstepping_on(sc.controller.inner_loop == "backstepping"), backstepping(sc.controller, sc.adaptation, sc.plant) {
         const auto& s0 = sc.initial.state;
         initial << s0[0], s0[1], s0[2], s0[3], sc.initial.J_hat, sc.initial.b_hat;
     }
@@ -78,6 +82,7 @@ struct LoopSignals {
     std::size_t q_measured{kNoSlot}, q_dot_measured{kNoSlot}, theta_measured{kNoSlot}, theta_dot_measured{kNoSlot};
     std::size_t d_link{kNoSlot}, d_motor{kNoSlot};
     std::size_t K_hat{kNoSlot};
+    std::size_t rho_hat{kNoSlot}, beta_hat{kNoSlot}, z2{kNoSlot};
 
     explicit LoopSignals(const LoopModel& L)
         : t(layout.add("t", "s")), q_ref(layout.add("q_ref", "rad")), error(layout.add("error", "rad")), plant(layout), controller(layout) {
@@ -94,6 +99,11 @@ struct LoopSignals {
             d_motor = layout.add("d_motor", "N·m");
         }
         if (L.estimate_stiffness) K_hat = layout.add("K_hat", "N·m/rad");
+        if (L.backstepping_on) {
+            rho_hat = layout.add("rho_hat", "1/(kg·m²)");
+            beta_hat = layout.add("beta_hat", "1/s");
+            z2 = layout.add("z2", "N·m/s");
+        }
     }
     void put(std::size_t slot, double v, double* sig) const {
         if (slot != kNoSlot) sig[slot] = v;
@@ -203,6 +213,41 @@ struct StiffnessEstimatingLoop {
         auto a_hat = x.template segment<2>(4);
         clamp_into(L.controller.box, a_hat);
     }
+};
+
+/// The continuous loop with the backstepping inner loop (controller.inner_loop = "backstepping"):
+/// X = [q, q', theta, theta', J_hat, b_hat, rho_hat, beta_hat]. No projection: the proof needs
+/// smooth update laws, and V' <= 0 keeps every estimate bounded.
+struct BacksteppingLoop {
+    static constexpr int nx = FlexibleJoint1::nx + Backstepping::nx;
+    using State = Eigen::Matrix<double, nx, 1>;
+    const LoopModel& L;
+    const LoopSignals& S;
+    State initial() const {
+        State x;
+        x << L.initial.template head<4>(), Backstepping::initial(L.initial[4], L.initial[5]);
+        return x;
+    }
+    void derivative(double t, const ReferenceSample&, const State& X, State& Xdot, double* sig) const {
+        const FlexibleJoint1::State xp = X.template head<4>();
+        const Backstepping::State a = X.template tail<Backstepping::nx>();
+        const Measurement m = measure_continuous(L.sensor, xp);
+        BacksteppingOutput b;
+        backstepping_control(L.backstepping, reference_derivatives(L.reference, t), m, a, b);
+        const double u = apply_actuator(L.actuator, b.c.motor_torque);
+        const bool sat = saturates(L.actuator, b.c.motor_torque);
+        const PlantInput in = disturbance_input(L, t, u);
+        FlexibleJoint1::State xpdot;
+        plant_derivative(L.plant, xp, in, xpdot);
+        Xdot << xpdot, b.c.rate[0], b.c.rate[1], b.rho_rate, b.beta_rate;
+        if (sig) {
+            write_loop_signals(S, a.template head<2>(), b.c, u, sat, m, in, sig);
+            S.put(S.rho_hat, a[2], sig);
+            S.put(S.beta_hat, a[3], sig);
+            S.put(S.z2, b.z2, sig);
+        }
+    }
+    void post_step(State&) const {}
 };
 
 }  // namespace flexarm

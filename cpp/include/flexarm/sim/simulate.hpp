@@ -165,6 +165,7 @@ Result run_continuous(const LoopModel& L, const LoopSignals& S, const Loop& loop
 /// Continuous control (the golden semantics), with the model's K or the stiffness estimate.
 inline Result simulate_continuous(const LoopModel& L) {
     const LoopSignals S(L);
+    if (L.backstepping_on) return detail::run_continuous(L, S, BacksteppingLoop{L, S});
     if (L.estimate_stiffness) return detail::run_continuous(L, S, StiffnessEstimatingLoop{L, S});
     return detail::run_continuous(L, S, ContinuousLoop{L, S});
 }
@@ -342,7 +343,8 @@ inline Result simulate(const Scenario& sc) {
     const LoopModel L(sc);
     Result res = L.sampled() ? simulate_sampled(L) : simulate_continuous(L);
     res.warnings = warnings(sc);
-    for (auto& w : step_stability_warnings(L)) res.warnings.push_back(std::move(w));
+    if (!L.backstepping_on)  // the step check linearises the lesson's servo loop
+        for (auto& w : step_stability_warnings(L)) res.warnings.push_back(std::move(w));
     return res;
 }
 
