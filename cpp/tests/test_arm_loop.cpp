@@ -286,4 +286,146 @@ TEST(ArmLoop, ShippedUrdfIsFoundByName) {
     EXPECT_TRUE(flexarm::simulate(sc).summary.ok());
 }
 
+// ---------------------------------------------------------------------------------------------
+// The Lyapunov identity of the n-joint loop along a run (lesson §6 generalised; docs/arm.md):
+//   V = ½ sᵀ M(q) s + ½ ãᵀ Γ⁻¹ ã,   V' = -sᵀ (k_s 1 + B_l) s + sᵀ ε_τ,   ε_τ = τ_s - τ_s,d,
+// which holds when the projection is inactive and uses sᵀ (M' - 2C) s = 0. V is built from the
+// trace (s, the estimates) and M(q) from crba; V' by the formula from the trace's elastic and
+// desired torques. Both are compared with the change of V along the run.
+
+Scenario lyapunov_run() {
+    Scenario sc = two_link();
+    sc.arm.k_pm = {2000.0, 1200.0};
+    sc.arm.k_dm = {40.0, 20.0};
+    sc.arm.estimate_scale = 0.7;
+    sc.arm.reference_offset = {0.3, -0.4};
+    sc.arm.estimate_min.assign(22, -1e9);  // a box the run never reaches: projection inactive
+    sc.arm.estimate_max.assign(22, 1e9);
+    sc.controller.lambda = 4.0;
+    sc.controller.k_s = 10.0;
+    sc.adaptation.gamma_J = 0.05;
+    sc.adaptation.gamma_b = 0.05;
+    sc.sim.dt = 1e-4;
+    sc.sim.t_final = 2.0;
+    return sc;
+}
+
+struct LyapunovFigures {
+    double worst, scale, change, integral, eps_integral, V0, VT;
+};
+
+LyapunovFigures lyapunov_along(const Scenario& sc) {
+    const flexarm::ArmLoopModel L(sc);
+    flexarm::ArmData dyn(L.arm);
+    const auto res = flexarm::simulate_arm(L);
+    EXPECT_TRUE(res.summary.ok()) << res.summary.reason;
+    const int n = L.n;
+    const auto names = flexarm::arm_estimate_names(n);
+    VectorXd truth(L.na);
+    truth << L.arm.parameters(), L.B_l;
+    auto col = [&](const std::string& c) -> const std::vector<double>& { return *res.trace.column(c); };
+    const std::size_t N = res.trace.size();
+    std::vector<double> V(N), Vdot(N), eps_term(N);
+    for (std::size_t k = 0; k < N; ++k) {
+        VectorXd q(n), s(n), eps(n), a_tilde(L.na);
+        for (int j = 0; j < n; ++j) {
+            const std::string i = std::to_string(j + 1);
+            q[j] = col("q_" + i)[k];
+            s[j] = col("filtered_error_" + i)[k];
+            eps[j] = col("elastic_torque_" + i)[k] - col("desired_torque_" + i)[k];
+        }
+        for (int i = 0; i < L.na; ++i) {
+            const double a = col(names[static_cast<std::size_t>(i)])[k];
+            EXPECT_LT(std::fabs(a), 1e8);  // the box is never reached: projection inactive
+            a_tilde[i] = a - truth[i];
+        }
+        const Eigen::MatrixXd M = flexarm::mass_matrix(L.arm, dyn, q);
+        V[k] = 0.5 * s.dot(M * s) + 0.5 * (a_tilde.array().square() / L.gamma.array()).sum();
+        eps_term[k] = s.dot(eps);
+        Vdot[k] = -L.k_s * s.squaredNorm() - s.dot(L.B_l.asDiagonal() * s) + eps_term[k];
+    }
+    const double dt = L.dt;
+    LyapunovFigures f{0, 0, V[N - 1] - V[0], 0, 0, V[0], V[N - 1]};
+    for (std::size_t k = 1; k + 1 < N; ++k) {
+        f.worst = std::max(f.worst, std::fabs((V[k + 1] - V[k - 1]) / (2 * dt) - Vdot[k]));
+        f.scale = std::max(f.scale, std::fabs(Vdot[k]));
+    }
+    for (std::size_t k = 0; k + 1 < N; ++k) {
+        f.integral += 0.5 * dt * (Vdot[k] + Vdot[k + 1]);
+        f.eps_integral += 0.5 * dt * (eps_term[k] + eps_term[k + 1]);
+    }
+    return f;
+}
+
+TEST(ArmLoop, LyapunovIdentityAlongARun) {
+    Scenario sc = lyapunov_run();
+    const LyapunovFigures f = lyapunov_along(sc);
+    sc.sim.dt *= 0.5;
+    const LyapunovFigures h = lyapunov_along(sc);
+    RecordProperty("worst_pointwise", flexarm::detail::show(f.worst));
+    RecordProperty("worst_pointwise_half_step", flexarm::detail::show(h.worst));
+    RecordProperty("scale", flexarm::detail::show(f.scale));
+    RecordProperty("change", flexarm::detail::show(f.change));
+    RecordProperty("integral", flexarm::detail::show(f.integral));
+    // Pointwise, central differences of V against the formula: small, and second order in dt (the
+    // residual is the difference quotient's, not the identity's).
+    EXPECT_LE(f.worst, 1e-4 * f.scale);
+    EXPECT_NEAR(f.worst / h.worst, 4.0, 0.4);
+    // V(T) - V(0) = the integral of V' (trapezoid, also O(dt²)).
+    EXPECT_NEAR(f.change, f.integral, 1e-5 * f.V0);
+    EXPECT_LT(f.VT, f.V0);                                                  // the loop loses V
+    EXPECT_GT(std::fabs(f.eps_integral), 1e3 * std::fabs(f.change - f.integral));  // and the check sees the ε_τ term
+}
+
+// ---------------------------------------------------------------------------------------------
+// Golden vectors of the n-joint profile (spec/golden_core), written by the independent plain-Python
+// two-link reference (spec/tools/make_arm_golden.py).
+
+Scenario scenario_of(const nlohmann::json& doc) {
+    Scenario sc;
+    flexarm::describe(sc, [&](const flexarm::Field& f, auto&& field) {
+        using T = std::decay_t<decltype(field)>;
+        const nlohmann::json* v = nullptr;
+        if (!*f.section) v = doc.contains(f.key) ? &doc[f.key] : nullptr;
+        else if (doc.contains(f.section) && doc[f.section].contains(f.key)) v = &doc[f.section][f.key];
+        if (!v) return;
+        if constexpr (std::is_same_v<T, flexarm::Bounds<double>>) {
+            field.min = (*v)[0].get<double>();
+            field.max = (*v)[1].get<double>();
+        } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+            if (v->is_number()) field = v->get<double>();
+        } else {
+            field = v->get<T>();
+        }
+    });
+    sc.validate();
+    return sc;
+}
+
+TEST(ArmGoldenCore, TwoLinkPlanarReproducesTheReference) {
+    const auto golden = read_json("golden_core/two_link_planar.json");
+    const double tol_trace = golden["tolerance"]["trace_abs"].get<double>();
+    const double tol_summary = golden["tolerance"]["summary_abs"].get<double>();
+    const auto res = flexarm::simulate(scenario_of(golden["input"]));
+    ASSERT_TRUE(res.summary.ok()) << res.summary.reason;
+    EXPECT_EQ(res.summary.steps, golden["summary"]["steps"].get<long long>());
+    EXPECT_NEAR(res.summary.rms_error, golden["summary"]["rms_error"].get<double>(), tol_summary);
+    EXPECT_NEAR(res.summary.max_abs_error, golden["summary"]["max_abs_error"].get<double>(), tol_summary);
+    double worst = 0.0;
+    std::size_t rows = 0;
+    for (const char* block : {"head", "samples"})
+        for (const auto& row : golden[block]) {
+            const auto k = row[0].get<std::size_t>();
+            for (std::size_t j = 1; j < golden["columns"].size(); ++j) {
+                const auto* c = res.trace.column(golden["columns"][j].get<std::string>());
+                ASSERT_NE(c, nullptr) << golden["columns"][j];
+                worst = std::max(worst, std::fabs((*c)[k] - row[j].get<double>()));
+            }
+            ++rows;
+        }
+    RecordProperty("worst_trace_deviation", flexarm::detail::show(worst));
+    EXPECT_GT(rows, 300u);
+    EXPECT_LE(worst, tol_trace);
+}
+
 }  // namespace

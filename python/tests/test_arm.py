@@ -114,3 +114,31 @@ def test_command_line_writes_per_joint_columns(tmp_path):
     assert header[:3] == ["t", "q_1", "q_2"]
     assert {"theta_2", "elastic_torque_1", "Izz_hat_2", "b_hat_2"} <= set(header)
     assert json.loads((out / "summary.json").read_text())["status"] == "ok"
+
+
+def test_golden_vectors_of_the_n_joint_profile():
+    """spec/golden_core/two_link_planar.json: written by the plain-Python reference, met by flexarm."""
+    import sys
+    import tomllib
+
+    sys.path.insert(0, str(SPEC / "tools"))
+    import two_link_reference as ref
+
+    golden = json.loads((SPEC / "golden_core" / "two_link_planar.json").read_text())
+    path = SPEC / "scenarios" / "core" / "two_link_planar.toml"
+    sc = tomllib.loads(path.read_text())
+    assert golden["input"] == sc, "spec/golden_core is stale: python3 spec/tools/make_arm_golden.py"
+    # The file is the reference's output: its first 200 steps again, bit for bit.
+    short = json.loads(json.dumps(sc))
+    short["sim"]["t_final"] = 200 * sc["sim"]["dt"]
+    assert [[k, *row] for k, row in enumerate(ref.Loop(short).run())] == golden["head"][:201]
+    res = flexarm.simulate(path)
+    tol = golden["tolerance"]
+    assert res.summary.steps == golden["summary"]["steps"]
+    assert abs(res.summary.rms_error - golden["summary"]["rms_error"]) <= tol["summary_abs"]
+    assert abs(res.summary.max_abs_error - golden["summary"]["max_abs_error"]) <= tol["summary_abs"]
+    worst = 0.0
+    for row in golden["head"] + golden["samples"]:
+        for j, name in enumerate(golden["columns"][1:], start=1):
+            worst = max(worst, abs(res.columns[name][row[0]] - row[j]))
+    assert worst <= tol["trace_abs"], worst
