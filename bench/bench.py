@@ -6,7 +6,11 @@ not the absolute times):
 - a single run against the lesson's own C++ lab loop, compiled at bench time from the lesson text
   (bench/lab.py; skipped with a note where the text is absent), in interleaved rounds;
 - the cost per call of a controller written in Python (flexarm.simulate(..., controller=fn));
-- a sweep of 1,024 variants through flexarm.sweep against the same runs one by one in a Python loop.
+- a sweep of 1,024 variants through flexarm.sweep against the same runs one by one in a Python loop;
+- the 7-joint Panda arm (spec/scenarios/core/panda_elastic.toml, 10 s, 50,000 RK4 steps) from Python,
+  continuous and sampled at 1 kHz, against Pinocchio's own Python bindings inside scipy's solve_ivp on
+  the same model and controller, and one controller update (regressor + law) timed in C++
+  (skipped with a note when flexarm is built without Pinocchio or `pin` is missing).
 Writes bench/results/latest.json.
 """
 
@@ -218,6 +222,113 @@ def bench_sweep(n_side: int = 32) -> dict:
     return out
 
 
+PANDA = ROOT / "spec" / "scenarios" / "core" / "panda_elastic.toml"
+
+
+def _pin_closed_loop(sc):
+    """The n-joint two-loop adaptive loop written against Pinocchio's Python bindings, as a user
+    would without flexarm: the right-hand side of the whole state [q, v, theta, theta_dot, a_hat]
+    for scipy. The same model, regressor (two regressor calls) and law as docs/arm.md."""
+    import numpy as np
+    import pinocchio as pin
+
+    from flexarm import _pinocchio
+
+    a, c, ad, ref = sc.arm, sc.controller, sc.adaptation, sc.reference
+    full = pin.buildModelFromUrdf(_pinocchio.locate_urdf(a.urdf))
+    locked = [full.getJointId(j.strip()) for j in a.locked_joints.split(",") if j.strip()]
+    model = pin.buildReducedModel(full, locked, pin.neutral(full)) if locked else full
+    model.gravity.linear = np.array([0.0, 0.0, -a.gravity])
+    model.armature[:] = 0.0
+    weightless = model.copy()
+    weightless.gravity.linear = np.zeros(3)
+    data = model.createData()
+    n = model.nv
+    K, Jm = np.array(a.stiffness), np.array(a.motor_inertia)
+    D = np.array(a.joint_damping) if a.joint_damping else np.zeros(n)
+    Bm = np.array(a.motor_damping) if a.motor_damping else np.zeros(n)
+    Bl = np.array(a.link_damping) if a.link_damping else np.array(model.damping)
+    kpm = np.array(a.k_pm) if a.k_pm else np.full(n, c.k_pm)
+    kdm = np.array(a.k_dm) if a.k_dm else np.full(n, c.k_dm)
+    off = np.array(a.reference_offset) if a.reference_offset else np.zeros(n)
+    scale = np.array(a.reference_scale) if a.reference_scale else np.ones(n)
+    pi = np.concatenate([model.inertias[j].toDynamicParameters() for j in range(1, model.njoints)])
+    gamma = np.concatenate([np.full(10 * n, ad.gamma_J), np.full(n, ad.gamma_b)])
+    lo = np.full(11 * n, -np.inf)
+    for j in range(n):
+        lo[[10 * j, 10 * j + 4, 10 * j + 6, 10 * j + 9]] = 0.0
+    lo[10 * n:] = 0.0
+    amp, w, ph = np.array(ref.amplitudes), np.array(ref.frequencies), np.array(ref.phases or [0.0] * len(ref.amplitudes))
+    q0 = np.array(a.initial_q) if a.initial_q else np.zeros(n)
+    th0 = q0 + pin.computeGeneralizedGravity(model, data, q0) / K
+    x0 = np.concatenate([q0, np.zeros(n), th0, np.zeros(n), a.estimate_scale * np.concatenate([pi, Bl])])
+    zero = np.zeros(n)
+
+    def rhs(t, x):
+        q, v, th, thd, est = x[:n], x[n:2 * n], x[2 * n:3 * n], x[3 * n:4 * n], x[4 * n:]
+        arg = w * t + ph
+        r, rd, rdd = ref.offset + amp @ np.sin(arg), (amp * w) @ np.cos(arg), -(amp * w * w) @ np.sin(arg)
+        e = q - (off + scale * r)
+        vr = scale * rd - c.lambda_ * e
+        ar = scale * rdd - c.lambda_ * (v - scale * rd)
+        s = v - vr
+        Y = pin.computeJointTorqueRegressor(model, data, q, 0.5 * (v + vr), ar).copy()
+        Y -= pin.computeJointTorqueRegressor(weightless, data, q, 0.5 * (v - vr), zero)
+        tau_d = Y @ est[:10 * n] + est[10 * n:] * vr - c.k_s * s
+        u = K * (th - q) - kpm * (th - q - tau_d / K) - kdm * (thd - vr)
+        rate = np.concatenate([-gamma[:10 * n] * (Y.T @ s), -gamma[10 * n:] * vr * s])
+        rate[(est <= lo) & (rate < 0)] = 0.0
+        tau_s = K * (th - q) + D * (thd - v)
+        qdd = pin.aba(model, data, q, v, tau_s - Bl * v)
+        return np.concatenate([v, qdd, thd, (u - Bm * thd - tau_s) / Jm, rate])
+
+    return rhs, x0, n
+
+
+def bench_arm() -> tuple[dict | None, str]:
+    import flexarm
+    from flexarm import arm
+
+    if not arm.available:
+        return None, "skipped: the 7-joint arm (flexarm built without Pinocchio)"
+    sc = flexarm.load_scenario(PANDA)
+    out = {"steps": sc.sim.steps, "t_final": sc.sim.t_final, "dt": sc.sim.dt}
+    res = {}
+
+    def continuous():
+        res["c"] = flexarm.simulate(sc)
+
+    def sampled():
+        res["s"] = flexarm.simulate(sc, controller__sample_period=1e-3)
+
+    out["continuous_s"] = median_seconds(continuous, repeats=3, warmup=1)
+    out["sampled_1khz_s"] = median_seconds(sampled, repeats=3, warmup=1)
+    out["continuous_rms_error"] = res["c"].summary.rms_error
+    out["sampled_rms_error"] = res["s"].summary.rms_error
+    a = sc.arm
+    locked = [j.strip() for j in a.locked_joints.split(",") if j.strip()]
+    per, _ = arm._pinocchio.control_update_seconds(a.urdf, locked, a.gravity, list(a.stiffness), list(a.motor_inertia), 20000)
+    out["control_update_us"] = per * 1e6
+    try:
+        import pinocchio  # noqa: F401
+        from scipy.integrate import solve_ivp
+    except ImportError as e:
+        return out, f"skipped: the solve_ivp baseline ({e})"
+    import numpy as np
+
+    rhs, x0, n = _pin_closed_loop(sc)
+    grid = np.arange(round(sc.sim.t_final / 1e-3) + 1) * 1e-3
+    t0 = time.perf_counter()
+    sol = solve_ivp(rhs, (0.0, sc.sim.t_final), x0, method="RK45", rtol=1e-6, atol=1e-9, t_eval=grid)
+    out["scipy_s"] = time.perf_counter() - t0
+    out["scipy_nfev"] = int(sol.nfev)
+    q = arm.joint_array(res["c"], "q")
+    out["scipy_max_q_difference"] = float(np.max(np.abs(sol.y[:n, -1] - q[-1])))
+    out["speedup_continuous"] = out["scipy_s"] / out["continuous_s"]
+    out["speedup_sampled"] = out["scipy_s"] / out["sampled_1khz_s"]
+    return out, ""
+
+
 def main() -> int:
     rows = []
     base, info = bench_scipy(rtol=1e-9)
@@ -263,13 +374,26 @@ def main() -> int:
     print(f"  the loop with keyword overrides{sw['loop_with_overrides_s']:8.3f} s   (estimated from 1/8 of it)")
     print(f"  largest |RMS sweep - RMS loop| {sw['max_rms_difference']:.1e} rad")
 
+    am, note = bench_arm()
+    if note:
+        print(note, file=sys.stderr)
+    if am:
+        print(f"\n7-joint Panda arm, {am['t_final']:g} s at dt = {am['dt']:g} ({am['steps']} RK4 steps), from Python:")
+        print(f"  flexarm, controller continuous  {am['continuous_s']:8.3f} s")
+        print(f"  flexarm, controller at 1 kHz    {am['sampled_1khz_s']:8.3f} s")
+        if "scipy_s" in am:
+            print(f"  pin + scipy solve_ivp (RK45, rtol 1e-6, atol 1e-9, {am['scipy_nfev']} evaluations) {am['scipy_s']:8.3f} s: "
+                  f"its time / flexarm's {am['speedup_continuous']:.2f} continuous, {am['speedup_sampled']:.2f} sampled; "
+                  f"final q differs by {am['scipy_max_q_difference']:.1e} rad")
+        print(f"  one controller update (regressor + law + adaptation rate), 7 joints, in C++: {am['control_update_us']:.2f} us")
+
     out = ROOT / "bench" / "results"
     out.mkdir(exist_ok=True)
     (out / "latest.json").write_text(json.dumps(
         {"machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0], "load_average": load},
          "rows": [{"implementation": l, "median_s": s, "speedup_vs_scipy": base / s, **i} for l, s, i in rows],
          "single_run_vs_lab": [{"implementation": l, "median_s": s, "ratio_to_lab_loop": r} for l, s, r in single],
-         "notes": notes, "python_controller": pc, "sweep": sw}, indent=2) + "\n")
+         "notes": notes, "python_controller": pc, "sweep": sw, "arm": am}, indent=2) + "\n")
     return 0
 
 

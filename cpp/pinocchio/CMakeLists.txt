@@ -7,14 +7,18 @@
 set_property(GLOBAL APPEND PROPERTY JOB_POOLS flexarm_pinocchio=1)
 add_library(flexarm_pinocchio STATIC
   ${CMAKE_CURRENT_LIST_DIR}/src/arm_dynamics.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/src/arm_loop.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/src/arm_loop.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/urdf_transmissions.cpp)
 set_target_properties(flexarm_pinocchio PROPERTIES POSITION_INDEPENDENT_CODE ON JOB_POOL_COMPILE flexarm_pinocchio)
 target_compile_features(flexarm_pinocchio PUBLIC cxx_std_17)
 target_include_directories(flexarm_pinocchio PUBLIC
   ${CMAKE_CURRENT_LIST_DIR}/include ${CMAKE_CURRENT_LIST_DIR}/../include)
 target_compile_definitions(flexarm_pinocchio PUBLIC FLEXARM_WITH_PINOCCHIO=1)
+# <transmission> elements are read with tinyxml2, which Pinocchio's URDF parser already needs (its
+# wheels' prefix has it).
+find_package(tinyxml2 CONFIG REQUIRED)
 target_link_libraries(flexarm_pinocchio PUBLIC Eigen3::Eigen ${CMAKE_DL_LIBS}
-  PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers)
+  PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers tinyxml2::tinyxml2)
 # Where a relative arm.urdf is looked up (after $FLEXARM_URDF_PATH and data/urdf beside the binary).
 set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/src/arm_loop.cpp PROPERTIES COMPILE_DEFINITIONS
   "FLEXARM_SHIPPED_URDF_DIR=\"${CMAKE_CURRENT_LIST_DIR}/../../spec/urdf\";$<$<BOOL:${FLEXARM_ROBOTS_DIR}>:FLEXARM_ROBOTS_DIR=\"${FLEXARM_ROBOTS_DIR}\">")

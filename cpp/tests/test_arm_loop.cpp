@@ -6,8 +6,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iterator>
 #include <random>
 #include <string>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include <nlohmann/json.hpp>
 
@@ -167,6 +172,20 @@ TEST(ArmLoop, OneJointMatchesTheCoreWithOptions) {
              s.actuator.max_torque = 1.0;
          }},
         {"safety limit", [](Scenario& s) { s.limits.max_velocity = 0.5; }},
+        {"encoders", [](Scenario& s) {
+             s.sensing.link_counts = 1024;
+             s.sensing.motor_counts = 2048;
+         }},
+        {"sampled, encoders, noise, filtered velocities", [](Scenario& s) {
+             s.controller.sample_period = 4 * s.sim.dt;
+             s.sensing.link_counts = 4096;
+             s.sensing.motor_counts = 4096;
+             s.sensing.link_noise = 2e-4;
+             s.sensing.motor_noise = 1e-4;
+             s.sensing.seed = 7;
+             s.sensing.velocity = "filtered_difference";
+             s.sensing.velocity_cutoff = 150.0;
+         }},
     };
     for (const auto& c : cases) {
         Scenario sc = load("benchmark");
@@ -268,7 +287,6 @@ TEST(ArmLoop, ErrorsNameTheKey) {
         s.arm.estimate_max.assign(22, -1.0);
     });
     expect_error("sim.dt", [](Scenario& s) { s.sim.dt = 1e-2, s.sim.t_final = 1.0; });
-    expect_error("sensing.link_counts", [](Scenario& s) { s.sensing.link_counts = 4096; });
     expect_error("controller.stiffness", [](Scenario& s) { s.controller.stiffness = 10.0; });
     try {
         Scenario sc = two_link();
@@ -285,6 +303,7 @@ TEST(ArmLoop, ShippedUrdfIsFoundByName) {
     sc.sim.t_final = 0.01;
     EXPECT_TRUE(flexarm::simulate(sc).summary.ok());
 }
+
 
 // ---------------------------------------------------------------------------------------------
 // The Lyapunov identity of the n-joint loop along a run (lesson §6 generalised; docs/arm.md):
@@ -426,6 +445,208 @@ TEST(ArmGoldenCore, TwoLinkPlanarReproducesTheReference) {
     RecordProperty("worst_trace_deviation", flexarm::detail::show(worst));
     EXPECT_GT(rows, 300u);
     EXPECT_LE(worst, tol_trace);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Physically consistent estimates (arm.physical_consistency = "pseudo_inertia").
+
+VectorXd body(double m, const Eigen::Vector3d& c, const Eigen::Matrix3d& Ic) {
+    // Parameters about the frame's origin from the centre-of-mass inertia (parallel axes).
+    const Eigen::Matrix3d I = Ic + m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    VectorXd p(10);
+    p << m, m * c[0], m * c[1], m * c[2], I(0, 0), I(0, 1), I(1, 1), I(0, 2), I(1, 2), I(2, 2);
+    return p;
+}
+
+TEST(ArmConsistency, PseudoInertiaDecidesAndProjects) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.05, 2.0);
+    for (int k = 0; k < 200; ++k) {
+        // A real body: a box of random sides and mass, rotated, off the origin.
+        const double m = pos(rng), a = pos(rng), b = pos(rng), c = pos(rng);
+        const Eigen::Matrix3d R = Eigen::Quaterniond(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+        const Eigen::Vector3d diag(m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12);
+        const VectorXd real = body(m, Eigen::Vector3d(u(rng), u(rng), u(rng)), R * diag.asDiagonal() * R.transpose());
+        ASSERT_TRUE(flexarm::physically_consistent(real));
+        VectorXd same = real;
+        EXPECT_FALSE(flexarm::project_physically_consistent(same));
+        EXPECT_EQ(same, real);  // inside: untouched
+        // Broken bodies: negative mass; inertia about the centre of mass not positive definite;
+        // a violated triangle inequality (I_zz > I_xx + I_yy about the centre of mass).
+        VectorXd negative = real;
+        negative[0] = -0.5 * m;
+        VectorXd flat = body(m, Eigen::Vector3d(u(rng), u(rng), u(rng)), Eigen::Vector3d(-0.1, 0.2, 0.3).asDiagonal());
+        VectorXd triangle = body(m, Eigen::Vector3d(u(rng), 0, 0), Eigen::Vector3d(0.1, 0.1, 0.5).asDiagonal());
+        for (VectorXd* p : {&negative, &triangle, &flat}) {
+
+            EXPECT_FALSE(flexarm::physically_consistent(*p));
+            const VectorXd before = *p;
+            EXPECT_TRUE(flexarm::project_physically_consistent(*p));
+            EXPECT_TRUE(flexarm::physically_consistent(*p));
+            EXPECT_GT((*p)[0], 0.0);
+            // The inertia about the centre of mass is positive definite.
+            const Eigen::Vector3d h((*p)[1], (*p)[2], (*p)[3]);
+            Eigen::Matrix3d I;
+            I << (*p)[4], (*p)[5], (*p)[7], (*p)[5], (*p)[6], (*p)[8], (*p)[7], (*p)[8], (*p)[9];
+            const Eigen::Matrix3d Ic = I - (h.squaredNorm() * Eigen::Matrix3d::Identity() - h * h.transpose()) / (*p)[0];
+            EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Ic).eigenvalues()[0], 0.0);
+            // The nearest consistent body (Euclidean in p): no real body of the sample above is
+            // nearer, and the eigenvalue clip (the Frobenius-nearest in P) is not nearer either.
+            EXPECT_LE((*p - before).norm(), (real - before).norm() + 1e-9);
+            VectorXd clipped = before;
+            {
+                const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> e(flexarm::pseudo_inertia(before));
+                const Eigen::Matrix4d Q = e.eigenvectors() * e.eigenvalues().cwiseMax(0.0).asDiagonal() * e.eigenvectors().transpose();
+                const Eigen::Matrix3d S = Q.topLeftCorner<3, 3>(), I = S.trace() * Eigen::Matrix3d::Identity() - S;
+                clipped << Q(3, 3), Q(0, 3), Q(1, 3), Q(2, 3), I(0, 0), I(0, 1), I(1, 1), I(0, 2), I(1, 2), I(2, 2);
+            }
+            EXPECT_LE((*p - before).norm(), (clipped - before).norm() + 1e-9);
+            VectorXd again = *p;
+            flexarm::project_physically_consistent(again);
+            EXPECT_LE((again - *p).norm(), 1e-9 * (1 + p->norm()));
+        }
+    }
+}
+
+TEST(ArmConsistency, ARunKeepsEveryEstimateConsistent) {
+    // With no box beyond the default, adaptation drives some body's estimates out of the consistent
+    // set (in the directions planar motion does not excite); the option keeps every sample inside,
+    // and the run still tracks.
+    Scenario sc = lyapunov_run();
+    sc.arm.estimate_min.clear();
+    sc.arm.estimate_max.clear();
+    sc.adaptation.gamma_J = 0.05;
+    sc.adaptation.gamma_b = 0.05;
+    sc.sim.dt = 2e-4;
+    sc.sim.t_final = 6.0;
+    auto worst_body = [&](const flexarm::Result& r) {
+        const auto names = flexarm::arm_estimate_names(2);
+        double lowest = 1e300;
+        for (std::size_t k = 0; k < r.trace.size(); ++k)
+            for (int j = 0; j < 2; ++j) {
+                VectorXd p(10);
+                for (int i = 0; i < 10; ++i) p[i] = (*r.trace.column(names[static_cast<std::size_t>(10 * j + i)]))[k];
+                lowest = std::min(lowest, Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(flexarm::pseudo_inertia(p)).eigenvalues()[0]);
+            }
+        return lowest;
+    };
+    const auto off = flexarm::simulate(sc);
+    ASSERT_TRUE(off.summary.ok()) << off.summary.reason;
+    EXPECT_LT(worst_body(off), 0.0);  // without the option the estimates leave the set
+    sc.arm.physical_consistency = "pseudo_inertia";
+    const auto on = flexarm::simulate(sc);
+    ASSERT_TRUE(on.summary.ok()) << on.summary.reason << " at " << on.summary.stop_time;
+    EXPECT_GT(worst_body(on), 0.0);
+    EXPECT_LT(on.summary.rms_error, 0.05);
+    sc.controller.sample_period = 2e-4;  // and sampled (at 0.4 ms and slower this loop diverges, option or not: docs/arm.md)
+    const auto sampled = flexarm::simulate(sc);
+    ASSERT_TRUE(sampled.summary.ok()) << sampled.summary.reason;
+    EXPECT_GT(worst_body(sampled), 0.0);
+}
+
+TEST(ArmConsistency, InconsistentInitialEstimatesNameTheKey) {
+    expect_error("arm.initial_estimates", [](Scenario& s) {
+        s.arm.physical_consistency = "pseudo_inertia";
+        s.arm.initial_estimates = {-1, 0, 0, 0, 0.1, 0, 0.1, 0, 0, 0.1, 1, 0, 0, 0, 0.1, 0, 0.1, 0, 0, 0.1, 0.1, 0.1};
+    });
+    expect_error("arm.physical_consistency", [](Scenario& s) { s.arm.physical_consistency = "yes"; });
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// URDF <transmission> elements: Drake's rotor inertia and gear ratio, flexarm's stiffness and
+// damping; the scenario's lists win; a missing or invalid value is an error naming the joint.
+
+/// The two-link URDF with `transmissions` inserted before </robot>, written to a temporary file.
+std::string urdf_with(const std::string& transmissions, const std::string& tag) {
+    std::ifstream in(spec("urdf/two_link_planar.urdf"));
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto end = text.rfind("</robot>");
+    text.insert(end, transmissions);
+    const auto path = std::filesystem::temp_directory_path() / "flexarm-arm-tests" / ("transmissions_" + tag + ".urdf");
+    std::filesystem::create_directories(path.parent_path());
+    std::ofstream(path) << text;
+    return path.string();
+}
+
+std::string transmission(const std::string& joint, const std::string& inner) {
+    return "<transmission name=\"t_" + joint + "\"><type>transmission_interface/SimpleTransmission</type><joint name=\"" + joint +
+           "\"><hardwareInterface>EffortJointInterface</hardwareInterface></joint><actuator name=\"m_" + joint + "\">" + inner +
+           "</actuator></transmission>";
+}
+
+TEST(ArmTransmissions, DrakeAndFlexarmTagsGiveTheJointData) {
+    Scenario sc = two_link();
+    sc.arm.stiffness.clear();
+    sc.arm.motor_inertia.clear();
+    sc.arm.joint_damping.clear();
+    sc.arm.urdf = urdf_with(transmission("shoulder", "<drake:rotor_inertia value=\"4e-5\"/><drake:gear_ratio value=\"100\"/>"
+                                                     "<flexarm:stiffness value=\"800\"/><flexarm:motor_damping value=\"0.05\"/>") +
+                                transmission("elbow", "<drake:rotor_inertia value=\" 2e-5 \"/><drake:gear_ratio value=\"100\"/>"
+                                                      "<flexarm:stiffness value=\"500\"/><flexarm:joint_damping value=\"0.2\"/>"),
+                            "good");
+    sc.arm.motor_damping.clear();
+    const flexarm::ArmLoopModel L(sc);
+    EXPECT_DOUBLE_EQ(L.K[0], 800.0);
+    EXPECT_DOUBLE_EQ(L.K[1], 500.0);
+    EXPECT_NEAR(L.J_m[0], 100.0 * 100.0 * 4e-5, 1e-15);  // N² J_rotor = 0.4
+    EXPECT_NEAR(L.J_m[1], 100.0 * 100.0 * 2e-5, 1e-15);
+    EXPECT_DOUBLE_EQ(L.B_m[0], 0.05);
+    EXPECT_DOUBLE_EQ(L.B_m[1], 0.0);  // absent: the default
+    EXPECT_DOUBLE_EQ(L.D[0], 0.0);
+    EXPECT_DOUBLE_EQ(L.D[1], 0.2);
+    // The same run as the lists give: the transmissions only fill them in.
+    Scenario lists = two_link();
+    lists.arm.motor_damping = {0.05, 0.0};
+    lists.arm.joint_damping = {0.0, 0.2};
+    const auto a = flexarm::simulate(sc), b = flexarm::simulate(lists);
+    ASSERT_TRUE(a.summary.ok());
+    EXPECT_NEAR(a.summary.rms_error, b.summary.rms_error, 1e-12);
+    // A scenario list wins over the URDF.
+    sc.arm.stiffness = {900.0, 600.0};
+    EXPECT_DOUBLE_EQ(flexarm::ArmLoopModel(sc).K[1], 600.0);
+}
+
+template <typename F>
+void expect_transmission_error(const char* key, const std::string& needle, const std::string& transmissions, F&& change) {
+    Scenario sc = two_link();
+    sc.arm.stiffness.clear();
+    sc.arm.motor_inertia.clear();
+    sc.arm.urdf = urdf_with(transmissions, std::to_string(std::hash<std::string>{}(transmissions)));
+    change(sc);
+    try {
+        const flexarm::ArmLoopModel L(sc);
+        ADD_FAILURE() << "no error for " << transmissions;
+    } catch (const flexarm::ValidationError& e) {
+        EXPECT_EQ(e.key(), key) << e.what();
+        EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+}
+
+TEST(ArmTransmissions, EveryMissingOrInvalidValueNamesTheJoint) {
+    const std::string full = "<drake:rotor_inertia value=\"4e-5\"/><drake:gear_ratio value=\"100\"/><flexarm:stiffness value=\"800\"/>";
+    auto none = [](Scenario&) {};
+    // Missing: the elbow has no transmission, and the scenario no list.
+    expect_transmission_error("arm.stiffness", "joint 'elbow' has no stiffness", transmission("shoulder", full), none);
+    expect_transmission_error("arm.motor_inertia", "joint 'elbow' has no motor_inertia", transmission("shoulder", full),
+                              [](Scenario& s) { s.arm.stiffness = {800.0, 500.0}; });
+    const std::string elbow = transmission("elbow", full);
+    // Invalid values.
+    expect_transmission_error("arm.urdf", "joint 'shoulder'", transmission("shoulder", "<drake:rotor_inertia value=\"abc\"/>") + elbow, none);
+    expect_transmission_error("arm.urdf", "must be > 0",
+                              transmission("shoulder", "<drake:rotor_inertia value=\"-1e-5\"/><drake:gear_ratio value=\"100\"/>") + elbow, none);
+    expect_transmission_error("arm.urdf", "must be > 0", transmission("shoulder", "<flexarm:stiffness value=\"0\"/>") + elbow, none);
+    expect_transmission_error("arm.urdf", "must be >= 0", transmission("shoulder", "<flexarm:joint_damping value=\"-1\"/>") + elbow, none);
+    expect_transmission_error("arm.urdf", "not a finite number", transmission("shoulder", "<drake:gear_ratio value=\"inf\"/>") + elbow, none);
+    expect_transmission_error("arm.urdf", "needs a value attribute", transmission("shoulder", "<drake:gear_ratio/>") + elbow, none);
+    expect_transmission_error("arm.urdf", "drake:gear_ratio is missing", transmission("shoulder", "<drake:rotor_inertia value=\"1e-5\"/>") + elbow,
+                              none);
+    expect_transmission_error("arm.urdf", "is given twice",
+                              transmission("shoulder", "<flexarm:stiffness value=\"1\"/><flexarm:stiffness value=\"2\"/>") + elbow, none);
+    // Structure.
+    expect_transmission_error("arm.urdf", "joint 'elbow' has two transmissions", elbow + elbow + transmission("shoulder", full), none);
+    expect_transmission_error("arm.urdf", "names joint 'wrist'", transmission("wrist", full) + elbow + transmission("shoulder", full), none);
+    expect_transmission_error("arm.urdf", "names no joint", "<transmission name=\"lost\"><actuator name=\"m\"/></transmission>", none);
 }
 
 }  // namespace

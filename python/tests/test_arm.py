@@ -142,3 +142,46 @@ def test_golden_vectors_of_the_n_joint_profile():
         for j, name in enumerate(golden["columns"][1:], start=1):
             worst = max(worst, abs(res.columns[name][row[0]] - row[j]))
     assert worst <= tol["trace_abs"], worst
+
+
+def _urdf_with_transmissions(tmp_path, shoulder='<drake:rotor_inertia value="4e-5"/><drake:gear_ratio value="100"/>'
+                             '<flexarm:stiffness value="800"/>'):
+    text = (SPEC / "urdf" / "two_link_planar.urdf").read_text()
+    tr = ('<transmission name="t1"><joint name="shoulder"/><actuator name="m1">' + shoulder + '</actuator></transmission>'
+          '<transmission name="t2"><joint name="elbow"/><actuator name="m2"><drake:rotor_inertia value="2e-5"/>'
+          '<drake:gear_ratio value="100"/></actuator><flexarm:stiffness value="500"/></transmission>')
+    path = tmp_path / "two_link_tr.urdf"
+    path.write_text(text.replace("</robot>", tr + "</robot>"))
+    return path
+
+
+def test_transmissions_fill_the_joint_data_and_scenario_show_lists_them(tmp_path):
+    import subprocess
+    import sys
+
+    urdf = _urdf_with_transmissions(tmp_path)
+    tr = arm.transmissions(str(urdf))
+    assert tr["shoulder"]["motor_inertia"] == pytest.approx(0.4, rel=1e-15)
+    assert tr["elbow"]["stiffness"] == 500.0 and "joint_damping" not in tr["elbow"]
+    path = SPEC / "scenarios" / "core" / "two_link_planar.toml"
+    base = flexarm.simulate(path, sim__t_final=0.5)
+    via = flexarm.simulate(path, sim__t_final=0.5, arm__urdf=str(urdf), arm__stiffness=[], arm__motor_inertia=[])
+    assert via.summary.ok and abs(via.summary.rms_error - base.summary.rms_error) < 1e-12
+    sc = tmp_path / "arm.toml"
+    sc.write_text(path.read_text().replace('urdf = "two_link_planar.urdf"', f'urdf = "{urdf}"')
+                  .replace("stiffness = [800.0, 500.0]", "stiffness = []").replace("motor_inertia = [0.4, 0.2]", "motor_inertia = []"))
+    p = subprocess.run([sys.executable, "-m", "flexarm", "scenario", "show", str(sc)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    rows = {line.split()[1]: line for line in p.stdout.splitlines() if line.startswith("# shoulder") or line.startswith("# elbow")}
+    assert "800 (transmission)" in rows["shoulder"] and "0.4 (transmission)" in rows["shoulder"]
+    assert "0.3 (scenario)" in rows["shoulder"]  # joint_damping from the scenario's list
+    assert "0.1 (URDF damping)" in rows["elbow"]
+
+
+def test_a_joint_without_stiffness_is_named(tmp_path):
+    urdf = _urdf_with_transmissions(tmp_path, shoulder='<drake:rotor_inertia value="4e-5"/><drake:gear_ratio value="100"/>')
+    with pytest.raises(ValueError, match=r"arm\.stiffness: joint 'shoulder' has no stiffness"):
+        flexarm.simulate(SPEC / "scenarios" / "core" / "two_link_planar.toml", arm__urdf=str(urdf), arm__stiffness=[])
+    bad = _urdf_with_transmissions(tmp_path, shoulder='<drake:gear_ratio value="-3"/><drake:rotor_inertia value="1e-5"/>')
+    with pytest.raises(ValueError, match=r"arm\.urdf: joint 'shoulder' .*must be > 0"):
+        flexarm.simulate(SPEC / "scenarios" / "core" / "two_link_planar.toml", arm__urdf=str(bad))

@@ -24,6 +24,7 @@ namespace flexarm {
 
 struct ArmModelImpl {
     pinocchio::Model model;
+    pinocchio::Model weightless;  ///< the same arm without gravity (the regressor's second call)
     std::vector<std::string> names;
 };
 
@@ -68,6 +69,8 @@ pinocchio::Model load(const ArmSource& src) {
 ArmModel::ArmModel(const ArmSource& source) {
     auto impl = std::make_shared<ArmModelImpl>();
     impl->model = load(source);
+    impl->weightless = impl->model;
+    impl->weightless.gravity.setZero();
     for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(impl->model.njoints); ++j)
         impl->names.push_back(impl->model.names[j]);
     impl_ = std::move(impl);
@@ -100,13 +103,15 @@ void torque_regressor(const ArmModel& m, ArmData& d, const VecRef& q, const VecR
 
 void slotine_li_regressor(const ArmModel& m, ArmData& d, const VecRef& q, const VecRef& v, const VecRef& v_r, const VecRef& a_r,
                           Eigen::Ref<Eigen::MatrixXd> Y) {
-    const auto& model = m.impl().model;
+    // Y_rnea is linear in (a, gravity) and quadratic in the velocity, Q(u) = C(u) u, whose polar form
+    // is C(v) v_r: Q((v + v_r)/2) - Q((v - v_r)/2) = C(v) v_r. So two calls:
+    //   Y = Y_rnea(q, (v + v_r)/2, a_r; g) - Y_rnea(q, (v - v_r)/2, 0; no gravity).
+    const auto& impl = m.impl();
     auto& w = d.impl();
-    Y = pinocchio::computeJointTorqueRegressor(model, w.data, q, w.zero, a_r);  // M a_r + g
-    w.plus = v + v_r;
-    w.minus = v - v_r;
-    Y.noalias() += 0.25 * pinocchio::computeJointTorqueRegressor(model, w.data, q, w.plus, w.zero);   // C(u)u + g, u = v + v_r
-    Y.noalias() -= 0.25 * pinocchio::computeJointTorqueRegressor(model, w.data, q, w.minus, w.zero);  // minus the same at v - v_r
+    w.plus = 0.5 * (v + v_r);
+    w.minus = 0.5 * (v - v_r);
+    Y = pinocchio::computeJointTorqueRegressor(impl.model, w.data, q, w.plus, a_r);
+    Y -= pinocchio::computeJointTorqueRegressor(impl.weightless, w.data, q, w.minus, w.zero);
 }
 
 Eigen::MatrixXd mass_matrix(const ArmModel& m, ArmData& d, const VecRef& q) {

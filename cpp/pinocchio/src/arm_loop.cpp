@@ -6,17 +6,24 @@
 
 #include <dlfcn.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <map>
+#include <optional>
+#include <type_traits>
 #include <sstream>
 #include <utility>
 
+#include "flexarm/arm/transmissions.hpp"
 #include "flexarm/core/error.hpp"
 #include "flexarm/core/validate.hpp"
 #include "flexarm/plant/disturbance.hpp"
+#include "flexarm/sensing/sensor.hpp"
 #include "flexarm/sim/recorder.hpp"
 #include "flexarm/sim/rk4.hpp"
 #include "flexarm/sim/signals.hpp"
@@ -96,13 +103,40 @@ VectorXd per_estimate(const std::vector<double>& v, int na, const char* key, con
     return Eigen::Map<const VectorXd>(v.data(), na);
 }
 
+/// Every transmission names a joint of the arm or a locked one.
+void check_transmission_joints(const std::map<std::string, TransmissionData>& tr, const ArmModel& arm, const std::vector<std::string>& locked) {
+    for (const auto& [joint, data] : tr) {
+        const auto& names = arm.joint_names();
+        if (std::find(names.begin(), names.end(), joint) == names.end() && std::find(locked.begin(), locked.end(), joint) == locked.end())
+            throw ValidationError("arm.urdf", "transmission '" + data.transmission + "' names joint '" + joint + "', which the arm does not have");
+    }
+}
+
+/// One per-joint value: the scenario's list (n entries) when given, else the joint's transmission,
+/// else `fallback`; with no fallback a joint without either is an error naming it.
+template <typename Get>
+VectorXd joint_data(const std::vector<double>& list, const std::map<std::string, TransmissionData>& tr, const ArmModel& arm, const char* key,
+                    const char* tags, Get get, std::optional<double> fallback) {
+    const int n = arm.n();
+    if (!list.empty()) return per_joint(list, n, key, arm, true, 0.0);
+    VectorXd out(n);
+    for (int j = 0; j < n; ++j) {
+        const std::string& name = arm.joint_names()[static_cast<std::size_t>(j)];
+        std::optional<double> v;
+        if (const auto it = tr.find(name); it != tr.end()) {
+            if constexpr (std::is_member_object_pointer_v<Get>) v = it->second.*get;
+            else v = get(it->second);
+        }
+        if (!v) v = fallback;
+        if (!v)
+            throw ValidationError(std::string("arm.") + key, "joint '" + name + "' has no " + key + ": give arm." + key + " (one entry per joint: " +
+                                                                 std::to_string(n) + ") or " + tags + " in the joint's URDF <transmission>");
+        out[j] = *v;
+    }
+    return out;
+}
+
 void reject_unsupported(const Scenario& sc) {
-    const char* why = "is not supported with plant.kind = flexible_joint yet";
-    if (sc.sensing.link_counts != 0) throw ValidationError("sensing.link_counts", why);
-    if (sc.sensing.motor_counts != 0) throw ValidationError("sensing.motor_counts", why);
-    if (sc.sensing.link_noise != 0.0) throw ValidationError("sensing.link_noise", why);
-    if (sc.sensing.motor_noise != 0.0) throw ValidationError("sensing.motor_noise", why);
-    if (sc.sensing.velocity != "exact") throw ValidationError("sensing.velocity", why);
     const char* plant = "must be \"plant\" with plant.kind = flexible_joint (the controller uses the [arm] values)";
     if (sc.controller.stiffness) throw ValidationError("controller.stiffness", plant);
     if (sc.controller.motor_inertia) throw ValidationError("controller.motor_inertia", plant);
@@ -126,16 +160,20 @@ ArmLoopModel::ArmLoopModel(ArmModel model, const Scenario& sc)
     : arm(std::move(model)), n(arm.n()), na((kBodyParameters + 1) * arm.n()), lambda(sc.controller.lambda), k_s(sc.controller.k_s),
       feedforward(sc.controller.inner_loop == "servo_feedforward"), sigma(sc.adaptation.leakage),
       freeze_on_saturation(sc.adaptation.on_saturation == "freeze"), actuator(sc.actuator), disturbance(sc.disturbance),
-      disturbed(!is_zero(sc.disturbance.link) || !is_zero(sc.disturbance.motor)), reference(sc.reference), limits(sc.limits),
+      disturbed(!is_zero(sc.disturbance.link) || !is_zero(sc.disturbance.motor)), sensor(sc.sensing), reference(sc.reference), limits(sc.limits),
       dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every), steps_per_sample(sc.steps_per_sample()),
       delay(sc.controller.delay_samples),
       sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt) {
     reject_unsupported(sc);
     const auto& a = sc.arm;
-    K = per_joint(a.stiffness, n, "stiffness", arm, true, 0.0);
-    J_m = per_joint(a.motor_inertia, n, "motor_inertia", arm, true, 0.0);
-    D = per_joint(a.joint_damping, n, "joint_damping", arm, false, 0.0);
-    B_m = per_joint(a.motor_damping, n, "motor_damping", arm, false, 0.0);
+    // The scenario's list when given, else each joint's URDF <transmission>, else the default.
+    const auto tr = a.urdf.empty() ? std::map<std::string, TransmissionData>{} : read_transmissions(locate_urdf(a.urdf));
+    check_transmission_joints(tr, arm, split_names(a.locked_joints));
+    K = joint_data(a.stiffness, tr, arm, "stiffness", "<flexarm:stiffness>", &TransmissionData::stiffness, std::nullopt);
+    J_m = joint_data(a.motor_inertia, tr, arm, "motor_inertia", "<drake:rotor_inertia> and <drake:gear_ratio>",
+                     [](const TransmissionData& d) { return d.motor_inertia(); }, std::nullopt);
+    D = joint_data(a.joint_damping, tr, arm, "joint_damping", "", &TransmissionData::joint_damping, 0.0);
+    B_m = joint_data(a.motor_damping, tr, arm, "motor_damping", "", &TransmissionData::motor_damping, 0.0);
     B_l = a.link_damping.empty() ? arm.urdf_damping() : per_joint(a.link_damping, n, "link_damping", arm, false, 0.0);
     k_pm = per_joint(a.k_pm, n, "k_pm", arm, false, sc.controller.k_pm);
     k_dm = per_joint(a.k_dm, n, "k_dm", arm, false, sc.controller.k_dm);
@@ -161,6 +199,17 @@ ArmLoopModel::ArmLoopModel(ArmModel model, const Scenario& sc)
             throw ValidationError(a.initial_estimates.empty() ? "arm.estimate_scale" : "arm.initial_estimates",
                                   "gives an initial estimate outside [estimate_min, estimate_max] (" + names[i] + " = " + detail::show(a_0[i]) +
                                       ")");
+    }
+    if (a.physical_consistency == "pseudo_inertia") {
+        consistent = true;
+        for (int j = 0; j < n; ++j)
+            if (!physically_consistent(a_0.segment(kBodyParameters * j, kBodyParameters)))
+                throw ValidationError(a.initial_estimates.empty() ? "arm.estimate_scale" : "arm.initial_estimates",
+                                      "gives body " + std::to_string(j + 1) + " (joint '" + arm.joint_names()[static_cast<std::size_t>(j)] +
+                                          "') initial estimates that are not physically consistent (pseudo-inertia not positive definite), "
+                                          "which arm.physical_consistency = \"pseudo_inertia\" needs");
+    } else if (a.physical_consistency != "off") {
+        throw ValidationError("arm.physical_consistency", "must be one of off, pseudo_inertia (got '" + a.physical_consistency + "')");
     }
     gamma.resize(na);
     gamma.head(kBodyParameters * n).setConstant(sc.adaptation.gamma_J);
@@ -189,7 +238,41 @@ ArmControl::ArmControl(int n)
     : q_d(n), q_dot_r(n), q_ddot_r(n), s(n), desired_torque(n), theta_d(n), u(n), rate((kBodyParameters + 1) * n),
       Y(n, kBodyParameters * n) {}
 
-ArmLoopData::ArmLoopData(const ArmLoopModel& L) : dyn(L.arm), c(L.n), tau_s(L.n), link(L.n), qdd(L.n), u_applied(L.n) {}
+ArmLoopData::ArmLoopData(const ArmLoopModel& L)
+    : dyn(L.arm), c(L.n), tau_s(L.n), link(L.n), qdd(L.n), u_applied(L.n), meas(4 * L.n + L.na), rng(L.sensor.seed),
+      prev(VectorXd::Zero(2 * L.n)), rate_f(VectorXd::Zero(2 * L.n)) {}
+
+const VectorXd& arm_measure(const ArmLoopModel& L, ArmLoopData& d, const VectorXd& X, bool sampled) {
+    if (L.sensor.exact) return X;
+    const int n = L.n;
+    d.meas = X;
+    for (int j = 0; j < n; ++j) {  // per joint q then theta, as the one-joint sensor
+        double& q = d.meas[j];
+        double& th = d.meas[2 * n + j];
+        q = quantize(L.sensor.link_step, q);
+        th = quantize(L.sensor.motor_step, th);
+        if (sampled && L.sensor.link_noise > 0.0) q += L.sensor.link_noise * d.normal(d.rng);
+        if (sampled && L.sensor.motor_noise > 0.0) th += L.sensor.motor_noise * d.normal(d.rng);
+    }
+    if (sampled && L.sensor.filtered_velocity) {
+        // v_k = a v_(k-1) + (1 - a)(y_k - y_(k-1))/T, a = exp(-cutoff T), from rest at the first sample.
+        const double T = L.sample_period, a = std::exp(-L.sensor.cutoff * T);
+        for (int j = 0; j < n; ++j) {
+            const double y[2] = {d.meas[j], d.meas[2 * n + j]};
+            for (int i = 0; i < 2; ++i) {
+                double& prev = d.prev[2 * j + i];
+                double& v = d.rate_f[2 * j + i];
+                if (!d.sensing_started) prev = y[i];
+                v = a * v + (1.0 - a) * (y[i] - prev) / T;
+                prev = y[i];
+            }
+            d.meas[n + j] = d.rate_f[2 * j];
+            d.meas[3 * n + j] = d.rate_f[2 * j + 1];
+        }
+        d.sensing_started = true;
+    }
+    return d.meas;
+}
 
 void arm_control(const ArmLoopModel& L, ArmLoopData& d, const ReferenceSample& r, const VectorXd& X) {
     const int n = L.n;
@@ -222,11 +305,102 @@ void arm_control(const ArmLoopModel& L, ArmLoopData& d, const ReferenceSample& r
         if ((a[i] <= L.a_min[i] && c.rate[i] < 0) || (a[i] >= L.a_max[i] && c.rate[i] > 0)) c.rate[i] = 0.0;
 }
 
-VectorXd arm_elastic_torque(const ArmLoopModel& L, const VectorXd& X) {
+void arm_elastic_torque(const ArmLoopModel& L, const VectorXd& X, VectorXd& tau) {
     const int n = L.n;
-    VectorXd tau = (L.K.array() * (X.segment(2 * n, n) - X.segment(0, n)).array()).matrix();
-    tau.array() += L.D.array() * (X.segment(3 * n, n) - X.segment(n, n)).array();
+    for (int j = 0; j < n; ++j) tau[j] = L.K[j] * (X[2 * n + j] - X[j]) + L.D[j] * (X[3 * n + j] - X[n + j]);
+}
+
+VectorXd arm_elastic_torque(const ArmLoopModel& L, const VectorXd& X) {
+    VectorXd tau(L.n);
+    arm_elastic_torque(L, X, tau);
     return tau;
+}
+
+bool physically_consistent(const Eigen::Ref<const VectorXd>& body) {
+    const Eigen::Matrix4d P = pseudo_inertia(body);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(P, Eigen::EigenvaluesOnly);
+    return eig.eigenvalues()[0] > 0.0;
+}
+
+Eigen::Matrix4d pseudo_inertia(const Eigen::Ref<const VectorXd>& p) {
+    Eigen::Matrix3d I;
+    I << p[4], p[5], p[7], p[5], p[6], p[8], p[7], p[8], p[9];
+    Eigen::Matrix4d P;
+    P.topLeftCorner<3, 3>() = 0.5 * I.trace() * Eigen::Matrix3d::Identity() - I;
+    P.topRightCorner<3, 1>() << p[1], p[2], p[3];
+    P.bottomLeftCorner<1, 3>() << p[1], p[2], p[3];
+    P(3, 3) = p[0];
+    return P;
+}
+
+namespace {
+
+/// P's eigenvalues clipped at `floor` and mapped back to parameters (the Frobenius-nearest point in P).
+void clip_pseudo_inertia(Eigen::Ref<VectorXd> p, double floor) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(pseudo_inertia(p));
+    const Eigen::Vector4d clipped = eig.eigenvalues().cwiseMax(floor);
+    const Eigen::Matrix4d Q = eig.eigenvectors() * clipped.asDiagonal() * eig.eigenvectors().transpose();
+    const Eigen::Matrix3d S = 0.5 * (Q.topLeftCorner<3, 3>() + Q.topLeftCorner<3, 3>().transpose());
+    const Eigen::Matrix3d I = S.trace() * Eigen::Matrix3d::Identity() - S;  // inverse of Sigma = tr(I)/2 - I
+    p << Q(3, 3), 0.5 * (Q(0, 3) + Q(3, 0)), 0.5 * (Q(1, 3) + Q(3, 1)), 0.5 * (Q(2, 3) + Q(3, 2)), I(0, 0), I(0, 1), I(1, 1), I(0, 2),
+        I(1, 2), I(2, 2);
+}
+
+using Mat16x10 = Eigen::Matrix<double, 16, 10>;
+using Vec10 = Eigen::Matrix<double, 10, 1>;
+using Vec16 = Eigen::Matrix<double, 16, 1>;
+
+/// The linear map p -> vec(P(p)) and (1 + A^T A)^-1, built once.
+struct PseudoInertiaMap {
+    Mat16x10 A;
+    Eigen::Matrix<double, 10, 10> solve;
+    PseudoInertiaMap() {
+        for (int i = 0; i < 10; ++i) {
+            Vec10 e = Vec10::Zero();
+            e[i] = 1.0;
+            const Eigen::Matrix4d Pi = pseudo_inertia(e);
+            A.col(i) = Eigen::Map<const Vec16>(Pi.data());
+        }
+        solve = (Eigen::Matrix<double, 10, 10>::Identity() + A.transpose() * A).inverse();
+    }
+};
+
+/// The symmetric matrix with M's eigenvectors and its eigenvalues clipped at floor.
+Eigen::Matrix4d clip(const Eigen::Matrix4d& M, double floor) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(0.5 * (M + M.transpose()));
+    return eig.eigenvectors() * eig.eigenvalues().cwiseMax(floor).asDiagonal() * eig.eigenvectors().transpose();
+}
+
+}  // namespace
+
+bool project_physically_consistent(Eigen::Ref<VectorXd> p) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> first(pseudo_inertia(p));
+    const double floor = std::max(kConsistencyFloor * first.eigenvalues()[3], 1e-12);
+    if (first.eigenvalues()[0] >= floor) return false;
+    // The Euclidean projection of p (the metric of Gamma^-1 on a body, whose 10 gains are equal) onto
+    // the convex set {P(p) >= floor}: ADMM on min |x - p|^2/2 subject to P(x) = Z, Z >= floor
+    // (x from a 10 x 10 solve, Z by clipping eigenvalues), to a residual of 1e-12 relative; then a
+    // clip of P(x) makes the result feasible to rounding.
+    static const PseudoInertiaMap map;
+    const Vec10 p0 = p;
+    const Eigen::Matrix4d P0 = pseudo_inertia(p);
+    Eigen::Matrix4d Z = clip(P0, floor);
+    Vec16 U = Vec16::Zero(), Ax;
+    Vec10 x = p0;
+    const double tol = 1e-12 * std::max(1.0, first.eigenvalues().cwiseAbs().maxCoeff());
+    for (int it = 0; it < 2000; ++it) {
+        x = map.solve * (p0 + map.A.transpose() * (Eigen::Map<const Vec16>(Z.data()) - U));
+        Ax = map.A * x;
+        Eigen::Matrix4d W;
+        Eigen::Map<Vec16>(W.data()) = Ax + U;
+        Z = clip(W, floor);
+        const Vec16 r = Ax - Eigen::Map<const Vec16>(Z.data());
+        U += r;
+        if (r.norm() <= tol) break;
+    }
+    p = x;
+    clip_pseudo_inertia(p, floor);
+    return true;
 }
 
 void arm_plant_derivative(const ArmLoopModel& L, ArmLoopData& d, double t, const VectorXd& X, const VectorXd& u, VectorXd& Xdot) {
@@ -259,7 +433,8 @@ namespace {
 struct ArmSignals {
     SignalLayout layout;
     std::size_t t{0}, q{0}, q_ref{0}, theta{0}, error{0}, q_dot{0}, theta_dot{0}, filtered_error{0}, elastic_torque{0},
-        desired_torque{0}, motor_torque{0}, applied{kNoSlot}, saturated{kNoSlot}, d_link{kNoSlot}, d_motor{kNoSlot}, estimates{0};
+        desired_torque{0}, motor_torque{0}, applied{kNoSlot}, saturated{kNoSlot}, q_measured{kNoSlot}, q_dot_measured{kNoSlot},
+        theta_measured{kNoSlot}, theta_dot_measured{kNoSlot}, d_link{kNoSlot}, d_motor{kNoSlot}, estimates{0};
 
     explicit ArmSignals(const ArmLoopModel& L) {
         const int n = L.n;
@@ -281,6 +456,12 @@ struct ArmSignals {
         motor_torque = block("motor_torque", "N·m");
         if (L.actuator.limited() || L.delay > 0) applied = block("applied_torque", "N·m");
         if (L.actuator.limited()) saturated = layout.add("saturated", "1");
+        if (!L.sensor.exact) {
+            q_measured = block("q_measured", "rad");
+            q_dot_measured = block("q_dot_measured", "rad/s");
+            theta_measured = block("theta_measured", "rad");
+            theta_dot_measured = block("theta_dot_measured", "rad/s");
+        }
         if (L.disturbed) {
             d_link = layout.add("d_link", "N·m");
             d_motor = layout.add("d_motor", "N·m");
@@ -301,6 +482,17 @@ struct ArmSignals {
             sig[theta + j] = X[2 * n + j];
             sig[theta_dot + j] = X[3 * n + j];
             sig[elastic_torque + j] = tau_s[j];
+        }
+    }
+    /// (what the controller measured, [q, q', theta, theta', ...]) => the measured slots, with sensing on.
+    void write_measured(const ArmLoopModel& L, const VectorXd& m, double* sig) const {
+        if (q_measured == kNoSlot) return;
+        const int n = L.n;
+        for (int j = 0; j < n; ++j) {
+            sig[q_measured + j] = m[j];
+            sig[q_dot_measured + j] = m[n + j];
+            sig[theta_measured + j] = m[2 * n + j];
+            sig[theta_dot_measured + j] = m[3 * n + j];
         }
     }
     /// (controller signals, estimates in use, applied u) => controller slots.
@@ -337,20 +529,22 @@ bool saturates_any(const ArmLoopModel& L, const VectorXd& u) {
     return false;
 }
 
-void clamp_estimates(const ArmLoopModel& L, VectorXd& X) {
-    auto a = X.tail(L.na);
+/// The box clamp after a step, then (with arm.physical_consistency) each body's projection.
+void clamp_estimates(const ArmLoopModel& L, Eigen::Ref<VectorXd> a) {
     for (int i = 0; i < L.na; ++i) a[i] = std::min(std::max(a[i], L.a_min[i]), L.a_max[i]);
+    if (L.consistent)
+        for (int j = 0; j < L.n; ++j) project_physically_consistent(a.segment(kBodyParameters * j, kBodyParameters));
 }
 
 /// (rules, X) => status of the first rule broken (non-finite first), or nullptr.
-const char* check_stop(const ArmLoopModel& L, const std::vector<const StopRule*>& rules, const VectorXd& X, const char** reason) {
+const char* check_stop(const ArmLoopModel& L, const std::vector<const StopRule*>& rules, const VectorXd& X, VectorXd& tau, const char** reason) {
     if (!X.allFinite()) {
         *reason = "non-finite state";
         return "diverged";
     }
     if (rules.empty()) return nullptr;
     const int n = L.n;
-    const VectorXd tau = arm_elastic_torque(L, X);
+    arm_elastic_torque(L, X, tau);
     for (const StopRule* r : rules)
         for (int j = 0; j < n; ++j) {
             const PlantOutputs y{X[j], X[n + j], X[2 * n + j], X[3 * n + j], tau[j]};
@@ -362,7 +556,7 @@ const char* check_stop(const ArmLoopModel& L, const std::vector<const StopRule*>
     return nullptr;
 }
 
-VectorXd joint_reference(const ArmLoopModel& L, const ReferenceSample& r) { return L.ref_offset + L.ref_scale * r.q; }
+void joint_reference(const ArmLoopModel& L, const ReferenceSample& r, VectorXd& q_d) { q_d = L.ref_offset + L.ref_scale * r.q; }
 
 /// The recorder's running figures an arm summary needs, per joint.
 struct ArmSummaryTracks {
@@ -429,23 +623,25 @@ Result run_continuous(const ArmLoopModel& L) {
     auto f = [&](int stage, double t, const VectorXd& xs, VectorXd& xdot) {
         xdot.resize(xs.size());
         const ReferenceSample r = reference(L.reference, t);
-        arm_control(L, d, r, xs);
+        const VectorXd& seen = arm_measure(L, d, xs, false);
+        arm_control(L, d, r, seen);
         const bool sat = actuate(L, d.c.u, d.u_applied);
         if (sat && L.freeze_on_saturation) d.c.rate.setZero();
         arm_plant_derivative(L, d, t, xs, d.u_applied, xdot);
         xdot.tail(L.na) = d.c.rate;
         if (stage == 0) {
             S.write_control(L, d.c, xs.tail(L.na), d.u_applied, sat, t, sig.data());
+            S.write_measured(L, seen, sig.data());
             S.write_plant(L, t, d.c.q_d, xs, d.tau_s, sig.data());
         }
     };
     for (long long k = 0; k < N; ++k) {
         const double t = static_cast<double>(k) * dt;
         rk4_step(f, t, x, dt, w, next);
-        clamp_estimates(L, next);
+        clamp_estimates(L, next.tail(L.na));
         rec.record(static_cast<std::size_t>(k), sig.data());
         const char* reason = nullptr;
-        if (const char* status = check_stop(L, rules, next, &reason)) {
+        if (const char* status = check_stop(L, rules, next, d.tau_s, &reason)) {
             sm.status = status;
             sm.reason = reason;
             sm.stop_time = static_cast<double>(k + 1) * dt;
@@ -490,9 +686,10 @@ Result run_sampled(const ArmLoopModel& L) {
     VectorXd q_d(n);
     auto record = [&](long long k) {
         const double t = static_cast<double>(k) * dt;
-        q_d = joint_reference(L, reference(L.reference, t));
+        joint_reference(L, reference(L.reference, t), q_d);
         X.head(np) = xp;
-        S.write_plant(L, t, q_d, X, arm_elastic_torque(L, X), sig.data());
+        arm_elastic_torque(L, X, d.tau_s);
+        S.write_plant(L, t, q_d, X, d.tau_s, sig.data());
         if (L.disturbed) {
             sig[S.d_link] = disturbance(L.disturbance.link, t);
             sig[S.d_motor] = disturbance(L.disturbance.motor, t);
@@ -504,14 +701,16 @@ Result run_sampled(const ArmLoopModel& L) {
         if (k % m == 0) {  // a controller sample: measure, command, adapt once
             X.head(np) = xp;
             X.tail(L.na) = a_hat;
-            arm_control(L, d, reference(L.reference, t), X);
+            const VectorXd& seen = arm_measure(L, d, X, true);
+            S.write_measured(L, seen, sig.data());
+            arm_control(L, d, reference(L.reference, t), seen);
             queue[head] = d.c.u;
             head = (head + 1) % queue.size();
             const bool sat = actuate(L, queue[head], held);
             S.write_control(L, d.c, a_hat, held, sat, t, sig.data());
             if (!(L.freeze_on_saturation && saturates_any(L, d.c.u))) {  // the command now, as the one-joint loop
                 a_hat += L.sample_period * d.c.rate;
-                for (int i = 0; i < L.na; ++i) a_hat[i] = std::min(std::max(a_hat[i], L.a_min[i]), L.a_max[i]);
+                clamp_estimates(L, a_hat);
             }
         }
         record(k);
@@ -519,7 +718,7 @@ Result run_sampled(const ArmLoopModel& L) {
         rk4_step(f, t, xp, dt, w, next);
         X.head(np) = next;
         const char* reason = nullptr;
-        if (const char* status = check_stop(L, rules, X, &reason)) {
+        if (const char* status = check_stop(L, rules, X, d.tau_s, &reason)) {
             sm.status = status;
             sm.reason = reason;
             sm.stop_time = static_cast<double>(k + 1) * dt;

@@ -18,7 +18,7 @@ try:
 except ImportError:  # built without Pinocchio
     _pinocchio = None
 
-__all__ = ["available", "joint_array", "joint_count", "joint_names", "estimate_names"]
+__all__ = ["available", "joint_array", "joint_count", "joint_names", "estimate_names", "joint_table", "transmissions"]
 
 #: Whether this build of flexarm runs ``plant.kind = "flexible_joint"``.
 available: bool = _pinocchio is not None
@@ -57,3 +57,56 @@ def joint_names(urdf: str, locked_joints: str = "") -> list[str]:
 def estimate_names(n: int) -> list[str]:
     """Trace columns of the 11 n estimates, in the order of ``arm.initial_estimates``."""
     return list(_need().estimate_names(n))
+
+
+def transmissions(urdf: str) -> dict[str, dict[str, Any]]:
+    """The URDF's ``<transmission>`` data by joint (docs/arm.md "URDF transmissions")."""
+    return {k: dict(v) for k, v in _need().transmissions(urdf).items()}
+
+
+#: The per-joint elastic data of [arm]: key, unit, the transmission tag that can give it, the default.
+_JOINT_DATA = (("stiffness", "N·m/rad", "stiffness", None), ("joint_damping", "N·m·s/rad", "joint_damping", 0.0),
+               ("motor_inertia", "kg·m²", "motor_inertia", None), ("motor_damping", "N·m·s/rad", "motor_damping", 0.0),
+               ("link_damping", "N·m·s/rad", None, "urdf"))
+
+
+def joint_table(arm_section) -> list[dict[str, Any]]:
+    """One row per joint of the arm of an ``[arm]`` section: its name and, for each of K, D, J_m,
+    B_m and B_l, the value the run uses and where it comes from ("scenario", "transmission",
+    "default", "URDF damping" or "missing"), by the rule of docs/arm.md."""
+    p = _need()
+    locked = [s.strip() for s in arm_section.locked_joints.split(",") if s.strip()]
+    names = list(p.joint_names(arm_section.urdf, locked))
+    tr = transmissions(arm_section.urdf)
+    urdf_damping = list(p.urdf_damping(arm_section.urdf, locked))
+    rows = []
+    for j, name in enumerate(names):
+        row: dict[str, Any] = {"joint": name, "transmission": tr.get(name, {}).get("transmission")}
+        for key, _, tag, default in _JOINT_DATA:
+            given = getattr(arm_section, key)
+            if given:
+                row[key] = (given[j] if j < len(given) else None, "scenario")
+            elif tag and tag in tr.get(name, {}):
+                row[key] = (tr[name][tag], "transmission")
+            elif default == "urdf":
+                row[key] = (urdf_damping[j], "URDF damping")
+            elif default is not None:
+                row[key] = (default, "default")
+            else:
+                row[key] = (None, "missing")
+        rows.append(row)
+    return rows
+
+
+def describe_joints(arm_section) -> str:
+    """The joint table as comment lines (``flexarm scenario show``)."""
+    rows = joint_table(arm_section)
+    head = f"# {'joint':<20}" + "".join(f" {k + ' [' + u + ']':>26}" for k, u, _, _ in _JOINT_DATA)
+    lines = [f"# joints of {arm_section.urdf} ({_need().locate_urdf(arm_section.urdf)}), in the order of every [arm] list:", head]
+    for r in rows:
+        cells = []
+        for key, _, _, _ in _JOINT_DATA:
+            v, src = r[key]
+            cells.append(f" {('-' if v is None else f'{v:.6g}') + ' (' + src + ')':>26}")
+        lines.append(f"# {r['joint']:<20}" + "".join(cells))
+    return "\n".join(lines) + "\n"

@@ -215,6 +215,14 @@ def _scenario(args) -> int:
     scenario = _load(args)
     if args.action == "show":
         print(_to_toml(scenario.to_dict()), end="")
+        if scenario.plant.kind == "flexible_joint":
+            from . import arm
+
+            if arm.available:
+                try:
+                    print(arm.describe_joints(scenario.arm), end="")
+                except ValueError as e:  # the URDF cannot be read: say so, the TOML above stands
+                    print(f"# joints: {e}")
     else:
         print(_one_line(f"{args.scenario}: valid (scenario {scenario.name}, {scenario.sim.steps} steps of "
                         f"{scenario.sim.dt:g} s, elastic frequency {scenario.elastic_frequency:.4f} rad/s)"))

@@ -80,7 +80,7 @@ inline constexpr const char* kCrossFieldRules[] = {
     "controller.sample_period is 0 or a whole multiple of sim.dt (within a relative 1e-9) and at most sim.t_final.",
     "controller.delay_samples > 0, sensing.link_noise > 0, sensing.motor_noise > 0 and sensing.velocity = filtered_difference need controller.sample_period > 0.",
     "Integer keys (type integer) take whole numbers only, at most 2^53.",
-    "plant.kind = flexible_joint: arm.urdf names a URDF of 1-DOF joints (after arm.locked_joints); arm.stiffness and arm.motor_inertia have one entry per joint, the other per-joint lists none or one; arm.initial_estimates, estimate_min and estimate_max none or 11 per joint, min <= initial <= max; sim.dt <= 2 pi / (20 omega_max) with omega_j = sqrt(K_j (1/J_m,j + 1/M_jj(q0))); checked when the run starts (needs Pinocchio).",
+    "plant.kind = flexible_joint: arm.urdf names a URDF of 1-DOF joints (after arm.locked_joints); arm.stiffness and arm.motor_inertia have one entry per joint or come from each joint's URDF <transmission> (docs/arm.md), the other per-joint lists none or one; arm.initial_estimates, estimate_min and estimate_max none or 11 per joint, min <= initial <= max; sim.dt <= 2 pi / (20 omega_max) with omega_j = sqrt(K_j (1/J_m,j + 1/M_jj(q0))); checked when the run starts (needs Pinocchio).",
 };
 
 /// Calls `v(field, value)` for every key of the scenario, in schema order. `value` is a double&,
@@ -241,13 +241,13 @@ void describe(S& sc, Visitor&& v) {
     v(Field{"arm", "gravity", Kind::number, Rule::nonnegative, "m/s²", true, "",
             "Gravity along -z of the URDF's world."}, sc.arm.gravity);
     v(Field{"arm", "stiffness", Kind::list, Rule::positive, "N·m/rad", true, "",
-            "K per joint (known to the controller)."}, sc.arm.stiffness);
+            "K per joint (known to the controller); empty = each joint's <flexarm:stiffness> in its URDF <transmission>."}, sc.arm.stiffness);
     v(Field{"arm", "joint_damping", Kind::list, Rule::nonnegative, "N·m·s/rad", true, "",
-            "D per joint, transmission damping in tau_s = K (theta - q) + D (theta_dot - q_dot); empty = 0."}, sc.arm.joint_damping);
+            "D per joint, transmission damping in tau_s = K (theta - q) + D (theta_dot - q_dot); empty = each joint's <flexarm:joint_damping> in its URDF <transmission>, else 0."}, sc.arm.joint_damping);
     v(Field{"arm", "motor_inertia", Kind::list, Rule::positive, "kg·m²", true, "",
-            "J_m per joint: rotor inertia reflected through the gear, N² J_rotor (in the motor equation, not Pinocchio's armature)."}, sc.arm.motor_inertia);
+            "J_m per joint: rotor inertia reflected through the gear, N² J_rotor (in the motor equation, not Pinocchio's armature); empty = drake:gear_ratio² × drake:rotor_inertia of each joint's URDF <transmission>."}, sc.arm.motor_inertia);
     v(Field{"arm", "motor_damping", Kind::list, Rule::nonnegative, "N·m·s/rad", true, "",
-            "B_m per joint; empty = 0."}, sc.arm.motor_damping);
+            "B_m per joint; empty = each joint's <flexarm:motor_damping> in its URDF <transmission>, else 0."}, sc.arm.motor_damping);
     v(Field{"arm", "link_damping", Kind::list, Rule::nonnegative, "N·m·s/rad", true, "",
             "B_l per joint, link-side viscous friction (estimated by the controller); empty = the URDF's <dynamics damping>."}, sc.arm.link_damping);
     v(Field{"arm", "initial_q", Kind::list, Rule::any, "rad", true, "",
@@ -268,6 +268,8 @@ void describe(S& sc, Visitor&& v) {
             "Lower projection bounds, 11 per joint as initial_estimates; empty = 0 for m, I_xx, I_yy, I_zz and B_l, no bound for the others."}, sc.arm.estimate_min);
     v(Field{"arm", "estimate_max", Kind::list, Rule::any, "kg, kg·m, kg·m², N·m·s/rad", true, "",
             "Upper projection bounds, 11 per joint as initial_estimates; empty = none."}, sc.arm.estimate_max);
+    v(Field{"arm", "physical_consistency", Kind::choice, Rule::any, "", true, "off|pseudo_inertia",
+            "Keep each body's estimates physically consistent: pseudo_inertia projects them after every step (after the box) onto a positive-definite pseudo-inertia [[tr(I)/2 - I, m c], [m c^T, m]] (m > 0, inertia about the centre of mass positive definite with the triangle inequalities) by clipping its eigenvalues; off = the box only."}, sc.arm.physical_consistency);
 }
 
 }  // namespace flexarm

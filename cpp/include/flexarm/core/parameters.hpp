@@ -145,6 +145,7 @@ struct ArmParameters {
     std::vector<double> initial_estimates{};    ///< a_hat(0), 11 n entries; empty = estimate_scale rule
     std::vector<double> estimate_min{};         ///< 11 n entries; empty = the default bounds
     std::vector<double> estimate_max{};         ///< 11 n entries; empty = no upper bound
+    std::string physical_consistency{"off"};    ///< off | pseudo_inertia
 };
 
 constexpr long long kMaxSteps = 50000000;     ///< N <= this

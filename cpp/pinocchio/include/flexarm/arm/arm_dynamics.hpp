@@ -60,8 +60,9 @@ using VecRef = Eigen::Ref<const Eigen::VectorXd>;
 void forward_dynamics(const ArmModel& m, ArmData& d, const VecRef& q, const VecRef& v, const VecRef& tau, Eigen::Ref<Eigen::VectorXd> qdd);
 
 /// (model, data, q, q', q'_r, q''_r) => Y[n x 10n] with Y a = M q''_r + C(q, q') q'_r + g (Slotine–Li).
-/// C is the Christoffel form, symmetric in its two velocity arguments, so
-///   Y = Y_rnea(q, 0, q''_r) + (Y_rnea(q, q' + q'_r, 0) - Y_rnea(q, q' - q'_r, 0)) / 4.
+/// C is the Christoffel form, symmetric in its two velocity arguments, so (two regressor calls)
+///   Y = Y_rnea(q, (q' + q'_r)/2, q''_r) - Y_rnea(q, (q' - q'_r)/2, 0) with gravity off in the second.
+/// Allocates nothing.
 void slotine_li_regressor(const ArmModel& m, ArmData& d, const VecRef& q, const VecRef& v, const VecRef& v_r, const VecRef& a_r,
                           Eigen::Ref<Eigen::MatrixXd> Y);
 

@@ -9,6 +9,7 @@
 // State X = [q, q', theta, theta', a_hat] (4 n + 11 n). Model (immutable) and Data (workspace).
 #pragma once
 
+#include <random>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "flexarm/actuator/saturation.hpp"
 #include "flexarm/core/parameters.hpp"
 #include "flexarm/reference.hpp"
+#include "flexarm/sensing/sensor.hpp"
 #include "flexarm/sim/simulate.hpp"
 #include "arm_dynamics.hpp"
 
@@ -36,10 +38,12 @@ struct ArmLoopModel {
     Eigen::VectorXd gamma, a_0, a_min, a_max;  ///< [11 n]
     double sigma;
     bool freeze_on_saturation;
+    bool consistent{false};  ///< arm.physical_consistency = "pseudo_inertia"
     // loop
     Actuator actuator;
     DisturbanceParameters disturbance;
     bool disturbed;
+    Sensor sensor;  ///< [sensing], the same for every joint
     ReferenceParameters reference;
     Eigen::VectorXd ref_offset, ref_scale;
     Limits limits;
@@ -69,8 +73,19 @@ struct ArmLoopData {
     ArmData dyn;
     ArmControl c;
     Eigen::VectorXd tau_s, link, qdd, u_applied;
+    // sensing: what the controller sees, the noise and the velocity filters (per joint q, theta)
+    Eigen::VectorXd meas;
+    std::mt19937_64 rng;
+    std::normal_distribution<double> normal{0.0, 1.0};
+    bool sensing_started{false};
+    Eigen::VectorXd prev, rate_f;
     explicit ArmLoopData(const ArmLoopModel& L);
 };
+
+/// (model, data, X, sampled) => what the controller sees of X: X itself with sensing off, else
+/// d.meas with q and theta quantized per joint, and at a controller sample (sampled) their noise
+/// (per joint q then theta from one generator) and filtered velocities; the estimates as in X.
+const Eigen::VectorXd& arm_measure(const ArmLoopModel& L, ArmLoopData& d, const Eigen::VectorXd& X, bool sampled);
 
 /// (model, data, t, r(t), X) => controller signals in d.c (u commanded, rate projected).
 void arm_control(const ArmLoopModel& L, ArmLoopData& d, const ReferenceSample& r, const Eigen::VectorXd& X);
@@ -81,6 +96,25 @@ void arm_plant_derivative(const ArmLoopModel& L, ArmLoopData& d, double t, const
 
 /// (model, X) => elastic torques tau_s [n].
 Eigen::VectorXd arm_elastic_torque(const ArmLoopModel& L, const Eigen::VectorXd& X);
+/// The same into tau [n] (no allocation).
+void arm_elastic_torque(const ArmLoopModel& L, const Eigen::VectorXd& X, Eigen::VectorXd& tau);
+
+// Physical consistency of one body's 10 parameters p = [m, h_x, h_y, h_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]
+// (h = m c, I about the body frame's origin): the pseudo-inertia
+//   P = [[Sigma, h], [h^T, m]],  Sigma = tr(I)/2 1 - I  (= the second moment of the mass distribution)
+// is positive definite exactly when the parameters are those of a real body: m > 0 and the inertia
+// about the centre of mass positive definite and obeying the triangle inequalities.
+
+/// Relative floor of the projected pseudo-inertia's eigenvalues: lambda_min >= 1e-6 lambda_max.
+constexpr double kConsistencyFloor = 1e-6;
+/// p[10] => P[4 x 4].
+Eigen::Matrix4d pseudo_inertia(const Eigen::Ref<const Eigen::VectorXd>& p);
+/// Whether P(p) is positive definite.
+bool physically_consistent(const Eigen::Ref<const Eigen::VectorXd>& p);
+/// p[10] => the nearest parameters (Euclidean norm of p, the adaptation's metric for one body) whose
+/// P has every eigenvalue >= the floor (ADMM; about 40 iterations of a 4 x 4 eigensolve). Returns
+/// whether p changed (it is left bit for bit as is when already inside). Allocates nothing.
+bool project_physically_consistent(Eigen::Ref<Eigen::VectorXd> p);
 
 /// Stored energy ½ q'ᵀ M q' + U_g(q) + ½ theta'ᵀ J_m theta' + ½ δᵀ K δ, δ = theta - q [J].
 double arm_energy(const ArmLoopModel& L, ArmLoopData& d, const Eigen::VectorXd& X);
