@@ -237,7 +237,8 @@ int run(const Args& a) {
     const flexarm::Result res = flexarm::simulate(sc);
     json sm = flexarm::cli::summary_json(res.summary);
     sm["scenario"] = sc.name;
-    sm["elastic_frequency"] = flexarm::elastic_frequency(sc.plant);
+    // A link's elastic frequency is its first mode on the hub; the joint's omega_e means nothing there.
+    sm["elastic_frequency"] = res.summary.link ? res.summary.link->first_frequency : flexarm::elastic_frequency(sc.plant);
     sm["implementation"] = "cpp";
     std::vector<std::string> warnings;
     {
@@ -253,8 +254,19 @@ int run(const Args& a) {
     std::printf("status              %s%s%s\n", s.status.c_str(), s.reason.empty() ? "" : ": ", s.reason.c_str());
     std::printf("steps               %lld (t = %.6g s)\n", s.steps, s.stop_time);
     std::printf("RMS tracking error  %.6f rad\n", s.rms_error);
-    std::printf("final J_hat         %.6f kg.m^2 (true %.6g)\n", s.J_hat_final, sc.plant.link_inertia);
-    std::printf("final b_hat         %.6f N.m.s/rad (true %.6g)\n", s.b_hat_final, sc.plant.link_damping);
+    if (s.link) {
+        const flexarm::beam::LinkGeometry g{sc.plant.beam_length, sc.plant.beam_mass, sc.plant.beam_EI,
+                                            sc.plant.tip_mass,    sc.plant.tip_inertia, sc.plant.hub_inertia};
+        std::printf("final J_hat         %.6f kg.m^2 (rigid-body inertia about the hub %.6g)\n", s.J_hat_final, g.rigid_inertia());
+        std::printf("final b_hat         %.6f N.m.s/rad (hub damping %.6g)\n", s.b_hat_final, sc.plant.hub_damping);
+        std::printf("first mode on hub   %.4f rad/s (%.4f Hz)\n", s.link->first_frequency, s.link->first_frequency / (2.0 * 3.14159265358979323846));
+        std::printf("peak tip deflection %.6g m\n", s.link->peak_tip_deflection);
+        std::printf("composite index J_c %.6g (error %.4g, modal %.4g, modal rate %.4g, effort %.4g)\n", s.link->composite_index,
+                    s.link->cost_error, s.link->cost_modal, s.link->cost_modal_rate, s.link->cost_effort);
+    } else {
+        std::printf("final J_hat         %.6f kg.m^2 (true %.6g)\n", s.J_hat_final, sc.plant.link_inertia);
+        std::printf("final b_hat         %.6f N.m.s/rad (true %.6g)\n", s.b_hat_final, sc.plant.link_damping);
+    }
     std::printf("wrote               %s/trace.csv, %s/summary.json\n", target.shown.c_str(), target.shown.c_str());
     std::fflush(stdout);
     for (const auto& w : warnings) std::fprintf(stderr, "flexarm-cpp: warning: %s\n", w.c_str());

@@ -201,6 +201,46 @@ TEST(FlexibleLink, AStopRuleEndsTheRun) {
     EXPECT_LT(res.trace.size(), static_cast<std::size_t>(sc.steps() + 1));
 }
 
+TEST(FlexibleLink, TheSummaryHasTheFirstModeAndTheCompositeIndexOfEverySample) {
+    Scenario sc = quanser();
+    sc.sim.t_final = 2.0;
+    sc.link.cost_error = 2.0;
+    sc.link.cost_modal = 0.5;
+    const Result res = simulate(sc);
+    ASSERT_TRUE(res.summary.link.has_value());
+    const Summary::Link& f = *res.summary.link;
+    // J_c by the trapezoid rule, computed here from the full trace.
+    const Trace& tr = res.trace;
+    const FlexibleLink m(sc.plant);
+    auto trap = [&](auto&& g) {
+        double s = 0.0;
+        for (std::size_t k = 0; k + 1 < tr.size(); ++k) s += 0.5 * sc.sim.dt * (g(k) + g(k + 1));
+        return s;
+    };
+    const auto &e = *tr.column("error"), &u = *tr.column("motor_torque");
+    const double ce = trap([&](std::size_t k) { return 2.0 * e[k] * e[k]; });
+    const double cu = trap([&](std::size_t k) { return u[k] * u[k]; });
+    double cm = 0.0, cr = 0.0;
+    for (int i = 0; i < m.r; ++i) {
+        const auto &x = *tr.column("eta_" + std::to_string(i + 1)), &v = *tr.column("eta_dot_" + std::to_string(i + 1));
+        cm += trap([&](std::size_t k) { return 0.5 * m.k[i] * x[k] * x[k]; });
+        cr += trap([&](std::size_t k) { return v[k] * v[k]; });
+    }
+    EXPECT_NEAR(f.cost_error, ce, 1e-12 * ce);
+    EXPECT_NEAR(f.cost_modal, cm, 1e-10 * cm);
+    EXPECT_NEAR(f.cost_modal_rate, cr, 1e-10 * cr);
+    EXPECT_NEAR(f.cost_effort, cu, 1e-12 * cu);
+    EXPECT_DOUBLE_EQ(f.composite_index, f.cost_error + f.cost_modal + f.cost_modal_rate + f.cost_effort);
+    // The first frequency is the hub problem's (4.649 Hz for the Quanser link, docs/flexible_link.md).
+    EXPECT_NEAR(f.first_frequency / (2.0 * 3.14159265358979323846), 4.649, 5e-4);
+    // A thinned trace leaves the figures as they are.
+    sc.sim.record_every = 9;
+    const Result thin = simulate(sc);
+    EXPECT_NEAR(thin.summary.link->composite_index, f.composite_index, 1e-13 * f.composite_index);
+    // A joint run has none.
+    EXPECT_FALSE(simulate(Scenario{}).summary.link.has_value());
+}
+
 TEST(FlexibleLink, TheCommandLineRunsTheShippedScenario) {
     namespace fs = std::filesystem;
     const fs::path out = fs::temp_directory_path() / ("flexarm_link_" + std::to_string(::getpid()));

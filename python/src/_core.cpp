@@ -149,6 +149,46 @@ nb::tuple result_to_python(flexarm::Result&& res) {
     return nb::make_tuple(names, cols, summary, res.warnings);
 }
 
+/// The flexible link's modal model, as the core builds it for a scenario (plant.kind = flexible_link):
+/// the clamped basis, the model's frequencies and modes on its hub, the exact hub roots of the frequency
+/// equation (`exact_modes` of them), and the clamped shapes phi_i(x) sampled at x = xi L.
+nb::dict link_model(const nb::dict& d, int exact_modes, const std::vector<double>& xi) {
+    const flexarm::Scenario sc = to_scenario(d);
+    sc.validate();
+    if (sc.plant.modes < 1 || sc.plant.modes > 30)
+        throw flexarm::ValidationError("plant.modes", "must be 1 to 30 for plant.kind = flexible_link");
+    const flexarm::FlexibleLink m(sc.plant);
+    const int r = m.r;
+    nb::dict out;
+    auto vec = [](const Eigen::VectorXd& v) { return to_numpy(std::vector<double>(v.data(), v.data() + v.size())); };
+    out["M_qq"] = m.modal.M_qq;
+    out["M_qe"] = vec(m.modal.M_qe);
+    out["beta_clamped"] = vec(m.modal.beta);
+    out["omega_clamped"] = vec(m.modal.omega);
+    out["phi_tip"] = vec(m.modal.phi_tip);
+    out["phi_tip_slope"] = vec(m.modal.phi_tip_slope);
+    out["phi_root_curvature"] = vec(m.modal.phi_root_curv);
+    out["frequency_scale"] = m.geometry.frequency_scale();
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(m.modal.stiffness_matrix(), m.modal.mass_matrix());
+    Eigen::VectorXd w = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    out["omega_model_hub"] = vec(w.tail(r));
+    std::vector<double> vecs;  // (r + 1) x r, column i the mode of omega_model_hub[i], row-major
+    for (int a = 0; a <= r; ++a)
+        for (int i = 1; i <= r; ++i) vecs.push_back(es.eigenvectors()(a, i));
+    out["modes_model_hub"] = to_numpy(std::move(vecs));
+    const std::vector<double> roots = flexarm::beam::roots(m.geometry.on_hub(), exact_modes);
+    std::vector<double> beta_hub(roots), omega_hub;
+    for (double b : roots) omega_hub.push_back(b * b * m.geometry.frequency_scale());
+    out["beta_hub"] = to_numpy(std::move(beta_hub));
+    out["omega_hub"] = to_numpy(std::move(omega_hub));
+    std::vector<double> shapes;  // r x len(xi), row-major, [1/sqrt(kg)]
+    const double s = 1.0 / std::sqrt(m.geometry.mass);
+    for (int i = 0; i < r; ++i)
+        for (double x : xi) shapes.push_back(m.modal.shapes[static_cast<std::size_t>(i)](x) * s);
+    out["shapes"] = to_numpy(std::move(shapes));
+    return out;
+}
+
 nb::tuple simulate(const nb::dict& d) {
     const flexarm::Scenario sc = to_scenario(d);
     sc.validate();
@@ -248,6 +288,8 @@ NB_MODULE(_core, m) {
     m.def("cross_field_rules", &cross_field_rules, "The cross-field rules validate() enforces (the schema's x-rules).");
     m.def("check_fields", &check_fields, "scenario"_a, "(key, rule) of the first key breaking its own rule, or None.");
     m.def("check", &check, "scenario"_a, "(key, rule) of the first broken rule, or None.");
+    m.def("link_model", &link_model, "scenario"_a, "exact_modes"_a, "xi"_a,
+          "The flexible link's modal model for a scenario: clamped basis, model frequencies and modes on the hub, exact hub roots, shapes at xi.");
     m.def("simulate", &simulate, "scenario"_a, "Run a resolved scenario dict: (column names, columns dict, summary dict, warnings).");
     m.def("derivative", &derivative, "scenario"_a, "t"_a, "x"_a, "Continuous closed-loop derivative x' at (t, x), x = [q, q_dot, theta, theta_dot, J_hat, b_hat].");
     m.def("rk4_step", &step, "scenario"_a, "t"_a, "x"_a, "dt"_a, "One canonical RK4 step with the estimate clamp.");

@@ -59,6 +59,15 @@ void visit_summary_extras(const Summary& s, Visitor&& visit) {
     visit("peak_deflection", s.peak_deflection);
     visit("peak_elastic_torque", s.peak_elastic_torque);
     visit("saturation_fraction", s.saturation_fraction);
+    if (s.link) {
+        visit("first_mode_frequency", s.link->first_frequency);
+        visit("composite_index", s.link->composite_index);
+        visit("cost_error", s.link->cost_error);
+        visit("cost_modal", s.link->cost_modal);
+        visit("cost_modal_rate", s.link->cost_modal_rate);
+        visit("cost_effort", s.link->cost_effort);
+        visit("peak_tip_deflection", s.link->peak_tip_deflection);
+    }
 }
 
 }  // namespace flexarm

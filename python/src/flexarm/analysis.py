@@ -758,6 +758,11 @@ def analyze(source: Result | Scenario | str | pathlib.Path | Mapping[str, Any] |
     """
     result = _as_result(source, overrides)
     sc = result.scenario
+    if sc.plant.kind == "flexible_link":  # the link's own analyses (flexarm.link); t0 and window are the joint's
+        from .link import analyze_link
+
+        with np.errstate(all="ignore"):
+            return analyze_link(result)
     if not (isinstance(t0, (int, float)) and math.isfinite(t0) and 0 <= t0 < sc.sim.t_final):
         raise ScenarioError("t0", f"must be in [0, t_final = {sc.sim.t_final:g}) (got {t0})")
     if window is not None and not (isinstance(window, (int, float)) and 0 < window <= sc.sim.t_final):

@@ -149,9 +149,27 @@ def _print_summary(result, out_dir: pathlib.Path) -> None:
         ("steps", f"{s.steps} of {result.scenario.sim.steps} (last sample t = {s.steps * result.scenario.sim.dt:g} s)"),
         ("RMS tracking error", f"{_fixed(s.rms_error)} rad"),
         ("max |error|", f"{_fixed(s.max_abs_error)} rad"),
-        ("final J_hat", f"{s.J_hat_final:.6f} kg·m²   (true J_l = {p.link_inertia:g})"),
-        ("final b_hat", f"{s.b_hat_final:.6f} N·m·s/rad (true b_l = {p.link_damping:g})"),
-        ("elastic frequency", f"{s.elastic_frequency:.4f} rad/s"),
+    ]
+    if s.composite_index is not None:  # a flexible link: the estimates stand for M_qq and b_h; omega_1 on the hub
+        from .link import link_model
+
+        m = link_model(result.scenario, exact_modes=1, points=2)
+        w1 = s.first_mode_frequency
+        rows += [
+            ("final J_hat", f"{s.J_hat_final:.6f} kg·m²   (rigid-body inertia M_qq = {m.M_qq:.6g})"),
+            ("final b_hat", f"{s.b_hat_final:.6f} N·m·s/rad (hub damping b_h = {p.hub_damping:g})"),
+            ("first mode on hub", f"{w1:.4f} rad/s ({w1 / (2 * 3.141592653589793):.4f} Hz)"),
+            ("peak tip deflection", f"{s.peak_tip_deflection * 1e3:.4f} mm"),
+            ("composite index J_c", f"{s.composite_index:.6g} (error {s.cost_error:.4g}, modal {s.cost_modal:.4g}, "
+                                    f"modal rate {s.cost_modal_rate:.4g}, effort {s.cost_effort:.4g})"),
+        ]
+    else:
+        rows += [
+            ("final J_hat", f"{s.J_hat_final:.6f} kg·m²   (true J_l = {p.link_inertia:g})"),
+            ("final b_hat", f"{s.b_hat_final:.6f} N·m·s/rad (true b_l = {p.link_damping:g})"),
+            ("elastic frequency", f"{s.elastic_frequency:.4f} rad/s"),
+        ]
+    rows += [
         ("output", str(out_dir)),
     ]
     width = max(len(k) for k, _ in rows)
@@ -217,7 +235,9 @@ def _scenario(args) -> int:
         print(_to_toml(scenario.to_dict()), end="")
     else:
         print(_one_line(f"{args.scenario}: valid (scenario {scenario.name}, {scenario.sim.steps} steps of "
-                        f"{scenario.sim.dt:g} s, elastic frequency {scenario.elastic_frequency:.4f} rad/s)"))
+                        f"{scenario.sim.dt:g} s, "
+                        f"{'first mode on the hub' if scenario.plant.kind == 'flexible_link' else 'elastic frequency'} "
+                        f"{scenario.elastic_frequency:.4f} rad/s)"))
     return EXIT_OK
 
 

@@ -34,8 +34,22 @@ def _tracking(ax, r):
     ax.set_title("Tracking")
 
 
+def _is_link(r) -> bool:
+    return r.scenario.plant.kind == "flexible_link"
+
+
 def _estimates(ax, r):
-    if "J_hat" in r.columns:  # the one-joint estimates against the true values
+    if _is_link(r):  # the estimates stand for the rigid-body inertia and the hub friction
+        from .link import link_model
+
+        M_qq = link_model(r.scenario, exact_modes=1, points=2).M_qq
+        (lj,) = ax.plot(r.t, r.J_hat, label=r"$\hat J$")
+        (lb,) = ax.plot(r.t, r.b_hat, label=r"$\hat b$")
+        ax.axhline(M_qq, ls=":", color=lj.get_color(), label=rf"$M_{{qq}}$ = {M_qq:.4g}")
+        ax.axhline(r.scenario.plant.hub_damping, ls=":", color=lb.get_color(),
+                   label=rf"$b_h$ = {r.scenario.plant.hub_damping:g}")
+        ax.set_title("Estimates against the rigid-body inertia and the hub damping")
+    elif "J_hat" in r.columns:  # the one-joint estimates against the true values
         p = r.scenario.plant
         (lj,) = ax.plot(r.t, r.J_hat, label=r"$\hat J_\ell$")
         (lb,) = ax.plot(r.t, r.b_hat, label=r"$\hat b_\ell$")
@@ -57,6 +71,11 @@ def _error(ax, r):
 
 
 def _deflection(ax, r):
+    if _is_link(r):
+        ax.plot(r.t, r.tip_deflection * 1e3, label="w(L) (tip)")
+        ax.set_ylabel("deflection [mm]")
+        ax.set_title("Tip deflection")
+        return
     for (sfx, q), (_, th) in zip(_series(r, "q"), _series(r, "theta")):
         ax.plot(r.t, th - q, label=rf"$\theta{sfx} - q{sfx}$")
     limit = r.scenario.limits.max_deflection
@@ -68,6 +87,12 @@ def _deflection(ax, r):
 
 
 def _torque(ax, r):
+    if _is_link(r):
+        ax.plot(r.t, r.motor_torque, label="u (hub)")
+        ax.plot(r.t, r.elastic_torque, alpha=0.8, label="EI w''(0) (root moment)")
+        ax.set_ylabel("torque [N·m]")
+        ax.set_title("Hub torque and root bending moment")
+        return
     for sfx, col in _series(r, "motor_torque"):
         ax.plot(r.t, col, label=rf"$u{sfx}$ (motor)")
     for sfx, col in _series(r, "elastic_torque"):
@@ -111,6 +136,10 @@ def _figures(result) -> Iterator[tuple[str, Figure]]:
         draw(ax, result)
         _finish(ax)
         yield f"{stem}.png", fig
+    if _is_link(result):
+        from .link import link_model, mode_shape_figure
+
+        yield "mode_shapes.png", mode_shape_figure(link_model(result.scenario))
 
 
 def write_plots(result, write: Callable[[str, Callable[[IO[bytes]], None]], object]) -> list[str]:

@@ -151,6 +151,12 @@ def _summary_object(d: Mapping[str, Any], sc: Scenario):
     kw = {k: (math.nan if d.get(k) is None and k not in ("status", "reason", "scenario") else d.get(k)) for k in fields
           if k != "warnings"}
     kw["elastic_frequency"] = sc.elastic_frequency
+    if d.get("first_mode_frequency") is not None:  # a flexible link: its first mode on the hub
+        kw["elastic_frequency"] = d["first_mode_frequency"]
+    from .simulation import LINK_FIGURES
+
+    for k in LINK_FIGURES:
+        kw[k] = d.get(k)
     kw["scenario"] = sc.name
     kw["warnings"] = tuple((w["key"], w["message"]) for w in d.get("warnings", []) if isinstance(w, Mapping))
     for k in ("peak_deflection", "peak_elastic_torque", "saturation_fraction"):

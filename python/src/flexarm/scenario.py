@@ -67,7 +67,8 @@ def _python_default(row: dict) -> Any:
 
 _CLASS_NAMES = {"plant": "Plant", "controller": "Controller", "adaptation": "Adaptation", "initial": "Initial",
                 "reference": "Reference", "actuator": "Actuator", "disturbance": "Disturbance", "sensing": "Sensing",
-                "sim": "Sim", "limits": "Limits", "arm": "Arm"}
+                "sim": "Sim", "limits": "Limits", "arm": "Arm",
+                "link": "LinkControl"}
 
 
 def _section_doc(section: str, doc: str) -> str:
@@ -204,6 +205,7 @@ Sensing = _SECTION_CLASSES["sensing"]
 Sim = _SECTION_CLASSES["sim"]
 Limits = _SECTION_CLASSES["limits"]
 Arm = _SECTION_CLASSES["arm"]
+LinkControl = _SECTION_CLASSES["link"]
 Sim.steps = property(lambda self: round(self.t_final / self.dt), doc="N = round(t_final / dt).")
 
 
@@ -229,6 +231,7 @@ class Scenario:
     sim: Any = field(default_factory=Sim)
     limits: Any = field(default_factory=Limits)
     arm: Any = field(default_factory=Arm)
+    link: Any = field(default_factory=LinkControl)
 
     def __post_init__(self):
         broken = _core.check(self.to_dict())
@@ -263,8 +266,11 @@ class Scenario:
 
     @property
     def elastic_frequency(self) -> float:
-        """omega_e = sqrt(K (1/J_m + 1/J_l)) [rad/s] (lesson §9, problem 1)."""
+        """omega_e = sqrt(K (1/J_m + 1/J_l)) [rad/s] (lesson §9, problem 1); for a flexible link, the
+        lowest non-zero frequency of its simulated modal model on the hub (docs/flexible_link.md)."""
         p = self.plant
+        if p.kind == "flexible_link":
+            return float(_core.link_model(self.to_dict(), 1, [])["omega_model_hub"][0])
         return math.sqrt(p.stiffness * (1.0 / p.motor_inertia + 1.0 / p.link_inertia))
 
     @property

@@ -21,6 +21,11 @@ SEED_COLUMNS = ("t", "q", "q_ref", "theta", "J_hat", "b_hat", "error")
 PROFILE_COLUMNS = tuple(_core.profile_columns())
 
 
+#: The summary figures only a flexible-link run has.
+LINK_FIGURES = ("first_mode_frequency", "composite_index", "cost_error", "cost_modal", "cost_modal_rate", "cost_effort",
+                "peak_tip_deflection")
+
+
 @dataclass(frozen=True)
 class Summary:
     """The figures of one run (spec/SEMANTICS.md "Outputs")."""
@@ -41,8 +46,16 @@ class Summary:
     peak_deflection: float  #: max |theta - q| over the samples [rad]
     peak_elastic_torque: float  #: max |tau_s| over the samples [N·m]
     saturation_fraction: float  #: share of the samples whose command saturated
-    elastic_frequency: float  #: omega_e [rad/s]
+    elastic_frequency: float  #: omega_e [rad/s]; a flexible link's: its first mode on the hub
     warnings: tuple = ()  #: (key, message) of each advisory finding (a sample period too slow, ...)
+    # plant.kind = "flexible_link" only (None otherwise; docs/flexible_link.md "The composite index"):
+    first_mode_frequency: float | None = None  #: lowest non-zero frequency of the simulated link on its hub [rad/s]
+    composite_index: float | None = None  #: J_c = cost_error + cost_modal + cost_modal_rate + cost_effort
+    cost_error: float | None = None  #: int Q_q e^2 dt
+    cost_modal: float | None = None  #: int eta^T Q_eta eta dt, Q_eta = link.cost_modal diag(omega_i^2)
+    cost_modal_rate: float | None = None  #: int eta_dot^T Q_d eta_dot dt, Q_d = link.cost_modal_rate I
+    cost_effort: float | None = None  #: int R u^2 dt, u the applied hub torque
+    peak_tip_deflection: float | None = None  #: max |w(L)| [m]
 
     @property
     def ok(self) -> bool:
@@ -50,7 +63,8 @@ class Summary:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: a non-finite figure (a diverged run's RMS, say) becomes None."""
-        out = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in asdict(self).items()}
+        out = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in asdict(self).items()
+               if not (k in LINK_FIGURES and v is None)}
         out["warnings"] = [{"key": k, "message": m} for k, m in self.warnings]
         return {**out, "implementation": "python"}
 
@@ -109,8 +123,8 @@ class Result:
 
 def _result(scenario: Scenario, out: tuple) -> Result:
     names, columns, s, warnings = out
-    summary = Summary(scenario=scenario.name, elastic_frequency=scenario.elastic_frequency,
-                      warnings=tuple(tuple(w) for w in warnings), **s)
+    we = s["first_mode_frequency"] if "first_mode_frequency" in s else scenario.elastic_frequency
+    summary = Summary(scenario=scenario.name, elastic_frequency=we, warnings=tuple(tuple(w) for w in warnings), **s)
     return Result(scenario=scenario, columns={n: columns[n] for n in names}, summary=summary)
 
 

@@ -65,6 +65,7 @@ inline constexpr SectionInfo kSections[] = {
     {"sim", "", false},
     {"limits", "", false},
     {"arm", "The n-joint elastic-joint arm of plant.kind = flexible_joint (docs/arm.md): links from a URDF, the elastic-joint data per joint. Lists have one entry per joint unless said otherwise; an empty list takes the default.", true},
+    {"link", "What the flexible link's controller assumes and how its runs are scored (plant.kind = flexible_link; docs/flexible_link.md): J_c = int (Q_q e^2 + eta^T Q_eta eta + eta_dot^T Q_d eta_dot + R u^2) dt with Q_q = cost_error, Q_eta = cost_modal diag(omega_i^2), Q_d = cost_modal_rate I, R = cost_effort.", true},
 };
 
 /// The cross-field rules (the schema's x-rules); validate() enforces each.
@@ -268,6 +269,14 @@ void describe(S& sc, Visitor&& v) {
             "Lower projection bounds, 11 per joint as initial_estimates; empty = 0 for m, I_xx, I_yy, I_zz and B_l, no bound for the others."}, sc.arm.estimate_min);
     v(Field{"arm", "estimate_max", Kind::list, Rule::any, "kg, kg·m, kg·m², N·m·s/rad", true, "",
             "Upper projection bounds, 11 per joint as initial_estimates; empty = none."}, sc.arm.estimate_max);
+    v(Field{"link", "cost_error", Kind::number, Rule::nonnegative, "1/(rad²·s)", true, "",
+            "Q_q, weight of the hub error e^2 in the composite index J_c."}, sc.link.cost_error);
+    v(Field{"link", "cost_modal", Kind::number, Rule::nonnegative, "1/(J·s)", true, "",
+            "Q_eta = cost_modal diag(omega_i^2): eta^T Q_eta eta is cost_modal times twice the modal strain energy."}, sc.link.cost_modal);
+    v(Field{"link", "cost_modal_rate", Kind::number, Rule::nonnegative, "1/(J·s)", true, "",
+            "Q_d = cost_modal_rate I: eta_dot^T Q_d eta_dot is cost_modal_rate times twice the modal kinetic energy."}, sc.link.cost_modal_rate);
+    v(Field{"link", "cost_effort", Kind::number, Rule::nonnegative, "1/(N²·m²·s)", true, "",
+            "R, weight of the hub torque u^2 in J_c."}, sc.link.cost_effort);
 }
 
 }  // namespace flexarm

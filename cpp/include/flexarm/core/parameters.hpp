@@ -147,6 +147,17 @@ struct ArmParameters {
     std::vector<double> estimate_max{};         ///< 11 n entries; empty = no upper bound
 };
 
+/// [link] what the flexible link's controller assumes and how its runs are scored (plant.kind =
+/// "flexible_link"; docs/flexible_link.md): the composite index
+///   J_c = int_0^T (Q_q e^2 + eta^T Q_eta eta + eta'^T Q_d eta' + R u^2) dt,
+///   Q_q = cost_error, Q_eta = cost_modal K_eta, Q_d = cost_modal_rate I, R = cost_effort.
+struct LinkControlParameters {
+    double cost_error{1.0};        ///< Q_q [1/(rad²·s)]
+    double cost_modal{1.0};        ///< Q_eta = cost_modal diag(omega_i^2): twice the modal strain energy [1/(J·s)]
+    double cost_modal_rate{1.0};   ///< Q_d = cost_modal_rate I: twice the modal kinetic energy [1/(J·s)]
+    double cost_effort{1.0};       ///< R [1/(N²·m²·s)]
+};
+
 constexpr long long kMaxSteps = 50000000;     ///< N <= this
 constexpr long long kMaxSamples = 10000001;  ///< N + 1 recorded samples <= this
 
@@ -165,6 +176,7 @@ struct Scenario {
     SimSettings sim{};
     Limits limits{};
     ArmParameters arm{};
+    LinkControlParameters link{};
 
     /// N = round(t_final / dt).
     long long steps() const;

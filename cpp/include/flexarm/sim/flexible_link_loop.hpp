@@ -37,6 +37,13 @@ inline double highest_link_frequency(const FlexibleLink& m) {
     return std::sqrt(es.eigenvalues()[m.r]);
 }
 
+/// Lowest non-zero natural frequency of the simulated link on its hub [rad/s].
+inline double first_link_frequency(const FlexibleLink& m) {
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(m.modal.stiffness_matrix(), m.modal.mass_matrix(),
+                                                                        Eigen::EigenvaluesOnly);
+    return std::sqrt(std::max(es.eigenvalues()[1], 0.0));
+}
+
 /// The flexible link's own rules, checked when the run starts (after Scenario::validate()).
 inline void validate_flexible_link(const Scenario& sc, const FlexibleLink* model = nullptr) {
     if (sc.plant.modes < 1 || sc.plant.modes > 30)
@@ -60,6 +67,7 @@ struct LinkLoop {
     DisturbanceParameters disturbance;
     bool disturbed;
     ReferenceParameters reference;
+    LinkControlParameters weights;
     Limits limits;
     double dt;
     long long steps, record_every, steps_per_sample, delay;
@@ -69,7 +77,7 @@ struct LinkLoop {
     explicit LinkLoop(const Scenario& sc)
         : plant(sc.plant), controller(sc.controller, sc.adaptation, sc.plant), actuator(sc.actuator), sensor(sc.sensing),
           disturbance(sc.disturbance), disturbed(!is_zero(sc.disturbance.link) || !is_zero(sc.disturbance.motor)),
-          reference(sc.reference), limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every),
+          reference(sc.reference), weights(sc.link), limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every),
           steps_per_sample(sc.steps_per_sample()), delay(sc.controller.delay_samples),
           sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt) {
         const int nx = plant.nx();
@@ -151,21 +159,52 @@ const char* check_link_stop(const std::vector<const StopRule*>& rules, const Lin
     return nullptr;
 }
 
-/// The recorder's figures a link summary needs: the one-joint ones and |w(L)|.
+/// The recorder's figures a link summary needs: the one-joint ones, |w(L)| and the squares J_c integrates.
 struct LinkSummaryTracks {
     SummaryTracks joint;
-    std::size_t tip_deflection;
+    std::size_t tip_deflection, error, effort;
+    std::vector<std::size_t> eta, eta_dot;
+    std::string effort_column;
 };
 
-inline LinkSummaryTracks track_link_summary(Recorder& rec, const SignalLayout& layout) {
-    return {track_summary(rec, layout), rec.track(layout, "tip_deflection")};
+inline LinkSummaryTracks track_link_summary(Recorder& rec, const SignalLayout& layout, const FlexibleLink& m) {
+    LinkSummaryTracks k{track_summary(rec, layout), rec.track(layout, "tip_deflection"), rec.track(layout, "error"), 0, {}, {}, {}};
+    // u in J_c is the torque the hub receives: the saturated, delayed command when those options are on.
+    k.effort_column = layout.find("applied_torque") < layout.size() ? "applied_torque" : "motor_torque";
+    k.effort = rec.track(layout, k.effort_column);
+    for (int i = 0; i < m.r; ++i) {
+        k.eta.push_back(rec.track(layout, "eta_" + std::to_string(i + 1)));
+        k.eta_dot.push_back(rec.track(layout, "eta_dot_" + std::to_string(i + 1)));
+    }
+    return k;
 }
 
-/// The profile's figures, with peak_deflection the largest |w(L)| / L [rad].
+/// int_0^T v^2 dt by the trapezoid rule over every sample: dt (sum v_k^2 - (v_0^2 + v_last^2) / 2).
+inline double integral_of_square(const ColumnFigures& f, const Trace& tr, const std::string& column, double dt) {
+    const std::vector<double>* c = tr.column(column);
+    if (c == nullptr || c->empty()) return 0.0;
+    return dt * (f.sum_sq - 0.5 * (c->front() * c->front() + c->back() * c->back()));
+}
+
+/// The profile's figures, with peak_deflection the largest |w(L)| / L [rad], and the link's own:
+/// its first frequency on the hub and the composite index J_c of link.cost_*.
 inline void finish_link_summary(Summary& sm, const Recorder& rec, const LinkSummaryTracks& k, const Trace& tr, long long last,
-                                double length) {
+                                const FlexibleLink& m, const LinkControlParameters& w, double dt) {
     finish_summary(sm, rec, k.joint, tr, last);
-    sm.peak_deflection = rec.figures(k.tip_deflection).max_abs / length;
+    Summary::Link f;
+    f.peak_tip_deflection = rec.figures(k.tip_deflection).max_abs;
+    sm.peak_deflection = f.peak_tip_deflection / m.geometry.length;
+    f.first_frequency = first_link_frequency(m);
+    f.cost_error = w.cost_error * integral_of_square(rec.figures(k.error), tr, "error", dt);
+    f.cost_effort = w.cost_effort * integral_of_square(rec.figures(k.effort), tr, k.effort_column, dt);
+    for (int i = 0; i < m.r; ++i) {
+        const std::string n = std::to_string(i + 1);
+        const std::size_t j = static_cast<std::size_t>(i);
+        f.cost_modal += w.cost_modal * m.k[i] * integral_of_square(rec.figures(k.eta[j]), tr, "eta_" + n, dt);
+        f.cost_modal_rate += w.cost_modal_rate * integral_of_square(rec.figures(k.eta_dot[j]), tr, "eta_dot_" + n, dt);
+    }
+    f.composite_index = f.cost_error + f.cost_modal + f.cost_modal_rate + f.cost_effort;
+    sm.link = f;
 }
 
 }  // namespace detail
@@ -177,7 +216,7 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
     const long long N = L.steps;
     const LinkLoopSignals S(L);
     Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
-    const detail::LinkSummaryTracks tracks = detail::track_link_summary(rec, S.layout);
+    const detail::LinkSummaryTracks tracks = detail::track_link_summary(rec, S.layout, L.plant);
     std::vector<double> sig(S.layout.size(), 0.0);
     const auto rules = active_stop_rules(L.limits);
     Rk4Data<X> w;
@@ -233,7 +272,7 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
         rec.record(static_cast<std::size_t>(N), sig.data());
     }
     res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    detail::finish_link_summary(sm, rec, tracks, res.trace, last, L.plant.geometry.length);
+    detail::finish_link_summary(sm, rec, tracks, res.trace, last, L.plant, L.weights, L.dt);
     return res;
 }
 
@@ -245,7 +284,7 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
     const long long N = L.steps, m = L.steps_per_sample;
     const LinkLoopSignals S(L);
     Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
-    const detail::LinkSummaryTracks tracks = detail::track_link_summary(rec, S.layout);
+    const detail::LinkSummaryTracks tracks = detail::track_link_summary(rec, S.layout, L.plant);
     std::vector<double> sig(S.layout.size(), 0.0);
     const auto rules = active_stop_rules(L.limits);
     SensorData sensor_data(L.sensor);
@@ -300,7 +339,7 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
         x.swap(next);
     }
     res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    detail::finish_link_summary(sm, rec, tracks, res.trace, last, L.plant.geometry.length);
+    detail::finish_link_summary(sm, rec, tracks, res.trace, last, L.plant, L.weights, L.dt);
     return res;
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,6 +33,17 @@ struct Summary {
     double peak_deflection{0.0};      ///< max |theta - q| over the samples [rad]
     double peak_elastic_torque{0.0};  ///< max |tau_s| over the samples [N·m]
     double saturation_fraction{0.0};  ///< share of the samples whose command saturated
+    /// plant.kind = "flexible_link" only (sim/flexible_link_loop.hpp): the link's own figures.
+    struct Link {
+        double first_frequency{0.0};  ///< lowest non-zero frequency of the simulated link on its hub [rad/s]
+        double composite_index{0.0};  ///< J_c = the sum of the four terms below
+        double cost_error{0.0};       ///< int Q_q e^2 dt (trapezoid over every sample)
+        double cost_modal{0.0};       ///< int eta^T Q_eta eta dt
+        double cost_modal_rate{0.0};  ///< int eta'^T Q_d eta' dt
+        double cost_effort{0.0};      ///< int R u^2 dt, u the applied hub torque
+        double peak_tip_deflection{0.0};  ///< max |w(L)| [m]
+    };
+    std::optional<Link> link;
     bool ok() const { return status == "ok"; }
 };
 

@@ -1,0 +1,420 @@
+"""The flexible link's analyses (plant.kind = "flexible_link"; docs/flexible_link.md).
+
+    >>> import flexarm
+    >>> a = flexarm.analyze("spec/scenarios/core/quanser_flexible_link.toml")   # a LinkAnalysis
+    >>> a.modes[0].model_hub_hz, a.modes[0].exact_hub_hz                       # doctest: +SKIP
+
+What is checked: the modal model's frequencies against the roots of the frequency equations (the
+clamped basis against the closed-form cantilever equation, the model on its hub against the exact
+hub roots, of which the model's are upper bounds), the bandwidth rules that make sense for a link
+(the integration step and the controller's sampling against the link's modes, the outer loop and the
+command below the first mode on the hub, the frozen closed loop's stability and modal damping, the
+adaptation slower than the outer loop), and the composite index J_c of lesson §8.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from dataclasses import asdict, dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import _core
+from .scenario import Scenario
+
+__all__ = ["LinkModel", "ModeCheck", "LinkAnalysis", "link_model", "cantilever_frequency_function",
+           "closed_loop_matrix", "plant_matrix", "composite_index", "analyze_link", "mode_shape_figure"]
+
+#: Separation factors and thresholds, as for the joint (flexarm.analysis).
+SEPARATION_OK, SEPARATION_MARGINAL = 5.0, 2.0
+STEPS_PER_PERIOD, SAMPLES_PER_PERIOD = 20, 10
+
+
+@dataclass(frozen=True)
+class LinkModel:
+    """The modal model the core builds for a scenario (cpp/include/flexarm/plant/beam_modes.hpp)."""
+
+    M_qq: float  #: rigid-body inertia about the hub [kg·m²]
+    M_qe: np.ndarray  #: hub-mode coupling (r)
+    beta_clamped: np.ndarray  #: roots beta_n L of the clamped (hub held) problem (r)
+    omega_clamped: np.ndarray  #: its frequencies [rad/s] (r)
+    omega_model_hub: np.ndarray  #: the r-mode model's non-zero frequencies on its hub [rad/s] (r)
+    modes_model_hub: np.ndarray  #: their mode vectors over [q, eta_1..eta_r] ((r + 1) x r)
+    beta_hub: np.ndarray  #: exact roots of the hub frequency equation
+    omega_hub: np.ndarray  #: exact frequencies on the hub [rad/s]
+    phi_tip: np.ndarray
+    phi_root_curvature: np.ndarray
+    frequency_scale: float  #: sqrt(EI / (rho A L^4)) [1/s]
+    xi: np.ndarray  #: x / L of the sampled shapes
+    shapes: np.ndarray  #: phi_i(x) at xi [1/sqrt(kg)] (r x len(xi))
+    length: float
+
+    @property
+    def r(self) -> int:
+        return len(self.omega_clamped)
+
+    def hub_shapes(self) -> np.ndarray:
+        """w(x) = x q + sum phi_i(x) eta_i of each model mode on the hub, scaled to max |w| = 1 (r x len(xi))."""
+        v = self.modes_model_hub
+        w = np.outer(v[0], self.xi * self.length) + v[1:].T @ self.shapes
+        return w / (np.abs(w).max(axis=1, keepdims=True) * np.where(w[:, -1:] < 0, -1.0, 1.0))
+
+
+def link_model(scenario: Scenario, exact_modes: int | None = None, points: int = 201) -> LinkModel:
+    """The scenario's modal model, with ``exact_modes`` exact hub roots (default: plant.modes + 2)."""
+    r = int(scenario.plant.modes)
+    xi = np.linspace(0.0, 1.0, points)
+    d = _core.link_model(scenario.to_dict(), int(exact_modes or r + 2), xi.tolist())
+    return LinkModel(M_qq=float(d["M_qq"]), M_qe=np.asarray(d["M_qe"]), beta_clamped=np.asarray(d["beta_clamped"]),
+                     omega_clamped=np.asarray(d["omega_clamped"]), omega_model_hub=np.asarray(d["omega_model_hub"]),
+                     modes_model_hub=np.asarray(d["modes_model_hub"]).reshape(r + 1, r),
+                     beta_hub=np.asarray(d["beta_hub"]), omega_hub=np.asarray(d["omega_hub"]),
+                     phi_tip=np.asarray(d["phi_tip"]), phi_root_curvature=np.asarray(d["phi_root_curvature"]),
+                     frequency_scale=float(d["frequency_scale"]), xi=xi,
+                     shapes=np.asarray(d["shapes"]).reshape(r, points), length=float(scenario.plant.beam_length))
+
+
+def cantilever_frequency_function(beta: float | np.ndarray, mu: float = 0.0, j: float = 0.0) -> np.ndarray:
+    """The clamped-free frequency equation with a tip mass mu = m_t/(rho A L) and tip inertia
+    j = J_t/(rho A L^3), in its closed scalar form, divided by cosh(beta) (bounded):
+    1 + cos b cosh b + mu b (cos b sinh b - sin b cosh b) - j b^3 (cos b sinh b + sin b cosh b)
+    + mu j b^4 (1 - cos b cosh b) = 0."""
+    b = np.asarray(beta, dtype=float)
+    c, s = np.cos(b), np.sin(b)
+    th = np.tanh(b)
+    sech = 1.0 / np.cosh(b)
+    return (sech + c + mu * b * (c * th - s) - j * b**3 * (c * th + s) + mu * j * b**4 * (sech - c))
+
+
+@dataclass(frozen=True)
+class ModeCheck:
+    """Mode n of the link: the model's frequencies against the frequency equations' roots."""
+
+    n: int
+    beta_clamped: float  #: beta_n L of the clamped basis (the core's root)
+    clamped_residual: float  #: |closed-form cantilever function| at that root (0 when it is a root)
+    clamped_hz: float  #: its frequency with the hub held [Hz]
+    model_hub_hz: float  #: the r-mode model on its hub [Hz]
+    exact_hub_hz: float  #: the exact root of the hub frequency equation [Hz]
+    relative_error: float  #: (model - exact) / exact, >= 0: the model is an upper bound
+
+
+@dataclass(frozen=True)
+class Check:
+    name: str
+    key: str
+    value: float
+    requirement: str
+    verdict: str  #: "ok", "marginal", "fail" or "n/a"
+    detail: str
+    change: str = ""
+
+
+@dataclass(frozen=True)
+class LinkAnalysis:
+    scenario: str
+    first_frequency: float  #: first mode of the simulated model on its hub [rad/s]
+    modes: tuple  #: of ModeCheck
+    bandwidth: tuple  #: of Check
+    eigenvalues_initial: tuple  #: the frozen closed loop at the initial estimates [1/s]
+    eigenvalues_final: tuple  #: at the final estimates
+    least_modal_damping: float  #: least damping ratio of the flexible closed-loop modes (both estimates)
+    dt_max: float  #: largest stable RK4 step of the frozen loop (both estimates) [s]
+    composite: dict  #: J_c and its terms, recomputed from the trace (trapezoid)
+    warnings: tuple
+    model: LinkModel = field(repr=False)
+    result: Any = field(repr=False)
+
+    # The names the joint's Analysis has, for code that reads either.
+    @property
+    def elastic_frequency(self) -> float:
+        return self.first_frequency
+
+    def check(self, name: str) -> Check:
+        for c in self.bandwidth:
+            if c.name == name:
+                return c
+        raise KeyError(name)
+
+    def to_dict(self) -> dict[str, Any]:
+        def clean(v):
+            if isinstance(v, complex):
+                return [clean(v.real), clean(v.imag)]
+            if isinstance(v, (float, np.floating)):
+                return float(v) if math.isfinite(v) else None
+            if isinstance(v, (list, tuple)):
+                return [clean(x) for x in v]
+            if isinstance(v, dict):
+                return {k: clean(x) for k, x in v.items()}
+            return v
+
+        return clean({"scenario": self.scenario, "kind": "flexible_link", "first_frequency": self.first_frequency,
+                      "modes": [asdict(m) for m in self.modes], "bandwidth": [asdict(c) for c in self.bandwidth],
+                      "eigenvalues_initial": list(self.eigenvalues_initial),
+                      "eigenvalues_final": list(self.eigenvalues_final),
+                      "least_modal_damping": self.least_modal_damping, "dt_max": self.dt_max,
+                      "composite": self.composite,
+                      "warnings": [{"key": k, "message": m} for k, m in self.warnings]})
+
+    def report(self) -> str:
+        p = self.result.scenario.plant
+        lines = [f"analysis of {self.scenario} (flexible link, {self.model.r} clamped modes)",
+                 f"first mode on the hub  omega_1 = {self.first_frequency:.4f} rad/s ({self.first_frequency / (2 * math.pi):.4f} Hz)",
+                 "", "modes: the model against the roots of the frequency equations",
+                 "   n  beta_n L (clamped)  |cantilever eq.|  clamped [Hz]  model on hub [Hz]  exact on hub [Hz]  model/exact - 1"]
+        for m in self.modes:
+            lines.append(f"  {m.n:2d}  {m.beta_clamped:18.10f}  {m.clamped_residual:15.2e}  {m.clamped_hz:12.5f}  "
+                         f"{m.model_hub_hz:17.5f}  {m.exact_hub_hz:17.5f}  {m.relative_error:15.3e}")
+        extra = self.model.omega_hub[self.model.r:]
+        if len(extra):
+            lines.append("  exact hub modes the model omits: " + ", ".join(f"{w / (2 * math.pi):.4g} Hz" for w in extra))
+        lines += ["", "bandwidth (for a link: against its modes on the hub)"]
+        for c in self.bandwidth:
+            lines.append(f"  [{c.verdict:8s}] {c.name}: {c.detail} (needs {c.requirement})")
+            if c.change:
+                lines.append(f"             change: {c.change}")
+        cp = self.composite
+        lines += ["", "composite index (lesson §8)  J_c = int (Q_q e^2 + eta' Q_eta eta + eta_dot' Q_d eta_dot + R u^2) dt",
+                  f"  Q_q = {cp['weights']['cost_error']:g}, Q_eta = {cp['weights']['cost_modal']:g} diag(omega_i^2), "
+                  f"Q_d = {cp['weights']['cost_modal_rate']:g} I, R = {cp['weights']['cost_effort']:g}",
+                  f"  J_c = {cp['composite_index']:.6g}: hub error {cp['cost_error']:.4g}, modal displacement "
+                  f"{cp['cost_modal']:.4g}, modal rate {cp['cost_modal_rate']:.4g}, effort {cp['cost_effort']:.4g}",
+                  f"  rigid-body inertia M_qq = {self.model.M_qq:.6g} kg·m² (J_hat ends at {self.result.summary.J_hat_final:.6g}), "
+                  f"hub damping {p.hub_damping:g} (b_hat ends at {self.result.summary.b_hat_final:.6g})"]
+        if self.warnings:
+            lines += ["", "warnings"] + [f"  {k}: {m}" for k, m in self.warnings]
+        return "\n".join(lines) + "\n"
+
+    def plot(self, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
+        """Write analysis_mode_shapes.png and analysis_modal_energy.png into ``out_dir``."""
+        from .io import atomic_write
+
+        out = pathlib.Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        figs = {"analysis_mode_shapes": mode_shape_figure(self.model), "analysis_modal_energy": _energy_figure(self)}
+        return [atomic_write(out / f"{k}.png", lambda fh, f=f: f.savefig(fh, format="png", dpi=100)) for k, f in figs.items()]
+
+
+# --------------------------------------------------------------------------------------------
+# The linear loop
+# --------------------------------------------------------------------------------------------
+
+def _mass_stiffness_damping(m: LinkModel, scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r = m.r
+    M = np.eye(r + 1)
+    M[0, 0] = m.M_qq
+    M[0, 1:] = M[1:, 0] = m.M_qe
+    K = np.diag(np.concatenate([[0.0], m.omega_clamped**2]))
+    D = np.diag(np.concatenate([[scenario.plant.hub_damping], 2 * scenario.plant.modal_damping * m.omega_clamped]))
+    return M, K, D
+
+
+def plant_matrix(m: LinkModel, scenario: Scenario, k_q: float = 0.0, k_v: float = 0.0) -> np.ndarray:
+    """x' = A x of the link with u = -k_q q - k_v q' (x = [q, eta, q', eta'], 2 (r + 1))."""
+    M, K, D = _mass_stiffness_damping(m, scenario)
+    n = m.r + 1
+    K, D = K.copy(), D.copy()
+    K[0, 0] += k_q
+    D[0, 0] += k_v
+    Mi = np.linalg.inv(M)
+    return np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ D]])
+
+
+def closed_loop_matrix(m: LinkModel, scenario: Scenario, J_hat: float, b_hat: float) -> np.ndarray:
+    """The continuous loop with the estimates frozen: u = J_hat q_r'' + b_hat q_r' - k_s s gives
+    du/dq = -lambda (b_hat + k_s) and du/dq' = -(lambda J_hat + k_s)."""
+    c = scenario.controller
+    return plant_matrix(m, scenario, c.lambda_ * (b_hat + c.k_s), c.lambda_ * J_hat + c.k_s)
+
+
+# --------------------------------------------------------------------------------------------
+# The composite index
+# --------------------------------------------------------------------------------------------
+
+def composite_index(result, m: LinkModel | None = None) -> dict[str, Any]:
+    """J_c and its four terms from a run's trace by the trapezoid rule (docs/flexible_link.md)."""
+    sc = result.scenario
+    m = m or link_model(sc, exact_modes=1, points=2)
+    w = sc.link
+    t = result.t
+    u = result.columns["applied_torque"] if "applied_torque" in result.columns else result.motor_torque
+    trap = getattr(np, "trapezoid", None) or np.trapz
+    terms = {"cost_error": w.cost_error * float(trap(result.error**2, t)),
+             "cost_modal": w.cost_modal * sum(float(m.omega_clamped[i] ** 2 * trap(result.columns[f"eta_{i + 1}"] ** 2, t))
+                                              for i in range(m.r)),
+             "cost_modal_rate": w.cost_modal_rate * sum(float(trap(result.columns[f"eta_dot_{i + 1}"] ** 2, t))
+                                                        for i in range(m.r)),
+             "cost_effort": w.cost_effort * float(trap(u**2, t))}
+    return {"composite_index": sum(terms.values()), **terms,
+            "weights": {k: getattr(w, k) for k in ("cost_error", "cost_modal", "cost_modal_rate", "cost_effort")}}
+
+
+# --------------------------------------------------------------------------------------------
+# The analysis
+# --------------------------------------------------------------------------------------------
+
+def _grade(x: float) -> str:
+    if not math.isfinite(x):
+        return "fail"
+    return "ok" if x >= SEPARATION_OK else ("marginal" if x >= SEPARATION_MARGINAL else "fail")
+
+
+def _damping(eigs: np.ndarray) -> float:
+    osc = [z for z in eigs if abs(z.imag) > 1e-9 * max(1.0, abs(z))]
+    return min((-z.real / abs(z) for z in osc), default=math.inf)
+
+
+def analyze_link(result) -> LinkAnalysis:
+    """Analyse a flexible-link run (every sample recorded)."""
+    from .analysis import rk4_step_limit
+
+    sc = result.scenario
+    p, c, g = sc.plant, sc.controller, sc.adaptation
+    lam = c.lambda_
+    m = link_model(sc)
+    r = m.r
+    modes = []
+    mu, j = p.tip_mass / p.beam_mass, p.tip_inertia / (p.beam_mass * p.beam_length**2)
+    for i in range(r):
+        w_exact = m.omega_hub[i]
+        modes.append(ModeCheck(n=i + 1, beta_clamped=float(m.beta_clamped[i]),
+                               clamped_residual=float(abs(cantilever_frequency_function(m.beta_clamped[i], mu, j))),
+                               clamped_hz=float(m.omega_clamped[i] / (2 * math.pi)),
+                               model_hub_hz=float(m.omega_model_hub[i] / (2 * math.pi)),
+                               exact_hub_hz=float(w_exact / (2 * math.pi)),
+                               relative_error=float(m.omega_model_hub[i] / w_exact - 1.0)))
+    w1, w_max = float(m.omega_model_hub[0]), float(m.omega_model_hub[-1])
+    s = result.summary
+    A0 = closed_loop_matrix(m, sc, sc.initial.J_hat, sc.initial.b_hat)
+    A1 = closed_loop_matrix(m, sc, s.J_hat_final, s.b_hat_final)
+    e0, e1 = np.linalg.eigvals(A0), np.linalg.eigvals(A1)
+    if sc.sampled:  # RK4 integrates the plant alone between samples
+        ep = np.linalg.eigvals(plant_matrix(m, sc))
+        dt_max = min((rk4_step_limit(z) for z in ep), default=math.inf)
+        loop = "plant alone (sampled control)"
+    else:
+        dt_max = min(rk4_step_limit(z) for z in np.concatenate([e0, e1]))
+        loop = "frozen closed loop"
+    checks = []
+    dt = sc.sim.dt
+    spp = 2 * math.pi / (w_max * dt)
+    checks.append(Check("integration step resolves the highest simulated mode", "sim.dt", spp,
+                        f">= {STEPS_PER_PERIOD} steps per period of omega_max", "ok" if spp >= STEPS_PER_PERIOD else "fail",
+                        f"{spp:.4g} steps per period of omega_max = {w_max:.4g} rad/s (mode {r} on the hub)",
+                        "" if spp >= STEPS_PER_PERIOD else f"sim.dt <= {2 * math.pi / (STEPS_PER_PERIOD * w_max):.3g} s"))
+    checks.append(Check("integration step inside the RK4 stability region", "sim.dt", dt_max / dt,
+                        "dt <= the largest stable RK4 step", "ok" if dt <= dt_max else "fail",
+                        f"dt = {dt:g} s, largest stable {dt_max:.4g} s ({loop})",
+                        "" if dt <= dt_max else f"sim.dt <= {dt_max:.3g} s"))
+    if sc.sampled:
+        T = c.sample_period
+        n_s = 2 * math.pi / (w1 * T)
+        v = "ok" if n_s >= SAMPLES_PER_PERIOD else "fail"
+        checks.append(Check("controller sample rate resolves the first mode", "controller.sample_period", n_s,
+                            f">= {SAMPLES_PER_PERIOD} samples per period of omega_1", v,
+                            f"{n_s:.4g} samples per period of omega_1 = {w1:.4g} rad/s",
+                            "" if v == "ok" else f"controller.sample_period <= {2 * math.pi / (SAMPLES_PER_PERIOD * w1):.3g} s"))
+    else:
+        checks.append(Check("controller sample rate resolves the first mode", "controller.sample_period", math.nan,
+                            f">= {SAMPLES_PER_PERIOD} samples per period of omega_1", "n/a",
+                            "continuous control (sample_period = 0)"))
+    w_outer = max(lam, (c.k_s + p.hub_damping) / m.M_qq)
+    ratio = w1 / w_outer
+    v = _grade(ratio)
+    checks.append(Check("outer loop slower than the first mode on the hub", "controller.lambda", ratio,
+                        f"omega_1 / max(lambda, (k_s + b_h)/M_qq) >= {SEPARATION_OK:g} ({SEPARATION_MARGINAL:g}: marginal)", v,
+                        f"outer-loop rate {w_outer:.4g} rad/s (lambda {lam:g}, (k_s + b_h)/M_qq "
+                        f"{(c.k_s + p.hub_damping) / m.M_qq:.4g}) against omega_1 {w1:.4g} rad/s: ratio {ratio:.3g}",
+                        "" if v == "ok" else f"lower controller.lambda and k_s to <= {w1 / SEPARATION_OK:.3g} rad/s of bandwidth"))
+    w_cmd = max((f for a, f in zip(sc.reference.amplitudes, sc.reference.frequencies) if a != 0), default=0.0)
+    ratio_c = w1 / w_cmd if w_cmd > 0 else math.inf
+    v = _grade(ratio_c)
+    checks.append(Check("command spectrum below the first mode", "reference.frequencies", ratio_c,
+                        f"omega_1 / (highest reference frequency) >= {SEPARATION_OK:g} ({SEPARATION_MARGINAL:g}: marginal)", v,
+                        f"highest reference frequency {w_cmd:.4g} rad/s against omega_1 {w1:.4g} rad/s: ratio {ratio_c:.3g}",
+                        "" if v == "ok" else "slow the reference or shape the command"))
+    max_re = float(max(e0.real.max(), e1.real.max()))
+    zmin = min(_damping(e0), _damping(e1))
+    stable = max_re < 0
+    checks.append(Check("frozen closed loop stable", "controller", max_re, "max Re lambda < 0 at the initial and final estimates",
+                        "ok" if stable else "fail",
+                        f"max Re lambda {max_re:.4g} 1/s; least damping ratio of a flexible mode {zmin:.3g} "
+                        f"(structural zeta = {p.modal_damping:g})", "" if stable else "lower the gains"))
+    from .analysis import regressor
+
+    q_ddot_r, q_dot_r, _ = regressor(result)
+    gphi = g.gamma_J * q_ddot_r**2 + g.gamma_b * q_dot_r**2
+    finite = np.isfinite(gphi)
+    w_a = math.sqrt(float(gphi[finite].max()) / m.M_qq) if finite.any() else math.nan
+    w_s = (c.k_s + p.hub_damping) / m.M_qq
+    ratio_a = w_s / w_a if w_a > 0 else math.inf
+    v = _grade(ratio_a)
+    checks.append(Check("adaptation slower than the outer loop", "adaptation.gamma_J", ratio_a,
+                        f"(k_s + b_h)/M_qq / sqrt(max phi' Gamma phi / M_qq) >= {SEPARATION_OK:g} ({SEPARATION_MARGINAL:g}: marginal)",
+                        v, f"adaptation rate {w_a:.4g} rad/s (peak over the run) against (k_s + b_h)/M_qq = {w_s:.4g} rad/s: "
+                           f"ratio {ratio_a:.3g}",
+                        "" if v == "ok" else f"scale adaptation.gamma_J and gamma_b by <= {(ratio_a / SEPARATION_OK) ** 2:.3g}"))
+    warnings = []
+    if not (g.J_bounds[0] <= m.M_qq <= g.J_bounds[1]):
+        warnings.append(("adaptation.J_bounds", f"[{g.J_bounds[0]:g}, {g.J_bounds[1]:g}] excludes the rigid-body inertia "
+                                                f"M_qq = {m.M_qq:.4g} the estimate J_hat stands for"))
+    for k, msg in s.warnings:
+        warnings.append((k, msg))
+    if s.status != "ok":
+        warnings.append(("status", f"the run stopped: {s.status} {s.reason}".strip()))
+    return LinkAnalysis(scenario=sc.name, first_frequency=w1, modes=tuple(modes), bandwidth=tuple(checks),
+                        eigenvalues_initial=tuple(complex(z) for z in e0), eigenvalues_final=tuple(complex(z) for z in e1),
+                        least_modal_damping=zmin, dt_max=dt_max, composite=composite_index(result, m),
+                        warnings=tuple(warnings), model=m, result=result)
+
+
+# --------------------------------------------------------------------------------------------
+# Figures
+# --------------------------------------------------------------------------------------------
+
+def mode_shape_figure(m: LinkModel):
+    """The clamped basis phi_i(x) and the model's modes on the hub w(x) = x q + sum phi_i eta_i."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 6.5), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    x = m.xi * m.length
+    for i in range(m.r):
+        phi = m.shapes[i] / np.abs(m.shapes[i]).max()
+        ax1.plot(x, phi, label=f"phi_{i + 1}: {m.omega_clamped[i] / (2 * math.pi):.4g} Hz")
+    ax1.set_title("Clamped basis (hub held), scaled to max |phi| = 1")
+    ax1.set_ylabel("phi_i(x) / max")
+    w = m.hub_shapes()
+    for i in range(m.r):
+        ax2.plot(x, w[i], label=f"mode {i + 1}: {m.omega_model_hub[i] / (2 * math.pi):.4g} Hz")
+    ax2.set_title("Modes of the link on its hub (the r-mode model), scaled to max |w| = 1")
+    ax2.set_ylabel("w(x) / max")
+    ax2.set_xlabel("x [m] (hub axis at 0)")
+    for ax in (ax1, ax2):
+        ax.axhline(0, color="0.5", lw=0.6)
+        ax.grid(True, alpha=0.4)
+        ax.legend(loc="best", fontsize="small")
+    return fig
+
+
+def _energy_figure(a: LinkAnalysis):
+    from matplotlib.figure import Figure
+
+    r, m = a.result, a.model
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    ax1.plot(r.t, r.tip_deflection * 1e3, lw=0.8)
+    ax1.set_ylabel("tip deflection w(L) [mm]")
+    ax1.set_title("Tip deflection")
+    for i in range(m.r):
+        e = 0.5 * (r.columns[f"eta_dot_{i + 1}"] ** 2 + m.omega_clamped[i] ** 2 * r.columns[f"eta_{i + 1}"] ** 2)
+        ax2.semilogy(r.t, np.maximum(e, 1e-30), lw=0.8, label=f"mode {i + 1}")
+    ax2.set_ylabel("modal energy [J]")
+    ax2.set_title("Energy of each clamped mode, (eta_dot^2 + omega^2 eta^2)/2")
+    ax2.set_xlabel("time [s]")
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.4)
+    ax2.legend(loc="best", fontsize="small")
+    return fig
