@@ -241,6 +241,24 @@ TEST(FlexibleLink, TheSummaryHasTheFirstModeAndTheCompositeIndexOfEverySample) {
     EXPECT_FALSE(simulate(Scenario{}).summary.link.has_value());
 }
 
+TEST(FlexibleLink, TheShapersLeaveNoResidualVibrationOfTheirMode) {
+    const double w = 30.0, z = 0.04, wd = w * std::sqrt(1.0 - z * z);
+    for (const char* kind : {"zv", "zvd"}) {
+        const InputShaper sh(kind, w, z);
+        double sum = 0.0, re = 0.0, im = 0.0, dre = 0.0, dim = 0.0;
+        for (int i = 0; i < sh.n; ++i) {
+            const double g = sh.A[i] * std::exp(z * w * sh.t[i]);
+            sum += sh.A[i];
+            re += g * std::cos(wd * sh.t[i]), im += g * std::sin(wd * sh.t[i]);
+            dre += sh.t[i] * g * std::cos(wd * sh.t[i]), dim += sh.t[i] * g * std::sin(wd * sh.t[i]);
+        }
+        EXPECT_NEAR(sum, 1.0, 1e-15) << kind;  // unit gain: the command ends where the reference does
+        EXPECT_NEAR(std::hypot(re, im), 0.0, 1e-12) << kind;
+        if (std::string(kind) == "zvd") EXPECT_NEAR(std::hypot(dre, dim), 0.0, 1e-12);  // and robust in omega
+    }
+    EXPECT_FALSE(InputShaper("none", w, z).active());
+}
+
 TEST(FlexibleLink, TheCommandLineRunsTheShippedScenario) {
     namespace fs = std::filesystem;
     const fs::path out = fs::temp_directory_path() / ("flexarm_link_" + std::to_string(::getpid()));

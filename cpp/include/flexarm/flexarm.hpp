@@ -67,6 +67,8 @@ void visit_summary_extras(const Summary& s, Visitor&& visit) {
         visit("cost_modal_rate", s.link->cost_modal_rate);
         visit("cost_effort", s.link->cost_effort);
         visit("peak_tip_deflection", s.link->peak_tip_deflection);
+        visit("omitted_energy_peak", s.link->omitted_energy_peak);
+        visit("omitted_energy_mean", s.link->omitted_energy_mean);
     }
 }
 

@@ -23,7 +23,7 @@ PROFILE_COLUMNS = tuple(_core.profile_columns())
 
 #: The summary figures only a flexible-link run has.
 LINK_FIGURES = ("first_mode_frequency", "composite_index", "cost_error", "cost_modal", "cost_modal_rate", "cost_effort",
-                "peak_tip_deflection")
+                "peak_tip_deflection", "omitted_energy_peak", "omitted_energy_mean")
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,8 @@ class Summary:
     cost_modal_rate: float | None = None  #: int eta_dot^T Q_d eta_dot dt, Q_d = link.cost_modal_rate I
     cost_effort: float | None = None  #: int R u^2 dt, u the applied hub torque
     peak_tip_deflection: float | None = None  #: max |w(L)| [m]
+    omitted_energy_peak: float | None = None  #: max energy of the plant's modes above link.design_modes [J]
+    omitted_energy_mean: float | None = None  #: its mean over the samples [J]
 
     @property
     def ok(self) -> bool:
@@ -162,4 +164,11 @@ def simulate(scenario: Scenario | str | pathlib.Path | None = None, *, controlle
         if not scenario.sampled:
             raise ScenarioError("controller.sample_period", "must be > 0 for a controller of your own (it runs sampled)")
         return _result(scenario, _run_own_controller(scenario, controller))
-    return _result(scenario, _core.simulate(scenario.to_dict()))
+    try:
+        out = _core.simulate(scenario.to_dict())
+    except ValueError as e:  # a rule checked when the run starts (the link's sim.dt, link.design_modes, ...)
+        key, sep, rule = str(e).partition(": ")
+        if sep and key and " " not in key:
+            raise ScenarioError(key, rule) from None
+        raise
+    return _result(scenario, out)

@@ -12,6 +12,8 @@ table's own numbers (``st.facts`` holds each number it quotes), not from what th
 - ``motor_inertia``: the motor made heavier, J_m = 0.05 → 0.4 (section 15).
 - ``excitation``: constant reference, two sines, four sines (``rich_excitation``), four slow sines,
   over a long horizon (Problem 4).
+- ``spillover``: the flexible link (the Quanser loop unless the base is a link) designed on one mode,
+  simulated on five; a step and a smooth command, unshaped, ZV- and ZVD-shaped (Problem 5).
 
 Command line: ``python -m flexarm.study NAME [--out DIR] [--t-final S] [--set KEY=VALUE ...]``.
 """
@@ -49,7 +51,8 @@ class Study:
 
     def column(self, name: str) -> np.ndarray:
         return np.array([r[name] for r in self.rows], dtype=float if name not in ("status", "signal", "verdict_outer",
-                                                                                  "verdict_loop") else object)
+                                                                                  "verdict_loop", "command", "shaper")
+                        else object)
 
     def csv_text(self) -> str:
         buf = _io.StringIO()
@@ -337,11 +340,99 @@ def _bias_clause(rows: list, b_l: float, T: str) -> str:
             f", {'in the order of' if ordered else 'not in the order of'} the torque error that the estimates absorb")
 
 
+# --------------------------------------------------------------------------------------------
+# spillover (Problem 5): a design on few modes, a plant with more, a fast and a smooth command, shaped or not
+# --------------------------------------------------------------------------------------------
+
+#: The Quanser Rotary Flexible Link's loop (spec/scenarios/core/quanser_flexible_link.toml; the plant's
+#: link keys default to its figures), used when the study is given a base that is not a link.
+LINK_BASE = {"plant.kind": "flexible_link", "controller.lambda": 6.0, "controller.k_s": 0.05,
+             "adaptation.gamma_J": 0.05, "adaptation.gamma_b": 0.05, "adaptation.J_bounds": [1e-3, 2e-2],
+             "adaptation.b_bounds": [0.0, 0.1], "initial.J_hat": 4e-3, "initial.b_hat": 0.01,
+             "initial.state": [0.0, 0.0, 0.0, 0.0], "reference.amplitudes": [0.3, 0.1],
+             "reference.frequencies": [1.2, 0.4]}
+#: command name -> reference keys: a step of 0.3 rad at t = 0 (the offset against q(0) = 0), and the
+#: scenario's two slow sines.
+COMMANDS = {"step": {"reference.amplitudes": [], "reference.frequencies": [], "reference.phases": [],
+                     "reference.offset": 0.3},
+            "smooth": {}}
+SPILLOVER_SETTLE = 1.5  #: residual vibration is measured over t >= this [s]
+
+
+def _spillover(base: Scenario, design_modes: int = 1, plant_modes: int = 5, t_final: float = 3.0, **_) -> Study:
+    if base.plant.kind != "flexible_link":
+        base = base.with_overrides(LINK_BASE)
+    from .link import link_model
+
+    common = {"plant.modes": plant_modes, "link.design_modes": design_modes, "sim.dt": 2.5e-4, "sim.t_final": float(t_final)}
+    rows, series = [], {}
+    cases = [(c, sh, plant_modes) for c in COMMANDS for sh in ("none", "zv", "zvd")] + [("step", "none", design_modes)]
+    for command, shaper, modes in cases:
+        over = {**common, **COMMANDS[command], "link.shaper": shaper, "plant.modes": modes,
+                "link.design_modes": min(design_modes, modes)}
+        sc = base.with_overrides(over)
+        r = simulate(sc)
+        s = r.summary
+        m = link_model(sc, exact_modes=1, points=2)
+        late = r.t >= SPILLOVER_SETTLE
+        e1 = 0.5 * (r.eta_dot_1**2 + m.omega_clamped[0] ** 2 * r.eta_1**2)
+        rows.append({"command": command, "shaper": shaper, "plant_modes": modes, "status": s.status,
+                     "rms_error": s.rms_error, "composite_index": s.composite_index,
+                     "vibration_cost": s.cost_modal + s.cost_modal_rate,
+                     "peak_tip_deflection": s.peak_tip_deflection,
+                     "residual_mode1_energy": float(e1[late].max()),
+                     "omitted_energy_peak": s.omitted_energy_peak, "omitted_energy_mean": s.omitted_energy_mean,
+                     "peak_modal_energy": float((e1 + (r.omitted_energy if "omitted_energy" in r.columns else 0)).max())})
+        stride = max(1, len(r) // 3000)
+        series[f"{command}, {shaper}, {modes} modes"] = (r.t[::stride], r.tip_deflection[::stride])
+    by = {(x["command"], x["shaper"], x["plant_modes"]): x for x in rows}
+    P = plant_modes
+    step, smooth = by[("step", "none", P)], by[("smooth", "none", P)]
+    zv, zvd = by[("step", "zv", P)], by[("step", "zvd", P)]
+    trunc = by[("step", "none", design_modes)]
+    facts = {
+        "omitted_peak_step": step["omitted_energy_peak"], "omitted_peak_smooth": smooth["omitted_energy_peak"],
+        "omitted_ratio_step_smooth": step["omitted_energy_peak"] / smooth["omitted_energy_peak"],
+        "omitted_share_step": step["omitted_energy_peak"] / step["peak_modal_energy"],
+        "peak_cut_zv": step["peak_modal_energy"] / zv["peak_modal_energy"],
+        "peak_cut_zvd": step["peak_modal_energy"] / zvd["peak_modal_energy"],
+        "tip_step": step["peak_tip_deflection"], "tip_zvd": zvd["peak_tip_deflection"],
+        "omitted_cut_zvd": step["omitted_energy_peak"] / zvd["omitted_energy_peak"],
+        "vibration_cut_zvd": step["vibration_cost"] / zvd["vibration_cost"],
+        "rms_cost_zvd": zvd["rms_error"] / step["rms_error"] - 1.0,
+        "Jc_change_step_zvd": zvd["composite_index"] / step["composite_index"] - 1.0,
+        "Jc_change_smooth_zvd": by[("smooth", "zvd", P)]["composite_index"] / smooth["composite_index"] - 1.0,
+        "residual_cut_zvd": step["residual_mode1_energy"] / zvd["residual_mode1_energy"],
+        "tip_truncated": trunc["peak_tip_deflection"], "tip_full": step["peak_tip_deflection"],
+    }
+    f = facts
+    finding = (f"Design on {design_modes} mode(s), plant on {P}: the step puts {f['omitted_peak_step']:.3g} J at peak into "
+               f"the omitted modes ({100 * f['omitted_share_step']:.2g}% of the peak modal energy), "
+               f"{f['omitted_ratio_step_smooth']:.3g} times what the smooth reference puts there "
+               f"({f['omitted_peak_smooth']:.3g} J); a {design_modes}-mode simulation of the step predicts a peak tip "
+               f"deflection of {1e3 * f['tip_truncated']:.4g} mm against {1e3 * f['tip_full']:.4g} mm on {P} modes. "
+               f"Shaping the step on the design model's first mode lowers the peak modal energy {f['peak_cut_zv']:.3g}x (ZV) "
+               f"and {f['peak_cut_zvd']:.3g}x (ZVD), the peak tip deflection from {1e3 * f['tip_step']:.3g} to "
+               f"{1e3 * f['tip_zvd']:.3g} mm, the omitted modes' peak energy {f['omitted_cut_zvd']:.3g}x and the "
+               f"vibration part of J_c {f['vibration_cut_zvd']:.3g}x (ZVD), but its delay raises the RMS error "
+               f"{100 * f['rms_cost_zvd']:+.0f}% and, with unit weights, J_c {100 * f['Jc_change_step_zvd']:+.0f}%; on the "
+               f"smooth reference ZVD raises J_c {100 * f['Jc_change_smooth_zvd']:+.0f}%: shaping pays for the vibration "
+               f"only when the command reaches the modes and the weights value vibration over tracking. The residual "
+               f"vibration after {SPILLOVER_SETTLE:g} s falls only {f['residual_cut_zvd']:.3g}x (ZVD): the shaper is tuned "
+               f"on the open-loop mode, and the loop moves it.")
+    cols = ("command", "shaper", "plant_modes", "status", "rms_error", "composite_index", "vibration_cost",
+            "peak_tip_deflection",
+            "residual_mode1_energy", "omitted_energy_peak", "omitted_energy_mean", "peak_modal_energy")
+    return Study("spillover", f"Problem 5: design on {design_modes} mode(s), plant on {P}; step vs smooth command, "
+                              "ZV/ZVD shaping", cols, rows, finding, facts, {"tip": series})
+
+
 STUDIES: dict[str, Callable[..., Study]] = {
     "adaptation_gain": _adaptation_gain,
     "stiffness": _stiffness,
     "motor_inertia": _motor_inertia,
     "excitation": _excitation,
+    "spillover": _spillover,
 }
 
 
@@ -350,7 +441,7 @@ def study(name: str, *, base: Scenario | str | None = None, overrides: Mapping[s
     """Run the study ``name`` (one of :data:`STUDIES`) on ``base`` (default: the benchmark).
 
     ``options`` go to the study: ``factors`` (adaptation_gain), ``values`` (stiffness, motor_inertia),
-    ``t_final`` (excitation, default 300 s). With ``out_dir`` the table, plots and finding are written.
+    ``t_final`` (excitation, default 300 s; spillover, default 3 s, at least 2 s). With ``out_dir`` the table, plots and finding are written.
     """
     if name not in STUDIES:
         raise ScenarioError("study", f"must be one of {', '.join(STUDIES)} (got {name!r})")
@@ -359,8 +450,9 @@ def study(name: str, *, base: Scenario | str | None = None, overrides: Mapping[s
         sc = base.with_overrides(dict(overrides))
     if "t_final" in options:
         t = options["t_final"]
-        if not (isinstance(t, (int, float)) and math.isfinite(t) and t >= 12.0):
-            raise ScenarioError("t_final", f"must be >= 12 s (got {t})")
+        least = 2.0 if name == "spillover" else 12.0
+        if not (isinstance(t, (int, float)) and math.isfinite(t) and t >= least):
+            raise ScenarioError("t_final", f"must be >= {least:g} s (got {t})")
     st = STUDIES[name](sc, **options)
     if out_dir is not None:
         st.write(out_dir)
@@ -375,7 +467,17 @@ def _figure(st: Study):
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(9, 8), layout="constrained")
-    if st.name == "excitation":
+    if st.name == "spillover":
+        axes = fig.subplots(2, 1, sharex=True)
+        for name, (t, w) in st.series["tip"].items():
+            ax = axes[0] if name.startswith("step") else axes[1]
+            ax.plot(t, 1e3 * w, lw=0.8, label=name)
+        axes[0].set_title("Tip deflection, step command")
+        axes[1].set_title("Tip deflection, smooth command")
+        for ax in axes:
+            ax.set_ylabel("w(L) [mm]")
+        axes[1].set_xlabel("time [s]")
+    elif st.name == "excitation":
         ax1, ax2 = fig.subplots(2, 1, sharex=True)
         J, b = st.series["true"]
         for name, (t, Jh, bh) in st.series["estimates"].items():
@@ -427,13 +529,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--out", type=pathlib.Path, default=None, help="folder for NAME.csv, NAME.png, finding.txt, study.json")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                     help="override a key of the base scenario (the benchmark)")
-    ap.add_argument("--t-final", dest="t_final", type=float, default=None, help="horizon of the excitation study [s]")
+    ap.add_argument("--t-final", dest="t_final", type=float, default=None,
+                    help="horizon of the excitation study (default 300 s) or the spillover study (default 3 s) [s]")
     args = ap.parse_args(argv)
     try:
         overrides = dict(parse_override(o) for o in args.overrides)
         options = {} if args.t_final is None else {"t_final": args.t_final}
-        if options and args.name != "excitation":
-            raise ScenarioError("--t-final", "applies to the excitation study only")
+        if options and args.name not in ("excitation", "spillover"):
+            raise ScenarioError("--t-final", "applies to the excitation and spillover studies only")
         st = study(args.name, overrides=overrides, out_dir=args.out, **options)
     except ScenarioError as e:
         print(f"python -m flexarm.study: error: {e}", file=sys.stderr)

@@ -277,6 +277,14 @@ void describe(S& sc, Visitor&& v) {
             "Q_d = cost_modal_rate I: eta_dot^T Q_d eta_dot is cost_modal_rate times twice the modal kinetic energy."}, sc.link.cost_modal_rate);
     v(Field{"link", "cost_effort", Kind::number, Rule::nonnegative, "1/(N²·m²·s)", true, "",
             "R, weight of the hub torque u^2 in J_c."}, sc.link.cost_effort);
+    v(Field{"link", "design_modes", Kind::integer, Rule::nonnegative, "1", true, "",
+            "Modes of the design model, at most plant.modes (0 = plant.modes): the shaper is tuned on it, and the plant's modes above it are the omitted ones whose energy the summary reports (spillover)."}, sc.link.design_modes);
+    v(Field{"link", "shaper", Kind::choice, Rule::any, "", true, "none|zv|zvd",
+            "Input shaper on the reference: none, zv (two impulses) or zvd (three impulses) cancelling the mode at shaper_frequency."}, sc.link.shaper);
+    v(Field{"link", "shaper_frequency", Kind::number, Rule::nonnegative, "rad/s", true, "",
+            "Undamped frequency of the mode the shaper cancels; 0 = the design model's first frequency on its hub."}, sc.link.shaper_frequency);
+    v(Field{"link", "shaper_damping", Kind::number, Rule::nonnegative, "1", true, "",
+            "Damping ratio the shaper assumes for that mode (< 1)."}, sc.link.shaper_damping);
 }
 
 }  // namespace flexarm

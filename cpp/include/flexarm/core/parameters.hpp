@@ -156,6 +156,10 @@ struct LinkControlParameters {
     double cost_modal{1.0};        ///< Q_eta = cost_modal diag(omega_i^2): twice the modal strain energy [1/(J·s)]
     double cost_modal_rate{1.0};   ///< Q_d = cost_modal_rate I: twice the modal kinetic energy [1/(J·s)]
     double cost_effort{1.0};       ///< R [1/(N²·m²·s)]
+    long long design_modes{0};     ///< modes of the design model (shaper tuning, the omitted-mode energy); 0 = plant.modes
+    std::string shaper{"none"};    ///< input shaper on the reference: none, zv, zvd
+    double shaper_frequency{0.0};  ///< [rad/s] the mode the shaper cancels; 0 = the design model's first mode on its hub
+    double shaper_damping{0.0};    ///< damping ratio the shaper assumes
 };
 
 constexpr long long kMaxSteps = 50000000;     ///< N <= this

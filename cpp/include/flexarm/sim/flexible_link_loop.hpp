@@ -50,6 +50,11 @@ inline void validate_flexible_link(const Scenario& sc, const FlexibleLink* model
         throw ValidationError("plant.modes", "must be 1 to 30 for plant.kind = flexible_link (got " + std::to_string(sc.plant.modes) + ")");
     if (sc.initial.state[2] != sc.initial.state[0] || sc.initial.state[3] != sc.initial.state[1])
         throw ValidationError("initial.state", "flexible_link: the drive is rigid, so theta = q and theta_dot = q_dot at t = 0");
+    if (sc.link.design_modes > sc.plant.modes)
+        throw ValidationError("link.design_modes", "must be at most plant.modes = " + std::to_string(sc.plant.modes) + " (0 = plant.modes; got " +
+                                                       std::to_string(sc.link.design_modes) + ")");
+    if (sc.link.shaper_damping >= 1.0)
+        throw ValidationError("link.shaper_damping", "must be < 1: the shaper cancels an oscillatory mode (got " + detail::show(sc.link.shaper_damping) + ")");
     const FlexibleLink own = model ? *model : FlexibleLink(sc.plant);
     const double w = highest_link_frequency(own);
     const double h = 2.0 * 3.14159265358979323846 / (20.0 * w);
@@ -57,6 +62,45 @@ inline void validate_flexible_link(const Scenario& sc, const FlexibleLink* model
         throw ValidationError("sim.dt", "must resolve the highest simulated mode of the link: dt <= 2*pi/(20*omega_max) = " + detail::show(h) +
                                             " s for omega_max = " + detail::show(w) + " rad/s (got " + detail::show(sc.sim.dt) + ")");
 }
+
+/// An input shaper on the reference (Singer and Seering's zero-vibration shapers): the command is
+/// sum_i A_i q_d(t - t_i), with q_d = the hub's initial angle (at rest) before t = 0, so that a reference
+/// that starts away from the hub is a step the shaper shapes too. For a mode of frequency omega and damping
+/// zeta, K = exp(-zeta pi / sqrt(1 - zeta^2)), T = pi / (omega sqrt(1 - zeta^2)):
+///   zv:  A = (1, K) / (1 + K), t = (0, T);   zvd: A = (1, 2K, K^2) / (1 + K)^2, t = (0, T, 2T).
+/// Either leaves no residual vibration of that mode after the last impulse; zvd also has zero slope in omega.
+struct InputShaper {
+    int n{1};
+    double A[3]{1.0, 0.0, 0.0}, t[3]{0.0, 0.0, 0.0};
+    InputShaper() = default;
+    InputShaper(const std::string& kind, double omega, double zeta) {
+        if (kind == "none") return;
+        const double s = std::sqrt(1.0 - zeta * zeta), K = std::exp(-zeta * 3.14159265358979323846 / s);
+        const double T = 3.14159265358979323846 / (omega * s);
+        if (kind == "zv") {
+            n = 2;
+            A[0] = 1.0 / (1.0 + K), A[1] = K / (1.0 + K);
+            t[1] = T;
+        } else {  // zvd
+            n = 3;
+            const double d = (1.0 + K) * (1.0 + K);
+            A[0] = 1.0 / d, A[1] = 2.0 * K / d, A[2] = K * K / d;
+            t[1] = T, t[2] = 2.0 * T;
+        }
+    }
+    bool active() const { return n > 1; }
+    /// The shaped reference at t; `rest` is q_d before t = 0 (the hub's initial angle).
+    ReferenceSample operator()(const ReferenceParameters& p, double time, double rest) const {
+        if (!active()) return reference(p, time);
+        ReferenceSample out;
+        for (int i = 0; i < n; ++i) {
+            const double tau = time - t[i];
+            ReferenceSample r = tau < 0.0 ? ReferenceSample{rest, 0.0, 0.0} : reference(p, tau);
+            out.q += A[i] * r.q, out.q_dot += A[i] * r.q_dot, out.q_ddot += A[i] * r.q_ddot;
+        }
+        return out;
+    }
+};
 
 /// Model of the flexible link's loop.
 struct LinkLoop {
@@ -68,6 +112,9 @@ struct LinkLoop {
     bool disturbed;
     ReferenceParameters reference;
     LinkControlParameters weights;
+    int design_modes;      ///< modes of the design model; the plant's modes above are the omitted ones
+    double design_frequency;  ///< the design model's first frequency on its hub [rad/s]
+    InputShaper shaper;
     Limits limits;
     double dt;
     long long steps, record_every, steps_per_sample, delay;
@@ -77,7 +124,11 @@ struct LinkLoop {
     explicit LinkLoop(const Scenario& sc)
         : plant(sc.plant), controller(sc.controller, sc.adaptation, sc.plant), actuator(sc.actuator), sensor(sc.sensing),
           disturbance(sc.disturbance), disturbed(!is_zero(sc.disturbance.link) || !is_zero(sc.disturbance.motor)),
-          reference(sc.reference), weights(sc.link), limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every),
+          reference(sc.reference), weights(sc.link),
+          design_modes(sc.link.design_modes > 0 ? static_cast<int>(sc.link.design_modes) : static_cast<int>(sc.plant.modes)),
+          design_frequency(first_link_frequency(design_model(sc))),
+          shaper(sc.link.shaper, sc.link.shaper_frequency > 0.0 ? sc.link.shaper_frequency : design_frequency, sc.link.shaper_damping),
+          limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every),
           steps_per_sample(sc.steps_per_sample()), delay(sc.controller.delay_samples),
           sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt) {
         const int nx = plant.nx();
@@ -88,6 +139,15 @@ struct LinkLoop {
         initial[nx + 1] = sc.initial.b_hat;
     }
     bool sampled() const { return steps_per_sample > 0; }
+    bool omits() const { return design_modes < plant.r; }
+    /// The link as the design sees it: the plant on link.design_modes modes.
+    static FlexibleLink design_model(const Scenario& sc) {
+        PlantParameters p = sc.plant;
+        if (sc.link.design_modes > 0 && sc.link.design_modes < p.modes) p.modes = sc.link.design_modes;
+        return FlexibleLink(p);
+    }
+    /// What the controller tracks at t: the reference, shaped when link.shaper is on.
+    ReferenceSample command(double t) const { return shaper(reference, t, initial[0]); }
     /// Disturbance torque on the hub at t: d_link + d_motor (both act on the one hub equation) [N·m].
     double hub_disturbance(double t) const {
         return disturbed ? flexarm::disturbance(disturbance.link, t) + flexarm::disturbance(disturbance.motor, t) : 0.0;
@@ -102,6 +162,7 @@ struct LinkLoopSignals {
     PlantSignals plant;
     ControllerSignals controller;
     std::size_t applied_torque{kNoSlot}, saturated{kNoSlot}, q_measured{kNoSlot}, q_dot_measured{kNoSlot}, d_hub{kNoSlot};
+    std::size_t q_command{kNoSlot}, omitted_energy{kNoSlot};
     LinkSignals link;
 
     explicit LinkLoopSignals(const LinkLoop& L)
@@ -116,6 +177,7 @@ struct LinkLoopSignals {
         const LinkOutputs y = link_outputs(L.plant, x);
         plant.write({y.q, y.q_dot, y.q, y.q_dot, y.root_moment}, sig);
         link.write(L.plant, x, y, sig);
+        put(omitted_energy, modal_energy(L.plant, x, L.design_modes), sig);
     }
 
 private:
@@ -127,6 +189,8 @@ private:
             q_dot_measured = layout.add("q_dot_measured", "rad/s");
         }
         if (L.disturbed) d_hub = layout.add("d_hub", "N·m");
+        if (L.shaper.active()) q_command = layout.add("q_command", "rad");
+        if (L.omits()) omitted_energy = layout.add("omitted_energy", "J");
         return layout;
     }
 };
@@ -162,13 +226,14 @@ const char* check_link_stop(const std::vector<const StopRule*>& rules, const Lin
 /// The recorder's figures a link summary needs: the one-joint ones, |w(L)| and the squares J_c integrates.
 struct LinkSummaryTracks {
     SummaryTracks joint;
-    std::size_t tip_deflection, error, effort;
+    std::size_t tip_deflection, error, effort, omitted;
     std::vector<std::size_t> eta, eta_dot;
     std::string effort_column;
 };
 
 inline LinkSummaryTracks track_link_summary(Recorder& rec, const SignalLayout& layout, const FlexibleLink& m) {
-    LinkSummaryTracks k{track_summary(rec, layout), rec.track(layout, "tip_deflection"), rec.track(layout, "error"), 0, {}, {}, {}};
+    LinkSummaryTracks k{track_summary(rec, layout), rec.track(layout, "tip_deflection"), rec.track(layout, "error"), 0,
+                        rec.track(layout, "omitted_energy"), {}, {}, {}};
     // u in J_c is the torque the hub receives: the saturated, delayed command when those options are on.
     k.effort_column = layout.find("applied_torque") < layout.size() ? "applied_torque" : "motor_torque";
     k.effort = rec.track(layout, k.effort_column);
@@ -204,6 +269,8 @@ inline void finish_link_summary(Summary& sm, const Recorder& rec, const LinkSumm
         f.cost_modal_rate += w.cost_modal_rate * integral_of_square(rec.figures(k.eta_dot[j]), tr, "eta_dot_" + n, dt);
     }
     f.composite_index = f.cost_error + f.cost_modal + f.cost_modal_rate + f.cost_effort;
+    f.omitted_energy_peak = rec.figures(k.omitted).max_abs;
+    f.omitted_energy_mean = rec.samples() ? rec.figures(k.omitted).sum / static_cast<double>(rec.samples()) : 0.0;
     sm.link = f;
 }
 
@@ -227,7 +294,7 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
     sm.stop_time = static_cast<double>(N) * L.dt;
     long long last = N;
     auto eval = [&](double t, const X& xs, X& xd, double* out) {
-        const ReferenceSample r = reference(L.reference, t);
+        const ReferenceSample r = L.command(t), rd = L.shaper.active() ? reference(L.reference, t) : r;
         const Measurement m = measure_continuous(L.sensor, (FlexibleJoint1::State() << xs[0], xs[n], xs[0], xs[n]).finished());
         const TwoLoopAdaptive::State a_hat = xs.template tail<2>();
         ControlOutput c;
@@ -240,8 +307,9 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
         xd.template tail<2>() = c.rate;
         if (out) {
             out[S.t] = t;
-            out[S.q_ref] = r.q;
-            out[S.error] = xs[0] - r.q;
+            out[S.q_ref] = rd.q;
+            out[S.error] = xs[0] - rd.q;
+            S.put(S.q_command, r.q, out);
             S.write_plant(L, xs, out);
             S.controller.write(a_hat, c, out);
             S.put(S.applied_torque, u, out);
@@ -301,7 +369,7 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
     double applied = 0.0;
     for (long long k = 0; k <= N; ++k) {
         const double t = static_cast<double>(k) * L.dt;
-        const ReferenceSample r = reference(L.reference, t);
+        const ReferenceSample r = L.command(t), rd = L.shaper.active() ? reference(L.reference, t) : r;
         if (k % m == 0) {  // a controller sample
             const Measurement meas =
                 measure_sampled(L.sensor, sensor_data, (FlexibleJoint1::State() << x[0], x[n], x[0], x[n]).finished(), L.sample_period);
@@ -320,8 +388,9 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
             S.put(S.q_dot_measured, meas.q_dot, sig.data());
         }
         sig[S.t] = t;
-        sig[S.q_ref] = r.q;
-        sig[S.error] = x[0] - r.q;
+        sig[S.q_ref] = rd.q;
+        sig[S.error] = x[0] - rd.q;
+        S.put(S.q_command, r.q, sig.data());
         S.write_plant(L, x, sig.data());
         S.put(S.d_hub, L.hub_disturbance(t), sig.data());
         rec.record(static_cast<std::size_t>(k), sig.data());

@@ -42,6 +42,8 @@ struct Summary {
         double cost_modal_rate{0.0};  ///< int eta'^T Q_d eta' dt
         double cost_effort{0.0};      ///< int R u^2 dt, u the applied hub torque
         double peak_tip_deflection{0.0};  ///< max |w(L)| [m]
+        double omitted_energy_peak{0.0};  ///< max over the samples of the energy of the modes above link.design_modes [J]
+        double omitted_energy_mean{0.0};  ///< its mean over the samples [J]
     };
     std::optional<Link> link;
     bool ok() const { return status == "ok"; }
