@@ -65,6 +65,7 @@ inline constexpr SectionInfo kSections[] = {
     {"sim", "", false},
     {"limits", "", false},
     {"arm", "The n-joint elastic-joint arm of plant.kind = flexible_joint (docs/arm.md): links from a URDF, the elastic-joint data per joint. Lists have one entry per joint unless said otherwise; an empty list takes the default.", true},
+    {"link", "What the flexible link's controller assumes and how its runs are scored (plant.kind = flexible_link; docs/flexible_link.md): J_c = int (Q_q e^2 + eta^T Q_eta eta + eta_dot^T Q_d eta_dot + R u^2) dt with Q_q = cost_error, Q_eta = cost_modal diag(omega_i^2), Q_d = cost_modal_rate I, R = cost_effort.", true},
 };
 
 /// The cross-field rules (the schema's x-rules); validate() enforces each.
@@ -283,7 +284,23 @@ void describe(S& sc, Visitor&& v) {
     v(Field{"arm", "estimate_max", Kind::list, Rule::any, "kg, kg·m, kg·m², N·m·s/rad", true, "",
             "Upper projection bounds, 11 per joint as initial_estimates; empty = none."}, sc.arm.estimate_max);
     v(Field{"arm", "physical_consistency", Kind::choice, Rule::any, "", true, "off|pseudo_inertia",
-            "Keep each body's estimates physically consistent: pseudo_inertia projects them after every step (after the box) onto a positive-definite pseudo-inertia [[tr(I)/2 - I, m c], [m c^T, m]] (m > 0, inertia about the centre of mass positive definite with the triangle inequalities) by clipping its eigenvalues; off = the box only."}, sc.arm.physical_consistency);
+            "Keep each body's estimates physically consistent: pseudo_inertia projects them after every step (after the box) onto the nearest positive-definite pseudo-inertia [[tr(I)/2 - I, m c], [m c^T, m]] (m > 0, inertia about the centre of mass positive definite with the triangle inequalities; ADMM, then an eigenvalue clip); off = the box only."}, sc.arm.physical_consistency);
+    v(Field{"link", "cost_error", Kind::number, Rule::nonnegative, "1/(rad²·s)", true, "",
+            "Q_q, weight of the hub error e^2 in the composite index J_c."}, sc.link.cost_error);
+    v(Field{"link", "cost_modal", Kind::number, Rule::nonnegative, "1/(J·s)", true, "",
+            "Q_eta = cost_modal diag(omega_i^2): eta^T Q_eta eta is cost_modal times twice the modal strain energy."}, sc.link.cost_modal);
+    v(Field{"link", "cost_modal_rate", Kind::number, Rule::nonnegative, "1/(J·s)", true, "",
+            "Q_d = cost_modal_rate I: eta_dot^T Q_d eta_dot is cost_modal_rate times twice the modal kinetic energy."}, sc.link.cost_modal_rate);
+    v(Field{"link", "cost_effort", Kind::number, Rule::nonnegative, "1/(N²·m²·s)", true, "",
+            "R, weight of the hub torque u^2 in J_c."}, sc.link.cost_effort);
+    v(Field{"link", "design_modes", Kind::integer, Rule::nonnegative, "1", true, "",
+            "Modes of the design model, at most plant.modes (0 = plant.modes): the shaper is tuned on it, and the plant's modes above it are the omitted ones whose energy the summary reports (spillover)."}, sc.link.design_modes);
+    v(Field{"link", "shaper", Kind::choice, Rule::any, "", true, "none|zv|zvd",
+            "Input shaper on the reference: none, zv (two impulses) or zvd (three impulses) cancelling the mode at shaper_frequency."}, sc.link.shaper);
+    v(Field{"link", "shaper_frequency", Kind::number, Rule::nonnegative, "rad/s", true, "",
+            "Undamped frequency of the mode the shaper cancels; 0 = the design model's first frequency on its hub."}, sc.link.shaper_frequency);
+    v(Field{"link", "shaper_damping", Kind::number, Rule::nonnegative, "1", true, "",
+            "Damping ratio the shaper assumes for that mode (< 1)."}, sc.link.shaper_damping);
 }
 
 }  // namespace flexarm
