@@ -65,12 +65,17 @@ for i = 1:numel(core)
     end
     by_section.(e.section){end + 1} = sprintf('"%s": %s', e.name, text);
 end
+% the short horizon joins the sim section (which holds core keys too: one sim object)
+if ~isfield(by_section, 'sim')
+    by_section.sim = {};
+end
+by_section.sim = [by_section.sim, {'"t_final": 0.25', '"dt": 0.0005'}];
 secs = fieldnames(by_section);
 for i = 1:numel(secs)
     all_text{end + 1} = sprintf('"%s": {%s}', secs{i}, strjoin(by_section.(secs{i}), ', ')); %#ok<AGROW>
 end
 short = '"sim": {"t_final": 0.25, "dt": 0.0005}';
-with_core = flexarm_load_scenario(['{' strjoin(all_text, ', ') ', ' short '}']);
+with_core = flexarm_load_scenario(['{' strjoin(all_text, ', ') '}']);
 plain = flexarm_load_scenario(['{' short '}']);
 fxt_true(isequal(with_core, plain), 'core keys at their defaults changed the loaded scenario');
 a = flexarm_simulate(with_core);
