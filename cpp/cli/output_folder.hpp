@@ -2,14 +2,15 @@
 //
 // - DIR belongs to flexarm: check_target() refuses (exit 2) a DIR that is a link, not a folder, or
 //   holds anything but trace.csv, summary.json and *.png files. It runs before the simulation.
-// - OutputFolder creates `.DIRNAME.tmp-<random>` beside DIR with mkdir (which fails on any name
-//   that exists, a link included; a taken name is skipped) and writes every file in it with
-//   openat(O_CREAT | O_EXCL | O_NOFOLLOW); every write, fsync and close is checked.
+// - OutputFolder creates `.DIRNAME.tmp-<pid>-<random>` beside DIR with mkdir (which fails on any
+//   name that exists, a link included; a taken name is skipped) and writes every file in it with
+//   openat(O_CREAT | O_EXCL | O_NOFOLLOW); every write, fsync and close is checked. First it
+//   removes what runs killed by SIGKILL left beside DIR (remove_leftovers).
 // - publish() swaps it in: renameat2(RENAME_NOREPLACE) when DIR is absent, else
 //   renameat2(RENAME_EXCHANGE), which puts the old run at the temporary name in one step, so a
 //   reader sees the old outputs or the new ones and concurrent runs leave one whole run. The old
 //   run's files are then removed. Where the file system has no renameat2, DIR is renamed aside
-//   (`.DIRNAME.old-<random>`) and the new folder renamed to DIR.
+//   (`.DIRNAME.old-<pid>-<random>`) and the new folder renamed to DIR.
 // - Signals (SIGINT, SIGTERM): the simulation runs inside the core, which has no place to poll a
 //   flag, so the handler itself cleans up and exits 128 + signal. While the temporary folder
 //   exists its path and an open descriptor of it sit in static storage; the handler unlinks the
@@ -153,6 +154,66 @@ inline std::string random_suffix() {
 
 inline std::string errtext(const std::string& what, int e) { return what + ": " + std::strerror(e); }
 
+/// "tmp-<pid>-" or "old-<pid>-" with this process's id: the start of its folders' names after ".DIRNAME.".
+inline std::string own_tag(const char* kind) { return std::string(kind) + "-" + std::to_string(::getpid()) + "-"; }
+
+/// Removes flexarm's outputs from the folder `dir` (regular files only, never through a link) and
+/// `dir` itself; false, leaving the rest as it is, if anything else is in it (or `dir` is not a
+/// real folder, or it is not the folder `expect` describes when given).
+inline bool remove_outputs(const std::string& dir, const struct stat* expect = nullptr) {
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) return false;
+    struct stat now {};
+    if (expect && (::fstat(fd, &now) != 0 || now.st_ino != expect->st_ino || now.st_dev != expect->st_dev)) {
+        ::close(fd);
+        return false;
+    }
+    DIR* d = ::fdopendir(fd);
+    if (!d) {
+        ::close(fd);
+        return false;
+    }
+    std::vector<std::string> names;
+    bool only_outputs = true;
+    while (const dirent* e = ::readdir(d)) {
+        const std::string n = e->d_name;
+        if (n == "." || n == "..") continue;
+        struct stat st {};
+        if (is_output_name(n) && ::fstatat(fd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISREG(st.st_mode)) names.push_back(n);
+        else only_outputs = false;
+    }
+    if (expect && !only_outputs) {
+        ::closedir(d);
+        return false;
+    }
+    for (const auto& n : names) ::unlinkat(fd, n.c_str(), 0);
+    ::closedir(d);
+    return ::rmdir(dir.c_str()) == 0;
+}
+
+/// Whether `digits` (a process id written in the name of a folder) names a running process:
+/// kill(pid, 0) does not fail with ESRCH. Anything that is no usable process id counts as running.
+inline bool process_exists(const std::string& digits) {
+    if (digits.empty() || digits.size() > 9) return true;
+    const long pid = std::stol(digits);
+    if (pid <= 0) return true;
+    return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH;
+}
+
+/// The process id in `rest` = "tmp-PID-RANDOM" or "old-PID-RANDOM" (RANDOM: letters, digits,
+/// '-' and '_'), or "" if `rest` is not such a name.
+inline std::string leftover_pid(const std::string& rest) {
+    if (rest.compare(0, 4, "tmp-") != 0 && rest.compare(0, 4, "old-") != 0) return "";
+    std::size_t i = 4;
+    while (i < rest.size() && rest[i] >= '0' && rest[i] <= '9') ++i;
+    if (i == 4 || i + 1 >= rest.size() || rest[i] != '-') return "";
+    for (std::size_t j = i + 1; j < rest.size(); ++j) {
+        const char c = rest[j];
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' || c == '_')) return "";
+    }
+    return rest.substr(4, i - 4);
+}
+
 /// A streambuf over a file descriptor that remembers the first failed write.
 class FdBuf : public std::streambuf {
 public:
@@ -205,13 +266,41 @@ inline void install_signal_handlers() {
     ::sigaction(SIGTERM, &sa, nullptr);
 }
 
+/// Removes the folders runs killed by SIGKILL left beside DIR (spec/CLI.md, "Publishing output"):
+/// each entry named exactly `.DIRNAME.tmp-PID-RANDOM` or `.DIRNAME.old-PID-RANDOM` that is a
+/// folder (not a link), owned by this user, holding only flexarm's outputs, and whose PID is no
+/// running process. Never follows a link; anything else is left alone; failures are ignored.
+/// Returns the names removed.
+inline std::vector<std::string> remove_leftovers(const Target& t) {
+    std::vector<std::string> candidates, removed;
+    const std::string prefix = "." + t.name + ".";
+    if (DIR* d = ::opendir(t.parent.c_str())) {
+        while (const dirent* e = ::readdir(d)) {
+            const std::string n = e->d_name;
+            if (n.size() > prefix.size() && n.compare(0, prefix.size(), prefix) == 0) candidates.push_back(n);
+        }
+        ::closedir(d);
+    }
+    for (const auto& n : candidates) {
+        const std::string pid = out_detail::leftover_pid(n.substr(prefix.size()));
+        if (pid.empty() || out_detail::process_exists(pid)) continue;
+        const std::string full = t.parent + "/" + n;
+        struct stat st {};
+        if (::lstat(full.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || st.st_uid != ::geteuid()) continue;
+        out_detail::Blocked blocked;
+        if (out_detail::remove_outputs(full, &st)) removed.push_back(n);
+    }
+    return removed;
+}
+
 /// The temporary folder of one run and its swap into DIR.
 class OutputFolder {
 public:
     explicit OutputFolder(Target t) : t_(std::move(t)) {
         make_parents(t_.parent);
+        remove_leftovers(t_);
         for (int attempt = 0; attempt < 100 && temp_.empty(); ++attempt) {
-            const std::string candidate = t_.parent + "/." + t_.name + ".tmp-" + out_detail::random_suffix();
+            const std::string candidate = t_.parent + "/." + t_.name + "." + out_detail::own_tag("tmp") + out_detail::random_suffix();
             if (candidate.size() >= sizeof out_detail::g_temp_path) throw IoError("output folder path too long: " + t_.shown);
             out_detail::Blocked blocked;
             if (::mkdir(candidate.c_str(), 0777) != 0) {
@@ -293,7 +382,7 @@ public:
             if (last == EEXIST || last == ENOENT) continue;  // a concurrent run came or went: look again
             if (last == EINVAL || last == ENOSYS) {          // no renameat2 here: rename aside, then in
                 if (exists) {
-                    const std::string aside = t_.parent + "/." + t_.name + ".old-" + out_detail::random_suffix();
+                    const std::string aside = t_.parent + "/." + t_.name + "." + out_detail::own_tag("old") + out_detail::random_suffix();
                     if (::rename(t_.path().c_str(), aside.c_str()) == 0) old = aside;
                     else if (errno != ENOENT) throw IoError(out_detail::errtext("cannot move " + t_.shown + " aside", errno));
                 }
@@ -317,7 +406,7 @@ public:
         const int pfd = ::open(t_.parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
         if (pfd < 0 || ::fsync(pfd) != 0) warnings.push_back(out_detail::errtext("cannot sync the folder holding " + t_.shown, errno));
         if (pfd >= 0) ::close(pfd);
-        if (!old.empty() && !remove_outputs(old)) warnings.push_back("kept " + old + " (the previous contents of " + t_.shown + ")");
+        if (!old.empty() && !out_detail::remove_outputs(old)) warnings.push_back("kept " + old + " (the previous contents of " + t_.shown + ")");
         return warnings;
     }
 
@@ -331,27 +420,6 @@ private:
         const auto slash = dir.rfind('/');
         if (slash != std::string::npos && slash > 0) make_parents(dir.substr(0, slash));
         if (::mkdir(dir.c_str(), 0777) != 0 && errno != EEXIST) throw IoError(out_detail::errtext("cannot create " + dir, errno));
-    }
-
-    /// Removes flexarm's outputs from `dir` (never through a link) and `dir` itself; false if
-    /// anything else is in it.
-    static bool remove_outputs(const std::string& dir) {
-        const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
-        if (fd < 0) return false;
-        DIR* d = ::fdopendir(fd);
-        if (!d) {
-            ::close(fd);
-            return false;
-        }
-        std::vector<std::string> names;
-        while (const dirent* e = ::readdir(d)) {
-            const std::string n = e->d_name;
-            struct stat st {};
-            if (is_output_name(n) && ::fstatat(fd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISREG(st.st_mode)) names.push_back(n);
-        }
-        for (const auto& n : names) ::unlinkat(fd, n.c_str(), 0);
-        ::closedir(d);
-        return ::rmdir(dir.c_str()) == 0;
     }
 
     void discard() {

@@ -15,6 +15,8 @@
 #include <vector>
 
 #include <sys/mount.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -110,6 +112,34 @@ TEST(CliPublish, PlantedLinksAreNotFollowed) {
     for (const char* n : {".o.tmp-", ".o.tmp-000000000000", ".o.old-000000000000"}) fs::create_symlink(t / "victim", t / n);
     EXPECT_EQ(cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "o").string()}).status, 0);
     expect_whole_run(t / "o");
+    EXPECT_EQ(slurp(t / "victim"), "precious");
+}
+
+/// The id of a process that has exited and been reaped.
+pid_t dead_pid() {
+    const pid_t child = ::fork();
+    if (child == 0) ::_exit(0);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    return child;
+}
+
+TEST(CliPublish, AFolderASigkilledRunLeftIsRemovedByTheNextRunAndNothingElse) {
+    TempDir t("leftovers");
+    const std::string dead = std::to_string(dead_pid()), live = std::to_string(::getpid());
+    write_file(t / "victim", "precious");
+    const std::vector<std::string> gone = {".o.tmp-" + dead + "-0a1b2c", ".o.old-" + dead + "-x_y-1"};
+    const std::vector<std::string> kept = {".o.tmp-" + live + "-0a1b2c", ".o.tmp-" + dead, ".o.tmp-" + dead + "-notes",
+                                           ".p.tmp-" + dead + "-0a1b2c"};
+    for (const auto& n : gone) fs::create_directory(t / n), write_file(t / n / "trace.csv", "old");
+    for (const auto& n : kept) fs::create_directory(t / n), write_file(t / n / "trace.csv", "old");
+    write_file(t / (".o.tmp-" + dead + "-notes") / "notes.txt", "mine");
+    fs::create_symlink(t / "victim", t / (".o.tmp-" + dead + "-link"));
+    ASSERT_EQ(cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "o").string()}).status, 0);
+    expect_whole_run(t / "o");
+    for (const auto& n : gone) EXPECT_FALSE(fs::exists(fs::symlink_status(t / n))) << n;
+    for (const auto& n : kept) EXPECT_TRUE(fs::is_directory(t / n)) << n;
+    EXPECT_TRUE(fs::is_symlink(t / (".o.tmp-" + dead + "-link")));
     EXPECT_EQ(slurp(t / "victim"), "precious");
 }
 

@@ -1,7 +1,8 @@
 function flexarm_publish(outdir, write_fn, wrapper_pid)
 %FLEXARM_PUBLISH  Write a run's files into a new temporary folder, then swap it in (spec/CLI.md) (internal).
 %   OUTDIR is absolute. WRITE_FN(TMP) writes every file into the folder TMP, created
-%   exclusively beside OUTDIR as .NAME.tmp-<random>. Then OUTDIR (if any) is renamed
+%   exclusively beside OUTDIR as .NAME.tmp-<pid>-<random> (after the folders that runs
+%   killed by SIGKILL left there are removed: FLEXARM_REMOVE_LEFTOVERS). Then OUTDIR (if any) is renamed
 %   aside, TMP renamed to OUTDIR and the old folder removed: a reader sees the old
 %   outputs or the new ones, never a mix. On any error, and on an interrupt, the
 %   temporary folder is removed and nothing is published. WRAPPER_PID (when not
@@ -15,6 +16,7 @@ if exist(parent, 'dir') ~= 7
         error('flexarm:io', 'cannot create %s: %s', parent, msg);
     end
 end
+flexarm_remove_leftovers(parent, name);
 tag = flexarm_random_tag();
 asides = cell(1, 4);
 for i = 1:numel(asides)

@@ -1,7 +1,8 @@
 function note = test_cli_publish()
 %TEST_CLI_PUBLISH  Publishing by spec/CLI.md: DIR must be new or hold only flexarm outputs
 %   (else exit 2 before the run, DIR untouched); a new run replaces the whole old folder;
-%   no temporary folder is left; concurrent runs into one DIR leave one whole run; on a
+%   no temporary folder is left; concurrent runs into one DIR leave one whole run; a folder
+%   a run killed by SIGKILL left is removed by the next run (and nothing else); on a
 %   full disk (a 64 KiB tmpfs) the run exits 1, prints no "wrote", publishes nothing and
 %   leaves the old outputs as they were.
 note = '';
@@ -56,6 +57,28 @@ s = jsondecode(fileread(fullfile('c', 'summary.json')));
 rows = numel(strsplit(strtrim(fileread(fullfile('c', 'trace.csv'))), sprintf('\n'))) - 1;
 fxt_true(rows == s.steps + 1 && any(s.steps == [100, 200, 300]), 'concurrent runs left a mix: %d rows, steps %d', rows, s.steps);
 fxt_no_leftovers(d, 'after concurrent runs');
+
+% A folder that a run killed by SIGKILL left (its process gone) is removed by the next run
+% into DIR; a live run's folder, a link, another pattern and a folder holding more are not.
+[~, out] = system('sh -c ''echo $$''');
+dead = strtrim(out);
+live = sprintf('%d', getpid());
+gone = {['.k.tmp-' dead '-0a1b'], ['.k.old-' dead '-x_y-1']};
+kept = {['.k.tmp-' live '-0a1b'], ['.k.tmp-' dead], ['.k.tmp-' dead '-notes']};
+for n = [gone, kept]
+    mkdir(n{1});
+    fxt_write(fullfile(n{1}, 'trace.csv'), 'old');
+end
+fxt_write(fullfile(['.k.tmp-' dead '-notes'], 'notes.txt'), 'mine');
+[rc, text] = fxt_cli_inprocess([{'run', '--out', 'k'}, short]);
+fxt_true(rc == 0 && exist(fullfile('k', 'summary.json'), 'file') == 2, 'run after a killed one: rc %d (%s)', rc, text);
+for n = gone
+    fxt_true(exist(n{1}, 'dir') ~= 7, 'the killed run''s %s is still there', n{1});
+end
+for n = kept
+    fxt_true(exist(n{1}, 'dir') == 7, '%s was removed', n{1});
+    [~, ~] = rmdir(n{1}, 's');
+end
 cd(old);
 rmdir(d, 's');
 

@@ -50,7 +50,8 @@ def test_a_run_publishes_its_folder_whole(tmp_path):
         f.write("trace.csv", _text("t\n0\n"))
         assert not out.exists()  # nothing is visible before the swap
         [temp] = _leftovers(tmp_path)
-        assert temp.startswith(".res.tmp-") and len(temp) == len(".res.tmp-") + 12
+        prefix = f".res.tmp-{os.getpid()}-"  # the process id, then 12 random hex digits
+        assert temp.startswith(prefix) and len(temp) == len(prefix) + 12
         f.write("summary.json", _text("{}\n"))
         f.publish()
     assert sorted(p.name for p in out.iterdir()) == ["summary.json", "trace.csv"]
@@ -101,15 +102,16 @@ def test_an_interrupt_while_writing_removes_the_temporary_folder(tmp_path):
 def test_a_taken_temporary_name_is_skipped_and_a_planted_link_never_followed(tmp_path, monkeypatch):
     victim = tmp_path / "victim"
     victim.mkdir()
-    (tmp_path / ".res.tmp-aaaaaaaaaaaa").symlink_to(victim)
+    planted = tmp_path / f".res.tmp-{os.getpid()}-aaaaaaaaaaaa"
+    planted.symlink_to(victim)
     names = iter(["aaaaaaaaaaaa", "bbbbbbbbbbbb"])
     monkeypatch.setattr(fio.secrets, "token_hex", lambda n: next(names))
     with OutputFolder(tmp_path / "res") as f:
-        assert f.temp.name == ".res.tmp-bbbbbbbbbbbb"
+        assert f.temp.name == f".res.tmp-{os.getpid()}-bbbbbbbbbbbb"
         f.write("trace.csv", _text("x"))
         f.publish()
     assert list(victim.iterdir()) == []
-    assert (tmp_path / ".res.tmp-aaaaaaaaaaaa").is_symlink()
+    assert planted.is_symlink()
 
 
 def test_files_are_created_new_never_through_a_link(tmp_path):
@@ -217,3 +219,45 @@ def test_the_trace_writer_matches_the_library_writer(tmp_path):
 
     back = np.loadtxt(tmp_path / "res" / "trace.csv", delimiter=",", skiprows=1)
     assert np.array_equal(back, r.table())
+
+
+def _dead_pid() -> int:
+    """The id of a process that has exited (and been reaped)."""
+    import subprocess
+
+    p = subprocess.Popen(["true"])
+    p.wait()
+    return p.pid
+
+
+def test_a_killed_runs_folder_is_removed_by_the_next_run_and_nothing_else(tmp_path):
+    dead, live = _dead_pid(), os.getpid()
+    left = {name: tmp_path / name for name in (
+        f".res.tmp-{dead}-0123abcd",        # a run killed by SIGKILL: removed
+        f".res.old-{dead}-x_y-1",           # DIR set aside when it was killed: removed
+        f".res.tmp-{live}-0123abcd",        # a live run's folder: kept
+        f".res.tmp-{dead}",                 # not the pattern: kept
+        f".res.tmp-{dead}-has-notes",       # holds something else: kept
+        f".other.tmp-{dead}-0123abcd",      # another DIR's: kept
+        f".res.tmp-{dead}-link",            # a link: kept, never followed
+    )}
+    victim = tmp_path / "victim"
+    victim.mkdir()
+    (victim / "trace.csv").write_text("precious")
+    for name, p in left.items():
+        if name.endswith("-link"):
+            p.symlink_to(victim)
+        else:
+            p.mkdir()
+            (p / "trace.csv").write_text("old")
+            (p / "overview.png").write_text("old")
+    (left[f".res.tmp-{dead}-has-notes"] / "notes.txt").write_text("mine")
+    with OutputFolder(tmp_path / "res") as f:
+        f.write("trace.csv", _text("new"))
+        f.publish()
+    assert (tmp_path / "res" / "trace.csv").read_text() == "new"
+    gone = {f".res.tmp-{dead}-0123abcd", f".res.old-{dead}-x_y-1"}
+    for name, p in left.items():
+        assert p.is_symlink() or p.exists() != (name in gone), name
+    assert (victim / "trace.csv").read_text() == "precious"
+    assert fio.remove_leftovers(tmp_path / "res") == []

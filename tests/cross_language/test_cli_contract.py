@@ -172,3 +172,97 @@ def test_a_folder_holding_other_files_is_refused(tmp_path, impl):
     p = _run(impl, ["run", "--set", "sim.t_final=0.1", "--out", str(out), "--no-plots"], tmp_path)
     assert p.returncode == 2 and "mine" in p.stderr, f"{impl}: exit {p.returncode} {p.stderr}"
     assert sorted(x.name for x in out.iterdir()) == ["notes.txt"]
+
+
+def _session(sid: int) -> list[int]:
+    """The processes of session ``sid`` (a run started with start_new_session: the tool, its
+    interpreter in its own process group, helpers)."""
+    pids = []
+    for d in pathlib.Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                fields = (d / "stat").read_text().rpartition(")")[2].split()
+            except OSError:
+                continue
+            if int(fields[3]) == sid:
+                pids.append(int(d.name))
+    return pids
+
+
+def _cmdline(pid: int) -> str:
+    try:
+        return pathlib.Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")[:200]
+    except OSError:
+        return str(pid)
+
+
+def _dead_pid() -> int:
+    p = subprocess.Popen(["true"])
+    p.wait()
+    return p.pid
+
+
+# The killed run's horizon: long enough that its temporary folder lives a while (Python, C++,
+# Java and Octave write it after the simulation, Wolfram before).
+KILLED_T = {"python": 100, "cpp": 100, "java": 100, "octave": 100, "wolfram": 2000}
+
+
+@pytest.mark.skipif(not pathlib.Path("/proc/self/stat").exists(), reason="finds a run's processes in /proc")
+@pytest.mark.parametrize("impl", ALL)
+def test_a_sigkilled_runs_folder_is_removed_by_the_next_run(tmp_path, impl):
+    """spec/CLI.md: SIGKILL leaves .DIRNAME.tmp-PID-RANDOM behind; the next run into DIR removes it
+    (its PID is gone) and publishes, and leaves alone a live run's folder, a link, and a folder
+    holding anything else."""
+    out = tmp_path / "out"
+    victim = tmp_path / "victim"
+    victim.mkdir()
+    (victim / "trace.csv").write_text("precious")
+    dead = _dead_pid()
+    kept = {f".out.tmp-{os.getpid()}-live": "dir", f".out.tmp-{dead}-link": "link", f".out.tmp-{dead}-notes": "notes"}
+    for name, kind in kept.items():
+        if kind == "link":
+            (tmp_path / name).symlink_to(victim)
+        else:
+            (tmp_path / name).mkdir()
+            (tmp_path / name / "trace.csv").write_text("old")
+            if kind == "notes":
+                (tmp_path / name / "notes.txt").write_text("mine")
+
+    def temporary() -> list[str]:
+        return sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".out.") and p.name not in kept)
+
+    def scratch_left() -> list[str]:
+        return sorted(p.name for p in scratch.iterdir())
+
+    scratch = tmp_path / "scratch"  # TMPDIR: a wrapper's own scratch folder of a killed run goes too
+    scratch.mkdir()
+    env = dict(os.environ, TMPDIR=str(scratch))
+    proc = subprocess.Popen(_cli(impl) + ["run", "--set", f"sim.t_final={KILLED_T[impl]}", "--out", str(out), "--no-plots"],
+                            cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, env=env)
+    try:
+        deadline = time.monotonic() + TIMEOUT.get(impl, 120)
+        while not temporary() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.005)
+        for pid in _session(proc.pid):
+            os.kill(pid, signal.SIGKILL)
+    finally:
+        for pid in _session(proc.pid):
+            os.kill(pid, signal.SIGKILL)
+        proc.wait(timeout=60)
+    for _ in range(200):  # the interpreter of a wrapper is in its own process group
+        if not _session(proc.pid):
+            break
+        time.sleep(0.05)
+    assert proc.returncode == -signal.SIGKILL, f"{impl}: ended before the kill ({proc.returncode}): {proc.stderr.read()[-800:]}"
+    left = temporary()
+    assert left and all(n.startswith(".out.tmp-") for n in left) and not out.exists(), f"{impl}: {left}"
+
+    p = _run(impl, ["run", "--set", f"sim.t_final={SHORT_T[impl] / 10}", "--out", str(out), "--no-plots"], tmp_path, env=env)
+    assert p.returncode == 0, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
+    assert scratch_left() == [], f"{impl}: left {scratch_left()} in TMPDIR"
+    assert (out / "trace.csv").is_file() and (out / "summary.json").is_file()
+    assert temporary() == [], f"{impl}: the killed run's {temporary()} is still there"
+    assert (tmp_path / f".out.tmp-{os.getpid()}-live" / "trace.csv").read_text() == "old", f"{impl}: removed a live run's folder"
+    assert (tmp_path / f".out.tmp-{dead}-link").is_symlink() and (victim / "trace.csv").read_text() == "precious"
+    assert sorted(x.name for x in (tmp_path / f".out.tmp-{dead}-notes").iterdir()) == ["notes.txt", "trace.csv"]

@@ -5,10 +5,11 @@ Two ways to write:
 * :func:`atomic_write` (library use, ``Result.write_csv`` and friends): one file, written to a
   temporary file beside it and renamed over it, so a reader sees the old file or the new one.
 * :class:`OutputFolder` (the command line, spec/CLI.md "Publishing output"): every file of a run
-  is written into a new folder ``.DIRNAME.tmp-<random>`` beside DIR, created exclusively; when
-  every file is complete the folder replaces DIR (DIR is renamed aside, the new folder renamed to
-  DIR, the old one removed). On any failure and on SIGINT/SIGTERM the temporary folder is removed
-  and nothing is published.
+  is written into a new folder ``.DIRNAME.tmp-<pid>-<random>`` beside DIR, created exclusively;
+  when every file is complete the folder replaces DIR (DIR is renamed aside, the new folder
+  renamed to DIR, the old one removed). On any failure and on SIGINT/SIGTERM the temporary folder
+  is removed and nothing is published. A run killed with SIGKILL leaves its folder behind; the
+  next run into DIR removes it (:func:`remove_leftovers`).
 
 Signals: :func:`install_signal_handlers` makes SIGINT and SIGTERM raise :class:`Interrupted`.
 Inside :func:`deferred_signals` a signal is only noted, and raised when the block ends, so the
@@ -22,6 +23,7 @@ import contextlib
 import errno
 import os
 import pathlib
+import re
 import secrets
 import shutil
 import signal
@@ -33,7 +35,7 @@ import numpy as np
 
 __all__ = ["atomic_write", "atomic_write_text", "write_trace_csv", "write_trace", "OutputFolder",
            "OutputFolderError", "is_output_name", "check_output_folder", "Interrupted",
-           "install_signal_handlers", "restore_signal_handlers", "deferred_signals"]
+           "install_signal_handlers", "restore_signal_handlers", "deferred_signals", "remove_leftovers"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -220,6 +222,69 @@ def _fsync_dir(path: pathlib.Path) -> None:
         os.close(fd)
 
 
+#: The rest of a leftover's name after ".DIRNAME": a temporary or set-aside folder and the
+#: process id of the run that made it (spec/CLI.md, "Publishing output").
+_LEFTOVER = re.compile(r"\.(?:tmp|old)-([0-9]+)-[A-Za-z0-9_-]+")
+
+
+def _process_exists(pid_text: str) -> bool:
+    """Whether a process of that id runs (kill(pid, 0) does not fail with ESRCH); any id that is
+    no usable process id counts as running, so its folder is never taken for a leftover."""
+    try:
+        pid = int(pid_text)
+        if pid <= 0:
+            return True
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (OSError, ValueError, OverflowError):
+        return True
+    return True
+
+
+def remove_leftovers(path: str | pathlib.Path) -> list[str]:
+    """Remove the folders a run killed by SIGKILL left beside DIR (spec/CLI.md): each entry named
+    exactly ``.DIRNAME.tmp-PID-RANDOM`` or ``.DIRNAME.old-PID-RANDOM`` that is a folder (not a
+    link), owned by this user, holding only flexarm's outputs, and whose PID is no running process.
+    Never follows a link; anything else is left alone, and a failure is not an error. Returns the
+    names removed."""
+    path = pathlib.Path(os.path.abspath(path))
+    prefix = f".{path.name}"
+    removed: list[str] = []
+    try:
+        with os.scandir(path.parent) as it:
+            names = [e.name for e in it if e.name.startswith(prefix)]
+    except OSError:
+        return removed
+    for name in names:
+        m = _LEFTOVER.fullmatch(name, len(prefix))
+        if not m or _process_exists(m.group(1)):
+            continue
+        full = os.path.join(path.parent, name)
+        with deferred_signals(raise_pending=False):
+            try:
+                st = os.lstat(full)
+                if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.geteuid():
+                    continue
+                fd = os.open(full, os.O_RDONLY | os.O_DIRECTORY | os.O_NOFOLLOW | os.O_CLOEXEC)
+                try:
+                    if os.fstat(fd).st_ino != st.st_ino:
+                        continue  # replaced meanwhile
+                    inside = os.listdir(fd)
+                    if not all(is_output_name(n) and stat.S_ISREG(os.stat(n, dir_fd=fd, follow_symlinks=False).st_mode)
+                               for n in inside):
+                        continue
+                    for n in inside:
+                        os.unlink(n, dir_fd=fd)
+                finally:
+                    os.close(fd)
+                os.rmdir(full)
+                removed.append(name)
+            except OSError:
+                continue
+    return removed
+
+
 class OutputFolder:
     """The outputs of one run, published into DIR all at once (or not at all).
 
@@ -244,9 +309,10 @@ class OutputFolder:
 
     def __enter__(self) -> "OutputFolder":
         self.parent.mkdir(parents=True, exist_ok=True)
+        remove_leftovers(self.path)
         with deferred_signals():
             for _ in range(100):
-                candidate = self.parent / f".{self.path.name}.tmp-{secrets.token_hex(6)}"
+                candidate = self.parent / f".{self.path.name}.tmp-{os.getpid()}-{secrets.token_hex(6)}"
                 try:
                     os.mkdir(candidate, 0o777)  # fails on anything of that name, a link included
                 except FileExistsError:
@@ -311,7 +377,7 @@ class OutputFolder:
                     continue  # moved away meanwhile (a concurrent run)
                 if not stat.S_ISDIR(st.st_mode):
                     raise OSError(errno.ENOTDIR, "is no longer a folder; not replaced", str(self.path))
-                old = self.parent / f".{self.path.name}.old-{secrets.token_hex(6)}"
+                old = self.parent / f".{self.path.name}.old-{os.getpid()}-{secrets.token_hex(6)}"
                 try:
                     os.rename(self.path, old)
                     aside.append(old)

@@ -32,10 +32,11 @@ import java.util.function.Supplier;
  * <ul>
  * <li>DIR belongs to flexarm: if it exists it must be a real folder (not a link) holding only
  *     {@code trace.csv}, {@code summary.json} and {@code *.png} files ({@link #checkTarget}).</li>
- * <li>Every file is written into a new folder beside DIR, {@code .DIRNAME.tmp-<random>}, created
- *     exclusively (mkdir never follows a link; a name that exists is skipped); files in it are
- *     created new, never through a link. Every write, flush, sync and close is checked.</li>
- * <li>{@link #publish} swaps the folder in: DIR is renamed aside ({@code .DIRNAME.old-<random>}),
+ * <li>Every file is written into a new folder beside DIR, {@code .DIRNAME.tmp-<pid>-<random>},
+ *     created exclusively (mkdir never follows a link; a name that exists is skipped); files in it
+ *     are created new, never through a link. Every write, flush, sync and close is checked. First
+ *     the folders that runs killed by SIGKILL left beside DIR are removed ({@link #removeLeftovers}).</li>
+ * <li>{@link #publish} swaps the folder in: DIR is renamed aside ({@code .DIRNAME.old-<pid>-<random>}),
  *     the new folder is renamed to DIR, the old one is removed. Concurrent runs into one DIR
  *     leave one whole run: a rename that finds DIR taken moves it aside and tries again.</li>
  * <li>On failure ({@link #close} without publish) and on SIGINT/SIGTERM (a shutdown hook) the
@@ -52,6 +53,11 @@ final class OutputFolder implements AutoCloseable {
     }
 
     private static final SecureRandom RANDOM = new SecureRandom();
+    /** This process's id, written into the names of its temporary and set-aside folders. */
+    static final long PID = ProcessHandle.current().pid();
+    /** The rest of a leftover's name after ".DIRNAME": kind, process id, random part. */
+    private static final java.util.regex.Pattern LEFTOVER =
+            java.util.regex.Pattern.compile("\\.(?:tmp|old)-([0-9]+)-[A-Za-z0-9_-]+");
     private static final Set<OutputFolder> OPEN = ConcurrentHashMap.newKeySet();
     private static volatile boolean interrupted;
 
@@ -130,6 +136,7 @@ final class OutputFolder implements AutoCloseable {
     static OutputFolder create(Path dir, Supplier<String> names) throws IOException {
         OutputFolder f = new OutputFolder(dir, names);
         Files.createDirectories(f.parent);
+        removeLeftovers(f.dir);
         OPEN.add(f);
         try {
             f.makeTemp();
@@ -144,7 +151,7 @@ final class OutputFolder implements AutoCloseable {
         synchronized (lock) {
             for (int attempt = 0; attempt < 100; attempt++) {
                 checkInterrupted();
-                Path candidate = parent.resolve("." + dirName + ".tmp-" + names.get());
+                Path candidate = parent.resolve("." + dirName + ".tmp-" + PID + "-" + names.get());
                 try {
                     Files.createDirectory(candidate); // mkdir: fails on anything there, link or not
                     temp = candidate;
@@ -155,6 +162,88 @@ final class OutputFolder implements AutoCloseable {
             }
             throw new IOException("cannot create a temporary folder beside " + dir + ": every name tried is taken");
         }
+    }
+
+    /**
+     * Removes the folders that runs killed by SIGKILL left beside {@code dir} (spec/CLI.md,
+     * "Publishing output"): each entry named exactly {@code .DIRNAME.tmp-PID-RANDOM} or
+     * {@code .DIRNAME.old-PID-RANDOM} that is a folder (not a link), owned by this user, holding
+     * only flexarm's outputs, and whose PID is no running process. Never follows a link; anything
+     * else is left alone; failures are ignored.
+     *
+     * @return the names removed
+     */
+    static List<String> removeLeftovers(Path dir) {
+        Path d = dir.toAbsolutePath().normalize();
+        List<String> removed = new ArrayList<>();
+        if (d.getFileName() == null || d.getParent() == null) {
+            return removed;
+        }
+        String prefix = "." + d.getFileName();
+        Object me;
+        List<Path> candidates = new ArrayList<>();
+        try (DirectoryStream<Path> entries = Files.newDirectoryStream(d.getParent())) {
+            for (Path p : entries) {
+                String name = p.getFileName().toString();
+                if (name.startsWith(prefix)) {
+                    java.util.regex.Matcher m = LEFTOVER.matcher(name.substring(prefix.length()));
+                    if (m.matches() && !processExists(m.group(1))) {
+                        candidates.add(p);
+                    }
+                }
+            }
+            if (candidates.isEmpty()) {
+                return removed;
+            }
+            me = ownUid();
+        } catch (IOException | RuntimeException e) {
+            return removed;
+        }
+        for (Path p : candidates) {
+            try {
+                BasicFileAttributes attrs = Files.readAttributes(p, BasicFileAttributes.class, LinkOption.NOFOLLOW_LINKS);
+                if (!attrs.isDirectory() || attrs.isSymbolicLink()
+                        || !Files.getAttribute(p, "unix:uid", LinkOption.NOFOLLOW_LINKS).equals(me)) {
+                    continue;
+                }
+                List<Path> inside = new ArrayList<>();
+                boolean onlyOutputs = true;
+                try (DirectoryStream<Path> entries = Files.newDirectoryStream(p)) {
+                    for (Path q : entries) {
+                        if (isOutputName(q.getFileName().toString()) && Files.isRegularFile(q, LinkOption.NOFOLLOW_LINKS)) {
+                            inside.add(q);
+                        } else {
+                            onlyOutputs = false;
+                        }
+                    }
+                }
+                if (!onlyOutputs || Files.isSymbolicLink(p)) {
+                    continue;
+                }
+                for (Path q : inside) {
+                    Files.deleteIfExists(q); // a regular file (a link would be unlinked itself, never followed)
+                }
+                Files.delete(p);
+                removed.add(p.getFileName().toString());
+            } catch (IOException | RuntimeException e) {
+                // left as it is
+            }
+        }
+        return removed;
+    }
+
+    /** Whether a process of that id runs; anything that is no usable process id counts as running. */
+    private static boolean processExists(String digits) {
+        if (digits.length() > 18) {
+            return true;
+        }
+        long pid = Long.parseLong(digits);
+        return pid <= 0 || ProcessHandle.of(pid).map(ProcessHandle::isAlive).orElse(false);
+    }
+
+    /** This process's (effective) user id: the owner of its /proc entry. */
+    private static Object ownUid() throws IOException {
+        return Files.getAttribute(Path.of("/proc/self/"), "unix:uid");
     }
 
     /** The temporary folder (for tests). */
@@ -209,7 +298,7 @@ final class OutputFolder implements AutoCloseable {
                 } catch (IOException e) {
                     last = e;
                     // DIR is taken (by the old run or a concurrent one): move it aside and retry.
-                    Path aside = parent.resolve("." + dirName + ".old-" + names.get());
+                    Path aside = parent.resolve("." + dirName + ".old-" + PID + "-" + names.get());
                     try {
                         // One look at DIR: a concurrent run may replace it between two separate checks.
                         java.nio.file.attribute.BasicFileAttributes now = Files.readAttributes(dir,

@@ -23,6 +23,7 @@ import static org.junit.jupiter.api.Assertions.assertTrue;
 
 /** The temporary-folder-then-swap publishing of spec/CLI.md, "Publishing output". */
 class OutputFolderTest {
+    private static final long PID = OutputFolder.PID;
 
     static List<String> listing(Path dir) throws IOException {
         try (Stream<Path> s = Files.list(dir)) {
@@ -56,19 +57,19 @@ class OutputFolderTest {
         Path victim = Files.createDirectory(tmp.resolve("victim"));
         Files.writeString(victim.resolve("keep.txt"), "precious");
         Path dir = tmp.resolve("res");
-        Files.createSymbolicLink(tmp.resolve(".res.tmp-aaaa"), victim);
-        Files.createSymbolicLink(tmp.resolve(".res.tmp-bbbb"), tmp.resolve("nowhere"));
+        Files.createSymbolicLink(tmp.resolve(".res.tmp-" + PID + "-aaaa"), victim);
+        Files.createSymbolicLink(tmp.resolve(".res.tmp-" + PID + "-bbbb"), tmp.resolve("nowhere"));
         Iterator<String> names = List.of("aaaa", "bbbb", "cccc", "dddd", "eeee").iterator();
         try (OutputFolder f = OutputFolder.create(dir, names::next)) {
-            assertEquals(tmp.resolve(".res.tmp-cccc"), f.temporary());
+            assertEquals(tmp.resolve(".res.tmp-" + PID + "-cccc"), f.temporary());
             f.write("trace.csv", w -> w.write("t\n"));
             f.write("summary.json", w -> w.write("{}\n"));
             f.publish();
         }
         assertEquals(List.of("keep.txt"), listing(victim));
         assertEquals("precious", Files.readString(victim.resolve("keep.txt")));
-        assertTrue(Files.isSymbolicLink(tmp.resolve(".res.tmp-aaaa")));
-        assertTrue(Files.isSymbolicLink(tmp.resolve(".res.tmp-bbbb")));
+        assertTrue(Files.isSymbolicLink(tmp.resolve(".res.tmp-" + PID + "-aaaa")));
+        assertTrue(Files.isSymbolicLink(tmp.resolve(".res.tmp-" + PID + "-bbbb")));
         assertFalse(Files.exists(tmp.resolve("nowhere")));
         assertEquals(List.of("summary.json", "trace.csv"), listing(dir));
         assertFalse(Files.isSymbolicLink(dir));
@@ -93,8 +94,8 @@ class OutputFolderTest {
         Path dir = tmp.resolve("res");
         publish(dir, "old\n", "{}\n");
         Path elsewhere = Files.createDirectory(tmp.resolve("elsewhere"));
-        Files.createSymbolicLink(tmp.resolve(".res.old-bbbb"), elsewhere);
-        Files.writeString(tmp.resolve(".res.old-cccc"), "a file");
+        Files.createSymbolicLink(tmp.resolve(".res.old-" + PID + "-bbbb"), elsewhere);
+        Files.writeString(tmp.resolve(".res.old-" + PID + "-cccc"), "a file");
         Iterator<String> names = List.of("aaaa", "bbbb", "cccc", "dddd", "eeee", "ffff").iterator();
         try (OutputFolder f = OutputFolder.create(dir, names::next)) {
             f.write("trace.csv", w -> w.write("new\n"));
@@ -102,7 +103,7 @@ class OutputFolderTest {
             f.publish();
         }
         assertEquals("new\n", Files.readString(dir.resolve("trace.csv")));
-        assertEquals(List.of(".res.old-bbbb", ".res.old-cccc", "elsewhere", "res"), listing(tmp));
+        assertEquals(List.of(".res.old-" + PID + "-bbbb", ".res.old-" + PID + "-cccc", "elsewhere", "res"), listing(tmp));
         assertEquals(List.of(), listing(elsewhere));
     }
 
@@ -180,5 +181,34 @@ class OutputFolderTest {
         } finally {
             pool.shutdownNow();
         }
+    }
+
+    /** The folder a run killed by SIGKILL left is removed by the next run; nothing else is. */
+    @Test
+    void aKilledRunsFolderIsRemovedByTheNextRunAndNothingElse(@TempDir Path tmp) throws Exception {
+        Process p = new ProcessBuilder("true").start();
+        p.waitFor();
+        long dead = p.pid();
+        Path victim = Files.createDirectory(tmp.resolve("victim"));
+        Files.writeString(victim.resolve("trace.csv"), "precious");
+        List<String> gone = List.of(".res.tmp-" + dead + "-0a1b", ".res.old-" + dead + "-x_y-1");
+        List<String> kept = List.of(".res.tmp-" + PID + "-0a1b", ".res.tmp-" + dead, ".res.tmp-" + dead + "-notes",
+                ".other.tmp-" + dead + "-0a1b");
+        for (String n : java.util.stream.Stream.concat(gone.stream(), kept.stream()).toList()) {
+            Files.createDirectory(tmp.resolve(n));
+            Files.writeString(tmp.resolve(n).resolve("trace.csv"), "old");
+        }
+        Files.writeString(tmp.resolve(".res.tmp-" + dead + "-notes").resolve("notes.txt"), "mine");
+        Files.createSymbolicLink(tmp.resolve(".res.tmp-" + dead + "-link"), victim);
+        publish(tmp.resolve("res"), "new\n", "{}\n");
+        for (String n : gone) {
+            assertFalse(Files.exists(tmp.resolve(n), java.nio.file.LinkOption.NOFOLLOW_LINKS), n);
+        }
+        for (String n : kept) {
+            assertTrue(Files.isDirectory(tmp.resolve(n)), n);
+        }
+        assertTrue(Files.isSymbolicLink(tmp.resolve(".res.tmp-" + dead + "-link")));
+        assertEquals("precious", Files.readString(victim.resolve("trace.csv")));
+        assertEquals("new\n", Files.readString(tmp.resolve("res").resolve("trace.csv")));
     }
 }
