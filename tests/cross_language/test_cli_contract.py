@@ -104,23 +104,35 @@ def _leftovers(folder: pathlib.Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if ".tmp" in p.name)
 
 
-@pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+@pytest.mark.parametrize("sig, code, to", [(signal.SIGTERM, 143, "process"), (signal.SIGINT, 130, "process"),
+                                          (signal.SIGINT, 130, "group")],
+                         ids=["SIGTERM", "SIGINT", "SIGINT-to-the-process-group"])
 @pytest.mark.parametrize("impl", ALL)
-def test_a_signal_publishes_nothing_and_leaves_no_temporary_file(tmp_path, impl, sig, code):
+def test_a_signal_publishes_nothing_and_leaves_no_temporary_file(tmp_path, impl, sig, code, to):
+    """The signal sent to the tool (a wrapper hands it on), or to its process group as a terminal's
+    Ctrl-C is: exit 128 + signal, nothing published, no temporary file, no process left running."""
     out = tmp_path / "out"
     proc = subprocess.Popen(_cli(impl) + ["run", "--set", "sim.t_final=2000", "--out", str(out), "--no-plots"],
                             cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
     time.sleep(8.0 if impl == "wolfram" else 3.0)
     assert proc.poll() is None, f"{impl} ended early: {proc.stderr.read()}"
-    proc.send_signal(sig)
+    if to == "group":
+        os.killpg(proc.pid, sig)
+    else:
+        proc.send_signal(sig)
     try:
         rc = proc.wait(timeout=60)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
+    left_running = [_cmdline(p) for p in _session(proc.pid)]  # a wrapper exits only after its interpreter has
     time.sleep(1.0)  # an interpreter left running would write now
+    for pid in _session(proc.pid):
+        os.kill(pid, signal.SIGKILL)
     assert rc == code, f"{impl}: exit {rc} after {sig.name}"
+    assert left_running == [], f"{impl}: {left_running} still running after the tool exited"
+    assert "Traceback" not in proc.stderr.read()
     assert not out.exists(), f"{impl}: published after {sig.name}"
     assert _leftovers(tmp_path) == [], f"{impl}: left {_leftovers(tmp_path)}"
 
