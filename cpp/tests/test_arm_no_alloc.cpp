@@ -80,7 +80,9 @@ TEST(ArmNoAlloc, ContinuousLoopWithOptionsAllocatesNothingPerStep) {
     a.controller.delay_samples = b.controller.delay_samples = 0;
     a.sensing.link_noise = b.sensing.link_noise = 0.0;  // noise and filtered velocities need sampling
     a.sensing.velocity = b.sensing.velocity = "exact";
-    EXPECT_EQ(allocations_of_run(b), allocations_of_run(a));
+    allocations_of_run(a);  // first run: one-time allocations (function-local statics) when the test runs alone
+    const long short_run = allocations_of_run(a);
+    EXPECT_EQ(allocations_of_run(b), short_run);
 }
 
 TEST(ArmNoAlloc, SampledLoopWithEveryOptionAllocatesNothingPerStep) {
