@@ -587,7 +587,10 @@ tomlBasic[s_String] := Catch[
               h = If[e === "u", 4, 8];
               If[i + 1 + h > n || !StringMatchQ[StringTake[s, {i + 2, i + 1 + h}], RegularExpression["[0-9A-Fa-f]+"]],
                 tomlFail[]];
-              out = out <> FromCharacterCode[FromDigits[StringTake[s, {i + 2, i + 1 + h}], 16]];
+              (* a Unicode scalar value only: no surrogate, nothing beyond U+10FFFF *)
+              With[{cp = FromDigits[StringTake[s, {i + 2, i + 1 + h}], 16]},
+                If[(55296 <= cp <= 57343) || cp > 1114111, tomlFail[]];
+                out = out <> FromCharacterCode[cp]];
               i = i + 2 + h,
             True, tomlFail[]],
         True, out = out <> c; i = i + 1]]], "tomlDone"];

@@ -39,7 +39,11 @@ while true
         if numel(hex) ~= n || ~all(ismember(hex, '0123456789abcdefABCDEF'))
             error('flexarm:toml', 'invalid escape');
         end
-        v = [v flexarm_utf8(hex2dec(hex))]; %#ok<AGROW>
+        cp = hex2dec(hex);
+        if (cp >= 55296 && cp <= 57343) || cp > 1114111
+            error('flexarm:toml', 'invalid escape');   % a surrogate or beyond Unicode: no scalar value
+        end
+        v = [v flexarm_utf8(cp)]; %#ok<AGROW>
     end
     k = k + 2 + n;
 end
