@@ -50,7 +50,19 @@ fz = _load_generators()
 CORE_PROFILE = {"python", "cpp"}
 PROFILE_RULE = "supported by the C++ and Python implementations only (this one runs the one-joint profile)"
 FILES = 300  # fuzzed scenario files, each through every tool
-SETS = {"python": 40, "cpp": 40, "java": 40, "octave": 30, "wolfram": 6}  # fuzzed --set values, one process each
+SETS = {"python": 30, "cpp": 40, "java": 30, "octave": 20, "wolfram": 4}  # fuzzed --set values, one process each
+#: --set values on which TOML readers part ways (each is read as the value of "v = VALUE"); the
+#: first SPECIAL_FOR[impl] of them go through each tool too, before the fuzzed ones.
+SPECIAL_SETS = [
+    "plant.stiffness=10 # a comment", "reference.amplitudes=[0.5, # x\n 0.2]", "description=1979-05-27",
+    'description="""text"""', "description=" + "[" * 64 + "]" * 64, "description=" + "[" * 40 + "x" + "]" * 40,
+    "reference.amplitudes=[0.5,\n0.2]", "name='''x'''", "name=01", "description=1__0", "plant.stiffness=5\r",
+    "description=1979-13-45", "name=07:32:00", "description=" + "[" * 63, 'description="\\ud800"',
+    "description={a=1, a=2}", "description={a=1,\nb=2}", "description={a.b=1}", 'name="x" # c',
+    "plant.stiffness=1\nw = 2", "description=" + "[" * 40 + "]" * 40,
+]
+SPECIAL_FOR = {"python": len(SPECIAL_SETS), "cpp": len(SPECIAL_SETS), "java": len(SPECIAL_SETS),
+               "octave": len(SPECIAL_SETS), "wolfram": 5}
 TIMEOUT = {"wolfram": 600}
 WORKERS = 2
 #: Seconds each tool took for the files and for its --set values (printed at the end with -s).
@@ -372,7 +384,8 @@ def _set_one(impl: str, text: str, cwd: pathlib.Path) -> subprocess.CompletedPro
 @pytest.mark.parametrize("impl", ALL)
 def test_fuzzed_set_values_through_the_command_line(tmp_path, set_values, impl):
     (tmp_path / "base.json").write_text("{}\n")
-    values = set_values[: SETS[impl]]
+    # One value known to be valid first, so that both outcomes are exercised whatever the sample holds.
+    values = ["plant.stiffness = 30"] + SPECIAL_SETS[: SPECIAL_FOR[impl]] + set_values[: SETS[impl]]
     t0 = time.monotonic()
     with concurrent.futures.ThreadPoolExecutor(max_workers=WORKERS) as pool:
         results = list(pool.map(lambda v: _set_one(impl, v, tmp_path), values))
@@ -393,7 +406,7 @@ def test_fuzzed_set_values_through_the_command_line(tmp_path, set_values, impl):
         outcomes["invalid"] += 1
         lines = stderr.split("\n")
         assert len(lines) == 2 and lines[1] == "", f"not one line: {what}"
-        given_key = text.partition("=")[0].strip()
+        given_key = text.partition("=")[0].strip(" \t\r\n")
         shown = _flat(lines[0])
         candidates = {key, given_key, "--set"} | set(changes) | fz.KNOWN
         assert any(s and s in shown for k in candidates for s in _shown(k)), f"names no key: {what}"
@@ -406,4 +419,5 @@ def test_fuzzed_set_values_through_the_command_line(tmp_path, set_values, impl):
 def test_report_times():
     """Prints how long each tool took (run with -s to see it)."""
     for impl, t in sorted(TIMES.items()):
-        print(f"cli fuzz: {impl}: {FILES} files in {t.get('files', 0):.1f} s, {SETS[impl]} --set values in {t.get('sets', 0):.1f} s")
+        print(f"cli fuzz: {impl}: {FILES} files in {t.get('files', 0):.1f} s, "
+              f"{SPECIAL_FOR[impl] + SETS[impl]} --set values in {t.get('sets', 0):.1f} s")
