@@ -214,10 +214,11 @@ inline nlohmann::json read_scenario_file(const std::string& path, const std::str
 }
 
 namespace input_detail {
+/// KEY or VALUE of --set without the spaces, tabs and line breaks around it (spec/CLI.md).
 inline std::string trim(const std::string& s) {
-    const auto b = s.find_first_not_of(" \t");
+    const auto b = s.find_first_not_of(" \t\r\n");
     if (b == std::string::npos) return "";
-    const auto e = s.find_last_not_of(" \t");
+    const auto e = s.find_last_not_of(" \t\r\n");
     return s.substr(b, e - b + 1);
 }
 }  // namespace input_detail

@@ -179,18 +179,37 @@ inline std::string key_at(std::string_view text, std::size_t line) {
 }
 
 /// Whether `s` is a decimal number literal (digits, underscores, one sign, a point, an exponent).
+/// Whether `s` is a TOML decimal integer or float literal (sign, no leading zero, '_' only between
+/// digits, a fraction and/or an exponent for a float); `integer` says which.
 inline bool looks_numeric(std::string_view s, bool& integer) {
+    std::size_t i = 0;
+    const auto digits = [&](bool leading_zero_ok) {  // [0-9] ('_'? [0-9])*
+        const std::size_t start = i;
+        if (i >= s.size() || s[i] < '0' || s[i] > '9') return false;
+        const bool zero = s[i] == '0';
+        ++i;
+        while (i < s.size()) {
+            if (s[i] == '_' && i + 1 < s.size() && s[i + 1] >= '0' && s[i + 1] <= '9') i += 2;
+            else if (s[i] >= '0' && s[i] <= '9') ++i;
+            else break;
+        }
+        return leading_zero_ok || !zero || i == start + 1;
+    };
+    if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
+    if (!digits(false)) return false;
     integer = true;
-    bool digit = false;
-    for (std::size_t i = 0; i < s.size(); ++i) {
-        const char c = s[i];
-        if (c >= '0' && c <= '9') digit = true;
-        else if (c == '_') continue;
-        else if ((c == '+' || c == '-') && (i == 0 || s[i - 1] == 'e' || s[i - 1] == 'E')) continue;
-        else if (c == '.' || c == 'e' || c == 'E') integer = false;
-        else return false;
+    if (i < s.size() && s[i] == '.') {
+        ++i;
+        if (!digits(true)) return false;
+        integer = false;
     }
-    return digit;
+    if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+        ++i;
+        if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
+        if (!digits(true)) return false;
+        integer = false;
+    }
+    return i == s.size();
 }
 
 /// A number literal's own rule when toml++ cannot hold it: "must be an integer of magnitude at
@@ -260,7 +279,7 @@ inline nlohmann::json parse_toml(std::string_view text, const std::string& file)
 /// Reads a --set VALUE as a TOML value (`10`, `[0.05, 2.0]`, `"text"`, `true`); nullopt when the
 /// text is not one. A number literal that no double or 64-bit integer holds raises `key`'s rule.
 inline std::optional<nlohmann::json> toml_value(const std::string& key, const std::string& text) {
-    if (text.empty() || text.find_first_of("\n\r") != std::string::npos) return std::nullopt;
+    if (text.empty()) return std::nullopt;  // a value may span lines (an array), or end in a comment
     const std::string doc = "v = " + text;
     if (toml_detail::depth_bound(doc, kMaxDepth) > kMaxDepth) throw ValidationError(key, "nested deeper than 64 levels");
     try {

@@ -365,7 +365,7 @@ def test_set_of_a_whole_section_is_an_error_naming_it():
     for text in ("plant={stiffness=10}", "plant=3", " sim = {} "):
         with pytest.raises(ScenarioError) as info:
             load_scenario(None, [parse_override(text)])
-        assert info.value.key == text.partition("=")[0].strip() and "set one key" in info.value.rule
+        assert info.value.key == text.partition("=")[0].strip(" \t\r\n") and "set one key" in info.value.rule
 
 
 def test_set_never_resets_the_other_keys_of_a_section():

@@ -497,7 +497,7 @@ set_values = st.one_of(
 @given(set_keys, set_values, st.sampled_from(["", " ", "  "]))
 def test_every_set_value_reads_as_a_scenario_or_an_error_naming_its_key(key, value, pad):
     text = f"{pad}{key}{pad}={pad}{value}{pad}"
-    given_key = text.partition("=")[0].strip()
+    given_key = text.partition("=")[0].strip(" \t\r\n")  # what --set ignores around a key
     try:
         pair = parse_override(text)
         sc = load_scenario(None, [pair])

@@ -684,11 +684,16 @@ def _read(source: str | pathlib.Path) -> Any:
     return parse_document(text, kind, repr(shown))
 
 
+#: What --set ignores around KEY and VALUE (spec/CLI.md): spaces, tabs and line breaks, nothing else.
+_SET_BLANKS = " \t\r\n"
+
+
 def parse_override(text: str) -> tuple[str, Any]:
-    """``"plant.stiffness=10"`` -> ``("plant.stiffness", 10)``. Spaces around the key, the ``=`` and
-    the value are ignored; the value is read as a TOML value, or else taken as the bare string."""
+    """``"plant.stiffness=10"`` -> ``("plant.stiffness", 10)``. Spaces, tabs and line breaks around
+    the key, the ``=`` and the value are ignored; the value is read as a TOML value, or else taken as
+    the bare string."""
     key, sep, value = text.partition("=")
-    key, value = key.strip(), value.strip()
+    key, value = key.strip(_SET_BLANKS), value.strip(_SET_BLANKS)
     if not sep or not key:
         raise ScenarioError("--set", f"needs KEY=VALUE (got {text!r})")
     _check_text(key, "--set", "--set")

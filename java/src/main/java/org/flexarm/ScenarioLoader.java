@@ -16,6 +16,8 @@ import com.fasterxml.jackson.databind.node.ObjectNode;
 import com.fasterxml.jackson.databind.node.TextNode;
 import com.fasterxml.jackson.dataformat.toml.TomlFactory;
 import com.fasterxml.jackson.dataformat.toml.TomlMapper;
+import com.fasterxml.jackson.dataformat.toml.TomlReadFeature;
+import com.fasterxml.jackson.databind.node.POJONode;
 
 import java.io.IOException;
 import java.io.InputStream;
@@ -71,8 +73,9 @@ public final class ScenarioLoader {
             .enable(StreamReadFeature.STRICT_DUPLICATE_DETECTION)
             .enable(DeserializationFeature.FAIL_ON_TRAILING_TOKENS)
             .build();
+    /** TOML dates and times are read as such (a value of no scenario key's type), not as text. */
     private static final TomlMapper TOML = new TomlMapper(
-            TomlFactory.builder().streamReadConstraints(CONSTRAINTS).build());
+            TomlFactory.builder().streamReadConstraints(CONSTRAINTS).enable(TomlReadFeature.PARSE_JAVA_TIME).build());
 
     private static final ScenarioSchema SCHEMA = new ScenarioSchema(readResource(SCHEMA_RESOURCE));
 
@@ -233,6 +236,8 @@ public final class ScenarioLoader {
                 String text = utf8(bytes, source);
                 try {
                     tree = TOML.readTree(text);
+                } catch (java.time.DateTimeException e) {
+                    throw new ScenarioException(source, "is not valid TOML", e.getMessage());
                 } catch (JacksonException e) {
                     String msg = String.valueOf(e.getOriginalMessage());
                     if (msg.startsWith("Duplicate key") || msg.startsWith("Table redefined")) {
@@ -267,7 +272,27 @@ public final class ScenarioLoader {
         if (tree == null || !tree.isObject()) {
             throw new ScenarioException(source, "must hold a table of scenario keys");
         }
-        return (ObjectNode) tree;
+        return (ObjectNode) convertDates(tree);
+    }
+
+    /**
+     * TOML dates and times (read as such, {@link POJONode}s) become {@link TomlDateNode}s: a value
+     * of no scenario key's type, which each key's type check refuses with its own rule.
+     */
+    static JsonNode convertDates(JsonNode node) {
+        if (node instanceof POJONode p) {
+            return new TomlDateNode(String.valueOf(p.getPojo()));
+        }
+        if (node instanceof ObjectNode o) {
+            for (Map.Entry<String, JsonNode> e : o.properties()) {
+                e.setValue(convertDates(e.getValue()));
+            }
+        } else if (node instanceof com.fasterxml.jackson.databind.node.ArrayNode a) {
+            for (int i = 0; i < a.size(); i++) {
+                a.set(i, convertDates(a.get(i)));
+            }
+        }
+        return node;
     }
 
     private static String where(JacksonException e) {
@@ -307,11 +332,11 @@ public final class ScenarioLoader {
     public static void applyOverride(ObjectNode partial, String assignment) {
         int eq = assignment.indexOf('=');
         if (eq < 0) {
-            throw new ScenarioException(assignment.trim().isEmpty() ? "--set" : assignment.trim(),
+            throw new ScenarioException(blankTrim(assignment).isEmpty() ? "--set" : blankTrim(assignment),
                     "--set expects KEY=VALUE");
         }
-        String key = assignment.substring(0, eq).trim();
-        String text = assignment.substring(eq + 1).trim();
+        String key = blankTrim(assignment.substring(0, eq));
+        String text = blankTrim(assignment.substring(eq + 1));
         String[] parts = key.split("\\.", -1);
         if (key.isEmpty()) {
             throw new ScenarioException("--set", KEY_RULE, "got '" + assignment + "'");
@@ -324,7 +349,7 @@ public final class ScenarioLoader {
             if (!SCHEMA.isTopLevelValue(key)) {
                 throw new ScenarioException(key, KEY_RULE);
             }
-            partial.set(key, parseValue(text));
+            partial.set(key, parseValue(key, text));
             return;
         }
         if (parts.length != 2 || parts[0].isEmpty() || parts[1].isEmpty()) {
@@ -342,20 +367,79 @@ public final class ScenarioLoader {
         } else {
             throw new ScenarioException(parts[0], "must be a table", "got " + ScenarioSchema.describe(section));
         }
-        node.set(parts[1], parseValue(text));
+        node.set(parts[1], parseValue(key, text));
     }
 
-    /** A command-line value: a TOML value if it is one, else the bare string. */
-    static JsonNode parseValue(String text) {
-        if (text.indexOf('\n') < 0 && text.indexOf('\r') < 0) {
-            try {
-                JsonNode doc = TOML.readTree("v = " + text + "\n");
-                if (doc != null && doc.size() == 1 && doc.has("v")) {
-                    return doc.get("v");
+    /**
+     * The most brackets and braces open at once in a TOML value, outside strings and comments
+     * (unbalanced ones count too): the scan runs before the reader, which would fail on depth.
+     */
+    static int bracketDepth(String text) {
+        int depth = 0;
+        int deepest = 0;
+        int i = 0;
+        int n = text.length();
+        while (i < n) {
+            char c = text.charAt(i);
+            if (c == '"' || c == '\'') {
+                String triple = String.valueOf(c).repeat(3);
+                if (text.startsWith(triple, i)) {
+                    int end = text.indexOf(triple, i + 3);
+                    i = end < 0 ? n : end + 3;
+                    continue;
                 }
-            } catch (JacksonException e) {
-                // not a TOML value: the bare string
+                int j = i + 1;
+                while (j < n && text.charAt(j) != c && text.charAt(j) != '\n') {
+                    j += (c == '"' && text.charAt(j) == '\\') ? 2 : 1;
+                }
+                i = j + 1;
+                continue;
             }
+            if (c == '#') {
+                int end = text.indexOf('\n', i);
+                i = end < 0 ? n : end + 1;
+                continue;
+            }
+            if (c == '[' || c == '{') {
+                deepest = Math.max(deepest, ++depth);
+            } else if (c == ']' || c == '}') {
+                depth = Math.max(0, depth - 1);
+            }
+            i++;
+        }
+        return deepest;
+    }
+
+    /** {@code s} without the spaces, tabs and line breaks around it (what --set ignores; nothing else). */
+    static String blankTrim(String s) {
+        int b = 0;
+        int e = s.length();
+        while (b < e && " \t\r\n".indexOf(s.charAt(b)) >= 0) {
+            b++;
+        }
+        while (e > b && " \t\r\n".indexOf(s.charAt(e - 1)) >= 0) {
+            e--;
+        }
+        return s.substring(b, e);
+    }
+
+    /**
+     * A command-line value: the value of {@code v = VALUE} read as TOML if that document holds
+     * just {@code v} (a value may span lines inside an array and end in a comment), else the bare
+     * string. A value nested so deep that the document would be deeper than {@link #MAX_DEPTH}
+     * levels is an error of {@code key}.
+     */
+    static JsonNode parseValue(String key, String text) {
+        if (1 + bracketDepth(text) > MAX_DEPTH) {
+            throw new ScenarioException(key, "the value is nested deeper than " + MAX_DEPTH + " levels");
+        }
+        try {
+            JsonNode doc = TOML.readTree("v = " + text + "\n");
+            if (doc != null && doc.size() == 1 && doc.has("v")) {
+                return convertDates(doc.get("v"));
+            }
+        } catch (JacksonException | java.time.DateTimeException e) {
+            // not a TOML value (a date such as 1979-13-45 included): the bare string
         }
         return TextNode.valueOf(text);
     }
