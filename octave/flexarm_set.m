@@ -5,9 +5,9 @@ function sc = flexarm_set(sc, key, value)
 %   SC = FLEXARM_SET(SC, 'sim.t_final', '0.1')    % text is read as a TOML value
 %   SC = FLEXARM_SET(SC, 'name', 'my_run')        % text that is no TOML value stays text
 %
-%   KEY is SECTION.KEY or a top-level key (name, description); spaces around it are
-%   ignored. A whole section cannot be set ('plant: set one key, such as
-%   plant.stiffness'); any other form is 'KEY: must be a key such as plant.stiffness or
+%   KEY is SECTION.KEY or a top-level key (name, description); spaces, tabs and line
+%   breaks around it (and around VALUE) are ignored. A whole section cannot be set
+%   ('plant: set one key, such as plant.stiffness'); any other form is 'KEY: must be a key such as plant.stiffness or
 %   name'; an unknown key is 'KEY: unknown key'. A text VALUE is read as a TOML value
 %   (10, 1e-3, [0.05, 2.0], "text", true, inf); text that is no TOML value is the bare
 %   string, so '10 abc' for a number key is 'must be a number (got '10 abc')'. The value
@@ -19,7 +19,7 @@ function sc = flexarm_set(sc, key, value)
 if ~ischar(key)
     flexarm_invalid('--set', 'the key must be text such as plant.stiffness');
 end
-key = strtrim(key);
+key = flexarm_set_trim(key);
 if isempty(key)
     flexarm_invalid('--set', 'must name a key such as plant.stiffness or name');
 end
@@ -49,7 +49,7 @@ else
 end
 
 if ischar(value)
-    text = strtrim(value);
+    text = flexarm_set_trim(value);
     [ok, raw] = flexarm_toml_value(text, key);
     if ~ok
         raw = text;

@@ -6,7 +6,9 @@ if pos > numel(s)
 end
 c = s(pos);
 rest = s(pos:end);
-if c == '"'
+if strncmp(rest, '"""', 3) || strncmp(rest, "'''", 3)
+    [v, pos] = flexarm_toml_multiline(s, pos);
+elseif c == '"'
     [v, pos] = flexarm_toml_basic_string(s, pos);
 elseif c == ''''
     j = find(s(pos + 1:end) == '''', 1);
@@ -55,6 +57,11 @@ elseif c == '{'
         end
         pos = flexarm_toml_skip(s, pos + 1, false);
         [x, pos] = flexarm_toml_at(s, pos, key);
+        % a key given twice makes no TOML value (the key as written, quotes and blanks aside)
+        name = regexprep(regexprep(tok, '[ \t]*\.[ \t]*', '.'), '"([^"]*)"|''([^'']*)''', '$1$2');
+        if any(strcmp(regexprep(regexprep(v.json_keys, '[ \t]*\.[ \t]*', '.'), '"([^"]*)"|''([^'']*)''', '$1$2'), name))
+            error('flexarm:toml', 'duplicate key');
+        end
         v.json_keys{end + 1} = tok;
         v.json_values{end + 1} = x;
         pos = flexarm_toml_skip(s, pos, false);
@@ -74,6 +81,12 @@ elseif strncmp(rest, 'false', 5) && flexarm_toml_ends(s, pos + 5)
     v = false;
     pos = pos + 5;
 else
-    [v, pos] = flexarm_toml_number(s, pos, key);
+    [d, after] = flexarm_toml_datetime(s, pos);
+    if ~isempty(d)
+        v = struct('toml_datetime', d);   % refused by FLEXARM_TOML_VALUE: no key takes a date
+        pos = after;
+    else
+        [v, pos] = flexarm_toml_number(s, pos, key);
+    end
 end
 end
