@@ -82,8 +82,9 @@ FlexArmElasticFrequency::usage =
 frequency of the elastic (anti-phase) mode of the free two-inertia system.";
 
 FlexArmParseValue::usage =
-  "FlexArmParseValue[\"text\"] parses a command-line override value: a number (JSON syntax, also \
-inf and nan), a list such as [0.1,2], true/false, or else a plain string.";
+  "FlexArmParseValue[\"text\"] parses a command-line override value as the TOML value of v = text: \
+a number (also inf and nan), a string, a list such as [0.1,2], true/false, an inline table, a date; \
+or else the plain string.";
 
 FlexArmScenarioFromJSON::usage =
   "FlexArmScenarioFromJSON[file] imports a JSON scenario file as a rule list (not yet validated); \
@@ -472,10 +473,11 @@ FlexArmSet[sc_List, rules : {(_String -> _) ...}] :=
     If[MatchQ[r, {_String, _String}] && !objectQ[r], fail[r], FlexArmScenario[r]]];
 FlexArmSet[$Failed, ___] := $Failed;
 
-(* command-line values (spec/CLI.md, "--set"): VALUE is read as a TOML value -- an integer or
-   float (also inf, nan, 1_000, 0x1f), a boolean, a "basic" or 'literal' string, an array, an
-   inline table (given back as tomlInlineTable[key -> value, ...]) -- and anything that is not a TOML
-   value is the bare string itself. *)
+(* command-line values (spec/CLI.md, "--set"): VALUE is read as the value of the TOML document
+   v = VALUE -- an integer or float (also inf, nan, 1_000, 0x1f), a boolean, a basic, literal or
+   multi-line string, an array (over several lines, with comments), an inline table (given back as
+   tomlInlineTable[key -> value, ...]), a date or time (tomlDate[literal], which no key takes),
+   followed by blanks and comments only -- and anything that is not one is the bare string itself. *)
 $tomlFloat = RegularExpression[
   "[+-]?(0|[1-9](_?[0-9])*)((\\.[0-9](_?[0-9])*)([eE][+-]?[0-9](_?[0-9])*)?|[eE][+-]?[0-9](_?[0-9])*)"];
 $tomlInt = RegularExpression["[+-]?(0|[1-9](_?[0-9])*)"];
@@ -484,46 +486,198 @@ $tomlOct = RegularExpression["0o[0-7](_?[0-7])*"];
 $tomlBin = RegularExpression["0b[01](_?[01])*"];
 
 FlexArmParseValue[text_String] :=
-  Module[{s = StringTrim[text], r},
-    If[valueDepth[s] > $maxValueDepth,
-      {{}},   (* nested deeper than any key's value: a list of lists, which every key refuses *)
-      r = Catch[tomlValue[s], "toml"];
-      If[ListQ[r] && Length[r] == 2 && StringTrim[r[[2]]] === "", r[[1]], s]]];
+  Module[{s = blankTrim[text], r},
+    r = Catch[Catch[tomlValue[s], "tomlValueDone"], "toml"];
+    (* after the value only blanks, line breaks and comments: the document v = VALUE holds v only *)
+    If[ListQ[r] && Length[r] == 2 && StringMatchQ[r[[2]], RegularExpression["(?:[ \\t\\r\\n]|#[^\\n]*)*"]],
+      r[[1]], s]];
 
-(* The parser recurses for each [ or { and Mathics3 stops a recursion at 200 levels of evaluation
-   (about 28 brackets), so a value nested deeper than $maxValueDepth is not parsed: no key takes a
-   list of lists. valueDepth gives the deepest nesting of brackets outside strings. *)
-$maxValueDepth = 8;
+(* what --set ignores around KEY and VALUE: spaces, tabs and line breaks, nothing else *)
+blankTrim[s_String] := StringReplace[s, RegularExpression["^[ \\t\\r\\n]+|[ \\t\\r\\n]+$"] -> ""];
+
+(* the most brackets and braces open at once in a TOML value, outside strings and comments
+   (unbalanced ones count too); counted one by one only when 64 could be open at all *)
+$tomlNoise = RegularExpression[
+  "\"\"\"[\\s\\S]*?\"\"\"|'''[\\s\\S]*?'''|\"(?:[^\"\\\\\\n]|\\\\.)*\"|'[^'\\n]*'|#[^\\n]*|[^\\[\\]{}\"'#]+"];
 valueDepth[s_String] :=
-  Module[{t = StringReplace[s, RegularExpression["\"(?:[^\"\\\\]|\\\\.)*\"|'[^']*'"] -> ""]},
-    If[Length[StringPosition[t, RegularExpression["[\\[{]"]]] <= $maxValueDepth, 0,
-      Max[Accumulate[Map[Which[# == 91 || # == 123, 1, # == 93 || # == 125, -1, True, 0] &,
-        ToCharacterCode[t]]]]]];
+  Module[{t = StringReplace[s, $tomlNoise -> ""], opens, d = 0, deepest = 0},
+    opens = Length[StringPosition[t, RegularExpression["[\\[{]"]]];
+    If[opens < 64, opens,
+      Do[Which[c == 91 || c == 123, d = d + 1; If[d > deepest, deepest = d], c == 93 || c == 125, d = Max[0, d - 1]],
+        {c, ToCharacterCode[t]}];
+      deepest]];
 
 tomlFail[] := Throw[$Failed, "toml"];
 
-tomlSkip[s_String] := StringReplace[s, RegularExpression["^\\s+"] -> ""];
+(* blanks; and blanks, line breaks and comments (inside an array) *)
+tomlSkip[s_String] := StringReplace[s, RegularExpression["^[ \\t]+"] -> ""];
+tomlSkipAll[s_String] := StringReplace[s, RegularExpression["^(?:[ \\t\\r\\n]|#[^\\n]*)+"] -> ""];
 firstChar[s_String] := If[s === "", "", StringTake[s, 1]];
 
-(* {value, rest of the text} for the TOML value at the start of s *)
+(* {value, rest of the text} for the TOML value at the start of s, thrown to "tomlValueDone".
+   Arrays and inline tables are parsed with a stack of their own, not by recursion: Mathics3 stops
+   a recursion at about 28 levels. *)
 tomlValue[s0_String] :=
-  Module[{s = tomlSkip[s0], c, tok, rest, pos},
-    c = firstChar[s];
+  Module[{s = tomlSkip[s0], stack = {}, v, got, c, r, frame},
+    While[True,
+      s = If[stack =!= {} && stack[[-1, 1]] === "a", tomlSkipAll[s], tomlSkip[s]];
+      c = firstChar[s];
+      got = False;
+      Which[
+        c === "[",
+          s = tomlSkipAll[StringDrop[s, 1]];
+          If[firstChar[s] === "]", v = {}; s = StringDrop[s, 1]; got = True,
+            stack = Append[stack, {"a", {}, Null}]],
+        c === "{",
+          s = tomlSkip[StringDrop[s, 1]];
+          If[firstChar[s] === "}", v = tomlInlineTable[]; s = StringDrop[s, 1]; got = True,
+            r = tomlKey[s]; stack = Append[stack, {"t", {}, r[[1]]}]; s = r[[2]]],
+        True,
+          r = tomlScalarValue[s]; v = r[[1]]; s = r[[2]]; got = True];
+      (* a whole value: into its container, closing each container it completes *)
+      While[got,
+        If[stack === {}, Throw[{v, s}, "tomlValueDone"]];
+        frame = stack[[-1]];
+        If[frame[[1]] === "a",
+          frame = {"a", Append[frame[[2]], v], Null};
+          s = tomlSkipAll[s];
+          Which[
+            firstChar[s] === ",",
+              s = tomlSkipAll[StringDrop[s, 1]];
+              If[firstChar[s] === "]", s = StringDrop[s, 1]; v = frame[[2]]; stack = Most[stack],
+                stack = Append[Most[stack], frame]; got = False],
+            firstChar[s] === "]", s = StringDrop[s, 1]; v = frame[[2]]; stack = Most[stack],
+            True, tomlFail[]],
+          If[MemberQ[Map[First, frame[[2]]], frame[[3]]], tomlFail[]];   (* a key given twice *)
+          frame = {"t", Append[frame[[2]], frame[[3]] -> v], Null};
+          s = tomlSkip[s];
+          Which[
+            firstChar[s] === ",",
+              r = tomlKey[tomlSkip[StringDrop[s, 1]]];
+              stack = Append[Most[stack], {"t", frame[[2]], r[[1]]}]; s = r[[2]]; got = False,
+            firstChar[s] === "}", s = StringDrop[s, 1]; v = tomlInlineTable @@ frame[[2]]; stack = Most[stack],
+            True, tomlFail[]]]]]];
+
+(* a key of an inline table and its '=': {key, the text after the '=' and the blanks}; a dotted
+   key a.b is one key here, its parts joined *)
+tomlKey[s0_String] :=
+  Module[{s = s0, parts = {}, r, pos, more = True},
+    While[more,
+      Which[
+        firstChar[s] === "\"", r = tomlBasic[StringDrop[s, 1]]; parts = Append[parts, r[[1]]]; s = r[[2]],
+        firstChar[s] === "'",
+          pos = StringPosition[StringDrop[s, 1], "'"];
+          If[pos === {}, tomlFail[]];
+          parts = Append[parts, StringTake[s, {2, pos[[1, 1]]}]]; s = StringDrop[s, pos[[1, 1]] + 1],
+        True,
+          pos = StringPosition[s, RegularExpression["[^A-Za-z0-9_-]"]];
+          r = If[pos === {}, s, StringTake[s, pos[[1, 1]] - 1]];
+          If[r === "", tomlFail[]];
+          parts = Append[parts, r]; s = StringDrop[s, StringLength[r]]];
+      s = tomlSkip[s];
+      If[firstChar[s] === ".", s = tomlSkip[StringDrop[s, 1]], more = False]];
+    If[firstChar[s] =!= "=", tomlFail[]];
+    {StringRiffle[parts, "."], tomlSkip[StringDrop[s, 1]]}];
+
+(* a string, a date or time, or a bare token (a number, a boolean) at the start of s: {value, rest} *)
+tomlScalarValue[s_String] :=
+  Module[{c = firstChar[s], three = StringTake[s, Min[3, StringLength[s]]], pos, tok, m},
     Which[
-      c === "", tomlFail[],
-      c === "[", tomlArray[StringDrop[s, 1]],
-      c === "{", tomlTable[StringDrop[s, 1]],
+      three === "\"\"\"" || three === "'''", tomlMultiline[s],
       c === "\"", tomlBasic[StringDrop[s, 1]],
       c === "'",
         pos = StringPosition[StringDrop[s, 1], "'"];
-        If[pos === {}, tomlFail[]];
+        If[pos === {} || StringContainsQ[StringTake[s, {2, pos[[1, 1]]}], "\n"], tomlFail[]];
         {StringTake[s, {2, pos[[1, 1]]}], StringDrop[s, pos[[1, 1]] + 1]},
+      (m = tomlDateTime[s]) =!= None, m,
       True,
-        (* a bare token runs to whitespace, a comma or a closing bracket *)
-        pos = StringPosition[s, RegularExpression["[\\s,\\]}]"]];
+        (* a bare token runs to whitespace, a comma, a closing bracket or a comment *)
+        pos = StringPosition[s, RegularExpression["[\\s,\\]}#]"]];
         tok = If[pos === {}, s, StringTake[s, pos[[1, 1]] - 1]];
-        rest = StringDrop[s, StringLength[tok]];
-        {tomlScalar[tok], rest}]];
+        {tomlScalar[tok], StringDrop[s, StringLength[tok]]}]];
+
+(* a TOML 1.0 date, time or date-time at the start of s: {tomlDate[literal], rest}, which no
+   scenario key takes; None when none starts there; one out of range (1979-13-45) is no TOML value *)
+$tomlDateForms = {
+  {"date-time", "([0-9]{4})-([0-9]{2})-([0-9]{2})[Tt ]([0-9]{2}):([0-9]{2}):([0-9]{2})(?:\\.[0-9]+)?(?:[Zz]|[+-]([0-9]{2}):([0-9]{2}))?"},
+  {"date", "([0-9]{4})-([0-9]{2})-([0-9]{2})"},
+  {"time", "([0-9]{2}):([0-9]{2}):([0-9]{2})(?:\\.[0-9]+)?"}};
+tomlDateTime[s_String] :=
+  Module[{hit = None, form, lit, n, y, days},
+    Scan[
+      Function[f, If[hit === None,
+        With[{c = StringCases[s, RegularExpression["^" <> f[[2]] <> "(?=[ \\t\\r\\n,\\]}#]|$)"], 1]},
+          If[c =!= {}, hit = {f[[1]], c[[1]]}]]]],
+      $tomlDateForms];
+    If[hit === None, None,
+      {form, lit} = hit;
+      (* year, month, day, hour, minute, second, offset hours and minutes *)
+      n = ToExpression /@ StringCases[StringReplace[lit, RegularExpression["\\.[0-9]+"] -> ""], RegularExpression["[0-9]+"]];
+      n = Which[form === "time", Join[{2000, 1, 1}, n], form === "date", Join[n, {0, 0, 0}], True, n];
+      n = PadRight[n, 8];
+      y = n[[1]];
+      days = {31, If[Mod[y, 4] == 0 && (Mod[y, 100] != 0 || Mod[y, 400] == 0), 29, 28], 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+      If[n[[2]] < 1 || n[[2]] > 12 || n[[3]] < 1 || n[[3]] > days[[n[[2]]]] || n[[4]] > 23 || n[[5]] > 59 ||
+         n[[6]] > 59 || n[[7]] > 23 || n[[8]] > 59, tomlFail[]];
+      {tomlDate[lit], StringDrop[s, StringLength[lit]]}]];
+
+(* a multi-line string at the start of s ("""...""" or '''...'''): {text, rest}. A line break right
+   after the opening quotes is dropped; in """ strings the escapes of basic strings apply, and a
+   backslash at the end of a line drops the break and the blanks after it. *)
+tomlMultiline[s_String] :=
+  Module[{q = StringTake[s, 1], body = StringDrop[s, 3], pos, raw, k},
+    pos = StringPosition[body, q <> q <> q];
+    (* in a """ string, the first """ that no backslash escapes *)
+    If[q === "\"", pos = Select[pos, EvenQ[backslashesBefore[body, #[[1]]]] &]];
+    If[pos === {}, tomlFail[]];
+    k = pos[[1, 1]];
+    raw = StringReplace[StringTake[body, k - 1], RegularExpression["^\\r?\\n"] -> ""];
+    If[q === "\"",
+      raw = tomlEscapes[StringReplace[raw, RegularExpression["\\\\[ \\t]*\\r?\\n[ \\t\\r\\n]*"] -> ""]]];
+    {raw, StringDrop[body, k + 2]}];
+
+backslashesBefore[s_String, k_Integer] :=
+  StringLength[StringReplace[StringTake[s, k - 1], RegularExpression["^[\\s\\S]*?(\\\\*)$"] -> "$1"]];
+
+(* a "basic" string after its opening quote: {text, rest} *)
+tomlBasic[s_String] := Catch[
+  Module[{i = 1, n = StringLength[s], out = "", c, r},
+    While[True,
+      If[i > n, tomlFail[]];
+      c = StringTake[s, {i}];
+      Which[
+        c === "\"", Throw[{out, StringDrop[s, i]}, "tomlDone"],
+        c === "\\", r = tomlEscape[s, i]; out = out <> r[[1]]; i = r[[2]],
+        True, out = out <> c; i = i + 1]]], "tomlDone"];
+
+(* every escape of s decoded (the body of a multi-line basic string) *)
+tomlEscapes[s_String] :=
+  Module[{i = 1, n = StringLength[s], out = "", c, r},
+    While[i <= n,
+      c = StringTake[s, {i}];
+      If[c === "\\", r = tomlEscape[s, i]; out = out <> r[[1]]; i = r[[2]], out = out <> c; i = i + 1]];
+    out];
+
+(* the escape at s[[i]] (a backslash): {its text, the position after it} *)
+tomlEscape[s_String, i_Integer] :=
+  Module[{n = StringLength[s], e, h},
+    If[i + 1 > n, tomlFail[]];
+    e = StringTake[s, {i + 1}];
+    Which[
+      e === "\"" || e === "\\", {e, i + 2},
+      e === "n", {"\n", i + 2},
+      e === "t", {"\t", i + 2},
+      e === "r", {"\r", i + 2},
+      e === "b" || e === "f", {FromCharacterCode[If[e === "b", 8, 12]], i + 2},
+      e === "u" || e === "U",
+        h = If[e === "u", 4, 8];
+        If[i + 1 + h > n || !StringMatchQ[StringTake[s, {i + 2, i + 1 + h}], RegularExpression["[0-9A-Fa-f]+"]],
+          tomlFail[]];
+        (* a Unicode scalar value only: no surrogate, nothing beyond U+10FFFF *)
+        With[{cp = FromDigits[StringTake[s, {i + 2, i + 1 + h}], 16]},
+          If[(55296 <= cp <= 57343) || cp > 1114111, tomlFail[]];
+          {FromCharacterCode[cp], i + 2 + h}],
+      True, tomlFail[]]];
 
 tomlScalar[tok_String] :=
   Which[
@@ -539,71 +693,18 @@ tomlScalar[tok_String] :=
     StringMatchQ[tok, $tomlBin], FromDigits[StringReplace[StringDrop[tok, 2], "_" -> ""], 2],
     True, tomlFail[]];
 
-tomlArray[s0_String] := Catch[
-  Module[{s = tomlSkip[s0], items = {}, r},
-    While[True,
-      If[firstChar[s] === "]", Throw[{items, StringDrop[s, 1]}, "tomlDone"]];
-      r = tomlValue[s]; items = Append[items, r[[1]]]; s = tomlSkip[r[[2]]];
-      Which[
-        firstChar[s] === ",", s = tomlSkip[StringDrop[s, 1]],
-        firstChar[s] === "]", Null,
-        True, tomlFail[]]]], "tomlDone"];
-
-tomlTable[s0_String] := Catch[
-  Module[{s = tomlSkip[s0], items = {}, key, r, pos},
-    If[firstChar[s] === "}", Throw[{tomlInlineTable[], StringDrop[s, 1]}, "tomlDone"]];
-    While[True,
-      If[firstChar[s] === "\"", r = tomlBasic[StringDrop[s, 1]]; key = r[[1]]; s = r[[2]],
-        pos = StringPosition[s, RegularExpression["[^A-Za-z0-9_-]"]];
-        key = If[pos === {}, s, StringTake[s, pos[[1, 1]] - 1]];
-        If[key === "", tomlFail[]];
-        s = StringDrop[s, StringLength[key]]];
-      s = tomlSkip[s];
-      If[firstChar[s] =!= "=", tomlFail[]];
-      r = tomlValue[StringDrop[s, 1]]; items = Append[items, key -> r[[1]]]; s = tomlSkip[r[[2]]];
-      Which[
-        firstChar[s] === ",", s = tomlSkip[StringDrop[s, 1]],
-        firstChar[s] === "}", Throw[{tomlInlineTable @@ items, StringDrop[s, 1]}, "tomlDone"],
-        True, tomlFail[]]]], "tomlDone"];
-
-(* a "basic" string after its opening quote: {text, rest} *)
-tomlBasic[s_String] := Catch[
-  Module[{i = 1, n = StringLength[s], out = "", c, e, h},
-    While[True,
-      If[i > n, tomlFail[]];
-      c = StringTake[s, {i}];
-      Which[
-        c === "\"", Throw[{out, StringDrop[s, i]}, "tomlDone"],
-        c === "\\",
-          If[i + 1 > n, tomlFail[]];
-          e = StringTake[s, {i + 1}];
-          Which[
-            e === "\"" || e === "\\", out = out <> e; i = i + 2,
-            e === "n", out = out <> "\n"; i = i + 2,
-            e === "t", out = out <> "\t"; i = i + 2,
-            e === "r", out = out <> "\r"; i = i + 2,
-            e === "b" || e === "f", out = out <> FromCharacterCode[If[e === "b", 8, 12]]; i = i + 2,
-            e === "u" || e === "U",
-              h = If[e === "u", 4, 8];
-              If[i + 1 + h > n || !StringMatchQ[StringTake[s, {i + 2, i + 1 + h}], RegularExpression["[0-9A-Fa-f]+"]],
-                tomlFail[]];
-              (* a Unicode scalar value only: no surrogate, nothing beyond U+10FFFF *)
-              With[{cp = FromDigits[StringTake[s, {i + 2, i + 1 + h}], 16]},
-                If[(55296 <= cp <= 57343) || cp > 1114111, tomlFail[]];
-                out = out <> FromCharacterCode[cp]];
-              i = i + 2 + h,
-            True, tomlFail[]],
-        True, out = out <> c; i = i + 1]]], "tomlDone"];
-
 (* one --set argument "KEY=VALUE": {key, value}, or $Failed with the reason in $FlexArmLastError *)
 FlexArmSetRule[arg_String] :=
-  Module[{pos = StringPosition[arg, "="], key, val, nd},
-    If[pos === {}, key = StringTrim[arg]; val = Null,
-      key = StringTrim[StringTake[arg, pos[[1, 1]] - 1]];
-      val = FlexArmParseValue[StringDrop[arg, pos[[1, 1]]]]];
+  Module[{pos = StringPosition[arg, "="], key, val = Null, nd, deep = False},
+    If[pos === {}, key = blankTrim[arg],
+      key = blankTrim[StringTake[arg, pos[[1, 1]] - 1]];
+      (* the document v = VALUE may be nested 64 levels deep at most *)
+      deep = 1 + valueDepth[blankTrim[StringDrop[arg, pos[[1, 1]]]]] > 64;
+      If[!deep, val = FlexArmParseValue[StringDrop[arg, pos[[1, 1]]]]]];
     nd = Length[StringPosition[key, "."]];
     Which[
       pos === {}, setFail[If[key === "", "--set", key], "must be KEY=VALUE, such as plant.stiffness=10"],
+      deep, setFail[If[key === "", "--set", key], "the value is nested deeper than 64 levels"],
       nd == 0 && MemberQ[{"name", "description"}, key], {key, val},
       nd == 0 && MemberQ[Join[$sections, $coreSections], key],
         setFail[key, "set one key, such as " <> key <> "." <>

@@ -11,9 +11,16 @@ valueCases = {
   {"[0.05, 2.0]", {0.05, 2.}}, {"[ 0.1 , 2 ]", {0.1, 2}}, {"[]", {}}, {"[1, 2,]", {1, 2}},
   {"[[1], [2]]", {{1}, {2}}}, {"\"text\"", "text"}, {"'lit'", "lit"}, {"\"a\\\"b\"", "a\"b"},
   {"true", True}, {"false", False}, {"True", "True"}, {"10 abc", "10 abc"}, {"my_run", "my_run"},
-  {".5", ".5"}, {"5.", "5."}, {"1979-05-27", "1979-05-27"}, {"inf", Infinity}, {"+inf", Infinity},
+  {".5", ".5"}, {"5.", "5."}, {"inf", Infinity}, {"+inf", Infinity},
   {"-inf", -Infinity}, {"nan", Indeterminate}, {"1e-400", 0.},
-  {"100000000000000000000", 100000000000000000000}};
+  {"100000000000000000000", 100000000000000000000},
+  (* as TOML reads v = VALUE: a comment after it, an array over lines, multi-line strings, a date
+     (a value of no key's type), a second key (then no TOML value), no recursion limit *)
+  {"1 # c", 1}, {"[0.5, # x\n 0.2]", {0.5, 0.2}}, {"\"\"\"x\"\"\"", "x"}, {"'''x'''", "x"}, {"1\nw = 2", "1\nw = 2"},
+  {"1979-05-27", FlexArm`Private`tomlDate["1979-05-27"]}, {"1979-13-45", "1979-13-45"}, {"01", "01"},
+  {"{a=1, a=2}", "{a=1, a=2}"}, {"{a=1,\nb=2}", "{a=1,\nb=2}"}, {"\"\\ud800\"", "\"\\ud800\""},
+  {StringJoin[Table["[", 40], Table["]", 40]], Nest[List, {}, 39]},
+  {StringJoin[Table["[", 40], "x", Table["]", 40]], StringJoin[Table["[", 40], "x", Table["]", 40]]}};
 expect[Length[valueCases] + 3];
 Do[
   With[{got = pv[valueCases[[i, 1]]], want = valueCases[[i, 2]]},
@@ -36,7 +43,8 @@ ruleBad = {{"plant={stiffness=10}", "plant: set one key, such as plant.stiffness
   {"x.=1", "x.: must be a key such as plant.stiffness or name"},
   {"foo=1", "foo: must be a key such as plant.stiffness or name"},
   {"=1", "(empty key): must be a key such as plant.stiffness or name"},
-  {"plant.stiffness", "plant.stiffness: must be KEY=VALUE, such as plant.stiffness=10"}};
+  {"plant.stiffness", "plant.stiffness: must be KEY=VALUE, such as plant.stiffness=10"},
+  {"description=" <> StringJoin[Table["[", 64], Table["]", 64]], "description: the value is nested deeper than 64 levels"}};
 expect[Length[ruleOK] + Length[ruleBad]];
 Do[check["--set " <> ruleOK[[i, 1]], sr[ruleOK[[i, 1]]] === ruleOK[[i, 2]], InputForm[sr[ruleOK[[i, 1]]]]], {i, Length[ruleOK]}];
 Do[$FlexArmLastError = "";
