@@ -63,22 +63,33 @@ def _wait_for(predicate, timeout: float) -> bool:
 @pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_a_signal_while_writing_publishes_nothing_and_leaves_no_temporary_folder(tmp_path, earlier_run, sig, code):
     before = snapshot(earlier_run)
-    # 1,000,001 samples: the trace takes seconds to write, so the signal comes while it is written
-    proc = subprocess.Popen(cmd("run", "--set", "sim.t_final=500", "--out", "out", "--no-plots"), cwd=tmp_path,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    try:
-        assert _wait_for(lambda: leftovers(tmp_path) or proc.poll() is not None, 240), "no temporary folder appeared"
-        assert proc.poll() is None, f"the run ended before the signal: {proc.stderr.read()}"
-        proc.send_signal(sig)
-        rc = proc.wait(timeout=120)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-    err = proc.stderr.read()
-    assert rc == code, err
-    assert "Traceback" not in err and f"interrupted by {sig.name}" in err
-    assert leftovers(tmp_path) == []
-    assert snapshot(earlier_run) == before  # the earlier run is intact
+    # 1,000,001 samples: the trace takes seconds to write, so the signal normally comes while it is
+    # written. On a starved machine it may land only after the swap has committed; then the new run
+    # stands whole (spec/CLI.md) and the attempt is made again, up to three times.
+    for attempt in range(3):
+        proc = subprocess.Popen(cmd("run", "--set", "sim.t_final=500", "--out", "out", "--no-plots"), cwd=tmp_path,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+        try:
+            assert _wait_for(lambda: leftovers(tmp_path) or proc.poll() is not None, 240), "no temporary folder appeared"
+            assert proc.poll() is None, f"the run ended before the signal: {proc.stderr.read()}"
+            proc.send_signal(sig)
+            rc = proc.wait(timeout=120)
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+        err = proc.stderr.read()
+        assert "Traceback" not in err and leftovers(tmp_path) == [], err
+        if rc == 0:  # too late: the run had published; it is whole, and it is the new one
+            assert consistent(earlier_run)["steps"] == 1_000_000
+            earlier_run_again = run("run", "--set", "sim.t_final=0.05", "--out", "out", cwd=tmp_path)
+            assert earlier_run_again.returncode == 0, earlier_run_again.stderr
+            before = snapshot(earlier_run)
+            continue
+        assert rc == code, err
+        assert f"interrupted by {sig.name}" in err
+        assert snapshot(earlier_run) == before  # the earlier run is intact
+        return
+    pytest.fail("in three attempts the signal never came before the run had published")
 
 
 def test_a_signal_while_simulating_publishes_nothing(tmp_path):

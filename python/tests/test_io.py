@@ -31,6 +31,7 @@ def test_interrupted_write_keeps_the_previous_file(tmp_path):
 import errno  # noqa: E402
 import os  # noqa: E402
 import signal  # noqa: E402
+import time  # noqa: E402
 
 from flexarm import io as fio  # noqa: E402
 from flexarm.io import OutputFolder, OutputFolderError, check_output_folder, deferred_signals  # noqa: E402
@@ -170,19 +171,25 @@ def test_the_previous_run_is_kept_if_something_else_appeared_in_it(tmp_path):
 
 
 def test_signals_are_deferred_inside_a_block_and_raised_after_it(tmp_path):
+    # raise_signal delivers to this thread before it returns (os.kill may reach another thread of the
+    # process, which a loaded machine can leave unscheduled); the Python handler then runs at the next
+    # bytecode boundary, so the busy loops give it every chance to run where it would
+    def spin(seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            pass
+
     fio.install_signal_handlers()
     try:
         with pytest.raises(fio.Interrupted) as info:
             with deferred_signals():
-                os.kill(os.getpid(), signal.SIGTERM)
-                for _ in range(1000):  # the handler runs between bytecodes: it only notes the signal here
-                    pass
+                signal.raise_signal(signal.SIGTERM)
+                spin(0.2)  # inside the block the handler only notes the signal
                 marker = True
         assert marker and info.value.signum == signal.SIGTERM and info.value.exit_status == 143
         with pytest.raises(fio.Interrupted) as info:
-            os.kill(os.getpid(), signal.SIGINT)
-            for _ in range(1000):
-                pass
+            signal.raise_signal(signal.SIGINT)
+            spin(5.0)
         assert info.value.exit_status == 130
     finally:
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -197,7 +204,7 @@ def test_a_signal_before_the_swap_publishes_nothing(tmp_path):
             with OutputFolder(out) as f:
                 f.write("trace.csv", _text("x"))
                 with deferred_signals():
-                    os.kill(os.getpid(), signal.SIGTERM)
+                    signal.raise_signal(signal.SIGTERM)
                     for _ in range(1000):
                         pass
                     f.publish()
