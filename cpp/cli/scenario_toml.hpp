@@ -145,12 +145,74 @@ inline std::vector<std::string_view> lines(std::string_view s) {
     return out;
 }
 
-/// A key as written (`"a" . b`) in dotted form (`a.b`): spaces and quotes dropped.
-inline std::string plain_key(std::string_view k) {
+/// Appends code point `cp` to `out` as UTF-8.
+inline void append_utf8(std::string& out, std::uint32_t cp) {
+    if (cp < 0x80) {
+        out += static_cast<char>(cp);
+    } else if (cp < 0x800) {
+        out += static_cast<char>(0xC0 | (cp >> 6));
+        out += static_cast<char>(0x80 | (cp & 0x3F));
+    } else if (cp < 0x10000) {
+        out += static_cast<char>(0xE0 | (cp >> 12));
+        out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+        out += static_cast<char>(0x80 | (cp & 0x3F));
+    } else {
+        out += static_cast<char>(0xF0 | (cp >> 18));
+        out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
+        out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+        out += static_cast<char>(0x80 | (cp & 0x3F));
+    }
+}
+
+/// Whether `c` may appear in a bare key (A-Z, a-z, 0-9, '_', '-').
+inline bool is_bare_key_char(char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+}
+
+/// Reads the key written at l[i..] (`a`, `"a b"` with its escapes, `'a'`, dotted with blanks around
+/// the dots) in dotted form, each part as TOML reads it, and leaves `i` after it and the blanks that
+/// follow; nullopt when the text there is not a key. Quotes, dots and brackets inside a quoted part
+/// belong to the name.
+inline std::optional<std::string> read_key(std::string_view l, std::size_t& i) {
+    auto blanks = [&] { while (i < l.size() && (l[i] == ' ' || l[i] == '\t')) ++i; };
     std::string out;
-    for (char c : k)
-        if (c != ' ' && c != '\t' && c != '"' && c != '\'' && c != '\r') out += c;
-    return out;
+    for (bool first = true;; first = false) {
+        blanks();
+        if (i >= l.size()) return std::nullopt;
+        if (!first) out += '.';
+        const char c = l[i];
+        if (c == '\'') {
+            const auto e = l.find('\'', i + 1);
+            if (e == std::string_view::npos) return std::nullopt;
+            out.append(l.substr(i + 1, e - i - 1));
+            i = e + 1;
+        } else if (c == '"') {
+            for (++i;; ++i) {
+                if (i >= l.size()) return std::nullopt;
+                if (l[i] == '"') break;
+                if (l[i] != '\\') { out += l[i]; continue; }
+                if (++i >= l.size()) return std::nullopt;
+                static constexpr std::string_view from = "btnfr\"\\", to = "\b\t\n\f\r\"\\";
+                if (const auto k = from.find(l[i]); k != std::string_view::npos) { out += to[k]; continue; }
+                const std::size_t n = l[i] == 'u' ? 4 : l[i] == 'U' ? 8 : 0;
+                if (n == 0 || i + n >= l.size()) return std::nullopt;
+                std::uint32_t cp = 0;
+                const auto r = std::from_chars(l.data() + i + 1, l.data() + i + 1 + n, cp, 16);
+                if (r.ptr != l.data() + i + 1 + n || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return std::nullopt;
+                append_utf8(out, cp);
+                i += n;
+            }
+            ++i;
+        } else {
+            const std::size_t b = i;
+            while (i < l.size() && is_bare_key_char(l[i])) ++i;
+            if (i == b) return std::nullopt;
+            out.append(l.substr(b, i - b));
+        }
+        blanks();
+        if (i >= l.size() || l[i] != '.') return out;
+        ++i;
+    }
 }
 
 /// The dotted key of the key/value line or table header at `line` (1-based), with its table; "" if
@@ -159,23 +221,21 @@ inline std::string key_at(std::string_view text, std::size_t line) {
     const auto ls = lines(text);
     if (line == 0 || line > ls.size()) return "";
     auto header_of = [](std::string_view l) -> std::optional<std::string> {
-        const auto b = l.find_first_not_of(" \t");
-        if (b == std::string_view::npos || l[b] != '[') return std::nullopt;
-        const auto e = l.find(']', b);
-        if (e == std::string_view::npos) return std::nullopt;
-        std::string h = plain_key(l.substr(b + 1, e - b - 1));
-        if (!h.empty() && h[0] == '[') h.erase(0, 1);
+        std::size_t i = l.find_first_not_of(" \t");
+        if (i == std::string_view::npos || l[i] != '[') return std::nullopt;
+        i += (i + 1 < l.size() && l[i + 1] == '[') ? 2 : 1;
+        auto h = read_key(l, i);
+        if (!h || i >= l.size() || l[i] != ']') return std::nullopt;
         return h;
     };
     const std::string_view l = ls[line - 1];
     if (auto h = header_of(l)) return *h;
-    const auto eq = l.find('=');
-    if (eq == std::string_view::npos) return "";
-    const std::string key = plain_key(l.substr(0, eq));
-    if (key.empty() || key.find('#') != std::string::npos) return "";
+    std::size_t i = 0;
+    const auto key = read_key(l, i);
+    if (!key || i >= l.size() || l[i] != '=') return "";
     for (std::size_t j = line - 1; j-- > 0;)
-        if (auto h = header_of(ls[j])) return h->empty() ? key : *h + "." + key;
-    return key;
+        if (auto h = header_of(ls[j])) return h->empty() ? *key : *h + "." + *key;
+    return *key;
 }
 
 /// Whether `s` is a decimal number literal (digits, underscores, one sign, a point, an exponent).

@@ -5,6 +5,8 @@
 //                              name order: "<filename>\t<outcome>"
 //   fuzz_reader --stdin KIND   documents on standard input separated by NUL bytes, KIND json or
 //                              toml: "<index>\t<outcome>", index from 0
+//   fuzz_reader --set          --set texts (KEY=VALUE) on standard input separated by NUL bytes, each
+//                              applied alone to the benchmark's scenario: "<index>\t<outcome>"
 // An outcome is "ok", "invalid KEY: RULE" (what the command line reports with exit 2), or
 // "internal ERROR" for any other exception (a defect of the reader: the command line would exit 1).
 // Exit status 0 whatever the outcomes; 2 for a usage error or an unreadable DIR.
@@ -44,6 +46,22 @@ std::string outcome(Read&& read) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (argc == 2 && std::string(argv[1]) == "--set") {
+        const std::string all((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+        std::size_t start = 0, index = 0;
+        while (start < all.size()) {
+            auto end = all.find('\0', start);
+            if (end == std::string::npos) end = all.size();
+            const std::string assignment = all.substr(start, end - start);
+            std::printf("%zu\t%s\n", index++, outcome([&] {
+                nlohmann::json doc = nlohmann::json::object();
+                flexarm::cli::apply_set(doc, assignment);
+                return doc;
+            }).c_str());
+            start = end + 1;
+        }
+        return 0;
+    }
     if (argc == 3 && std::string(argv[1]) == "--stdin") {
         const std::string kind_name = argv[2];
         if (kind_name != "json" && kind_name != "toml") {
@@ -67,7 +85,7 @@ int main(int argc, char** argv) {
         return 0;
     }
     if (argc != 2 || argv[1][0] == '-') {
-        std::fprintf(stderr, "usage: fuzz_reader DIR | fuzz_reader --stdin json|toml\n");
+        std::fprintf(stderr, "usage: fuzz_reader DIR | fuzz_reader --stdin json|toml | fuzz_reader --set\n");
         return 2;
     }
     const std::string dir = argv[1];

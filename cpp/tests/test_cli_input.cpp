@@ -146,6 +146,13 @@ TEST(CliInput, DuplicateKeysAreErrorsOfTheKey) {
     EXPECT_EQ(error_of("[plant]\nstiffness = 30\nstiffness = 20\n", FileKind::toml), std::make_pair(std::string("plant.stiffness"), std::string("duplicate key")));
     EXPECT_EQ(error_of("[plant]\nstiffness = 30\n[plant]\nlink_inertia = 1\n", FileKind::toml).first, "plant");
     EXPECT_EQ(error_of("plant.stiffness = 30\nplant.stiffness = 20\n", FileKind::toml).first, "plant.stiffness");
+    // a quoted key is named as TOML reads it: quotes, dots and brackets inside it are part of the name,
+    // escapes are decoded (a fuzzed table name with an apostrophe lost it before)
+    EXPECT_EQ(error_of("[\"a')b\"]\nx = 1\n[\"a')b\"]\n", FileKind::toml).first, "a')b");
+    EXPECT_EQ(error_of("[ plant ]\n\"stiff.ness\" = 1\n\"stiff.ness\" = 2\n", FileKind::toml).first, "plant.stiff.ness");
+    EXPECT_EQ(error_of("[plant]\n'a\"b' = 1\n'a\"b' = 2\n", FileKind::toml).first, "plant.a\"b");
+    EXPECT_EQ(error_of("[x . \"y]z\"]\nq = 1\n[x.\"y]z\"]\n", FileKind::toml).first, "x.y]z");
+    EXPECT_EQ(error_of("[\"\\u00e9\\t\"]\nq = 1\n[\"\\u00e9\\t\"]\n", FileKind::toml).first, "\u00e9\t");
 }
 
 TEST(CliInput, NumbersAcceptIntegersNotBooleansStringsOrOneElementLists) {

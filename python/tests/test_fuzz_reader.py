@@ -10,8 +10,9 @@ a Scenario or a ScenarioError naming a real key (a key of the table, a key of th
 be invalid (a wrong type, a duplicate, an unknown key, ...) must be refused.
 
 A sample of the same documents goes through ``python -m flexarm scenario validate`` (exit 0 and
-"SCENARIO: valid", or exit 2 and one line naming the key the in-process reader named), and, when it
-is built, through the C++ reader's harness ``cpp/build/fuzz_reader DIR``.
+"SCENARIO: valid", or exit 2 and one line naming the key the in-process reader named). When it is
+built, the C++ reader's harness ``cpp/build/fuzz_reader`` takes 10,000 of the documents (each must
+be a scenario or an error naming a key) and 10,000 ``--set`` texts (each must have Python's outcome).
 
 The runs are derandomized (the same examples every time) and keep no example database.
 """
@@ -590,7 +591,7 @@ FUZZ_READER = ROOT / "cpp" / "build" / "fuzz_reader"
 @pytest.mark.skipif(not (FUZZ_READER.is_file() and os.access(FUZZ_READER, os.X_OK)),
                     reason="cpp/build/fuzz_reader is not built (the C++ reader's fuzz harness)")
 def test_the_cpp_reader_gives_every_document_an_outcome_that_names_a_key(tmp_path):
-    sample = _sample(1000)
+    sample = _sample(10_000)
     names: dict[str, tuple[str, str, Doc]] = {}
     for i, (kind, text, doc, _invalid) in enumerate(sample):
         name = f"case{i:04d}.{kind}"
@@ -618,3 +619,54 @@ def test_the_cpp_reader_gives_every_document_an_outcome_that_names_a_key(tmp_pat
         flat_text = text.translate(flat)
         written = [part for part in key.split(".") if part]  # a key as spelled in the file (escapes kept)
         assert name in message or key in keys or (written and all(part in flat_text for part in written)), what
+
+
+SET_TEXTS = 10_000
+
+
+@pytest.mark.skipif(not (FUZZ_READER.is_file() and os.access(FUZZ_READER, os.X_OK)),
+                    reason="cpp/build/fuzz_reader is not built (the C++ reader's fuzz harness)")
+def test_the_cpp_reader_takes_every_set_value_as_python_does():
+    """10,000 --set texts through the C++ command line's --set path in-process (one harness call):
+    each is a scenario or an error naming the key given, and accepted by C++ exactly when Python
+    accepts it, both naming the same key when they refuse."""
+    texts: list[str] = []
+
+    @fuzz(2 * SET_TEXTS)
+    @given(set_keys, set_values, st.sampled_from(["", " ", "  "]))
+    def collect(key, value, pad):
+        texts.append(f"{pad}{key}{pad}={pad}{value}{pad}")
+
+    collect()
+    texts = [t for t in dict.fromkeys(texts) if "\0" not in t][:SET_TEXTS]
+    assert len(texts) == SET_TEXTS
+    p = subprocess.run([str(FUZZ_READER), "--set"], input="\0".join(texts).encode("utf-8", "surrogatepass"),
+                       capture_output=True, timeout=600)
+    assert p.returncode == 0, p.stderr.decode(errors="replace")
+    lines = p.stdout.decode("utf-8", "replace").split("\n")[:-1]
+    outcomes = {}
+    for line in lines:
+        index, _, outcome = line.partition("\t")
+        if index.isdigit():
+            outcomes[int(index)] = outcome
+    assert sorted(outcomes) == list(range(SET_TEXTS))
+    flat = str.maketrans("\t\r\n", "   ")
+    accepted = refused = 0
+    for i, text in enumerate(texts):
+        cpp = outcomes[i]
+        what = f"--set {text[:300]!r}: C++ {cpp[:300]!r}"
+        assert not cpp.startswith("internal"), what
+        try:
+            load_scenario(None, [parse_override(text)])
+            py_key = None
+        except ScenarioError as exc:
+            py_key = exc.key
+        if py_key is None:
+            assert cpp == "ok", what + ", Python accepts it"
+            accepted += 1
+            continue
+        assert cpp.startswith("invalid "), what + f", Python refuses it naming {py_key!r}"
+        refused += 1
+        cpp_key = cpp[len("invalid "):].partition(": ")[0]
+        assert cpp_key == py_key.translate(flat), what + f", Python names {py_key!r}"
+    assert accepted >= 500 and refused >= 5000, (accepted, refused)
