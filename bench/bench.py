@@ -10,8 +10,9 @@ not the absolute times):
 - the 7-joint Panda arm (spec/scenarios/core/panda_elastic.toml, 10 s, 50,000 RK4 steps) from Python,
   continuous and sampled at 1 kHz, against Pinocchio's own Python bindings inside scipy's solve_ivp on
   the same model and controller, and one controller update (regressor + law) timed in C++
-  (skipped with a note when flexarm is built without Pinocchio or `pin` is missing).
-Writes bench/results/latest.json.
+  (skipped with a note when flexarm is built without Pinocchio or `pin` is missing); single-thread
+  code on a shared machine, so compared by CPU time, wall time beside it.
+Writes bench/results/latest.json. `python bench/bench.py --arm` runs the arm rows alone.
 """
 
 from __future__ import annotations
@@ -51,6 +52,18 @@ def median_cpu_seconds(fn, repeats: int, warmup: int = 2) -> float:
         t0 = time.thread_time()
         fn()
         times.append(time.thread_time() - t0)
+    return statistics.median(times)
+
+
+def median_process_seconds(fn, repeats: int, warmup: int = 2) -> float:
+    """Median CPU time of the process (all its threads)."""
+    for _ in range(warmup):
+        fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.process_time()
+        fn()
+        times.append(time.process_time() - t0)
     return statistics.median(times)
 
 
@@ -301,8 +314,12 @@ def bench_arm() -> tuple[dict | None, str]:
     def sampled():
         res["s"] = flexarm.simulate(sc, controller__sample_period=1e-3)
 
-    out["continuous_s"] = median_seconds(continuous, repeats=3, warmup=1)
-    out["sampled_1khz_s"] = median_seconds(sampled, repeats=3, warmup=1)
+    # Single-thread code on a shared machine: compared by the process's CPU time (every thread's, so
+    # a BLAS thread numpy starts counts too), with wall time beside it.
+    out["continuous_s"] = median_process_seconds(continuous, repeats=3, warmup=1)
+    out["sampled_1khz_s"] = median_process_seconds(sampled, repeats=3, warmup=1)
+    out["continuous_wall_s"] = median_seconds(continuous, repeats=3, warmup=0)
+    out["sampled_1khz_wall_s"] = median_seconds(sampled, repeats=3, warmup=0)
     out["continuous_rms_error"] = res["c"].summary.rms_error
     out["sampled_rms_error"] = res["s"].summary.rms_error
     a = sc.arm
@@ -318,9 +335,10 @@ def bench_arm() -> tuple[dict | None, str]:
 
     rhs, x0, n = _pin_closed_loop(sc)
     grid = np.arange(round(sc.sim.t_final / 1e-3) + 1) * 1e-3
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     sol = solve_ivp(rhs, (0.0, sc.sim.t_final), x0, method="RK45", rtol=1e-6, atol=1e-9, t_eval=grid)
-    out["scipy_s"] = time.perf_counter() - t0
+    out["scipy_s"] = time.process_time() - c0
+    out["scipy_wall_s"] = time.perf_counter() - t0
     out["scipy_nfev"] = int(sol.nfev)
     q = arm.joint_array(res["c"], "q")
     out["scipy_max_q_difference"] = float(np.max(np.abs(sol.y[:n, -1] - q[-1])))
@@ -329,7 +347,29 @@ def bench_arm() -> tuple[dict | None, str]:
     return out, ""
 
 
+def run_arm_rows() -> dict | None:
+    """The 7-joint arm rows: measured and printed."""
+    am, note = bench_arm()
+    if note:
+        print(note, file=sys.stderr)
+    if am:
+        print(f"\n7-joint Panda arm, {am['t_final']:g} s at dt = {am['dt']:g} ({am['steps']} RK4 steps), from Python "
+              "(CPU time of the process; wall time in brackets):")
+        print(f"  flexarm, controller continuous  {am['continuous_s']:8.3f} s  ({am['continuous_wall_s']:.3f} s)")
+        print(f"  flexarm, controller at 1 kHz    {am['sampled_1khz_s']:8.3f} s  ({am['sampled_1khz_wall_s']:.3f} s)")
+        if "scipy_s" in am:
+            print(f"  pin + scipy solve_ivp (RK45, rtol 1e-6, atol 1e-9, {am['scipy_nfev']} evaluations) {am['scipy_s']:8.3f} s "
+                  f"({am['scipy_wall_s']:.3f} s): "
+                  f"its time / flexarm's {am['speedup_continuous']:.2f} continuous, {am['speedup_sampled']:.2f} sampled; "
+                  f"final q differs by {am['scipy_max_q_difference']:.1e} rad")
+        print(f"  one controller update (regressor + law + adaptation rate), 7 joints, in C++: {am['control_update_us']:.2f} us")
+    return am
+
+
 def main() -> int:
+    if sys.argv[1:] == ["--arm"]:  # the arm rows alone (bench/results is left as it is)
+        run_arm_rows()
+        return 0
     rows = []
     base, info = bench_scipy(rtol=1e-9)
     rows.append(("scipy solve_ivp RK45 rtol 1e-9 (baseline)", base, info))
@@ -374,18 +414,7 @@ def main() -> int:
     print(f"  the loop with keyword overrides{sw['loop_with_overrides_s']:8.3f} s   (estimated from 1/8 of it)")
     print(f"  largest |RMS sweep - RMS loop| {sw['max_rms_difference']:.1e} rad")
 
-    am, note = bench_arm()
-    if note:
-        print(note, file=sys.stderr)
-    if am:
-        print(f"\n7-joint Panda arm, {am['t_final']:g} s at dt = {am['dt']:g} ({am['steps']} RK4 steps), from Python:")
-        print(f"  flexarm, controller continuous  {am['continuous_s']:8.3f} s")
-        print(f"  flexarm, controller at 1 kHz    {am['sampled_1khz_s']:8.3f} s")
-        if "scipy_s" in am:
-            print(f"  pin + scipy solve_ivp (RK45, rtol 1e-6, atol 1e-9, {am['scipy_nfev']} evaluations) {am['scipy_s']:8.3f} s: "
-                  f"its time / flexarm's {am['speedup_continuous']:.2f} continuous, {am['speedup_sampled']:.2f} sampled; "
-                  f"final q differs by {am['scipy_max_q_difference']:.1e} rad")
-        print(f"  one controller update (regressor + law + adaptation rate), 7 joints, in C++: {am['control_update_us']:.2f} us")
+    am = run_arm_rows()
 
     out = ROOT / "bench" / "results"
     out.mkdir(exist_ok=True)

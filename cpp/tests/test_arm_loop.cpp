@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flexarm/arm/arm_loop.hpp"
+#include "flexarm/arm/transmissions.hpp"
 #include "flexarm/flexarm.hpp"
 
 namespace {
@@ -447,6 +448,44 @@ TEST(ArmGoldenCore, TwoLinkPlanarReproducesTheReference) {
     EXPECT_LE(worst, tol_trace);
 }
 
+TEST(ArmLoop, SampledTwoLinkHasALightlyDampedModeAndSaysSo) {
+    // docs/arm.md "Sampled control of the two-link arm": the frozen loop's least-damped mode (the
+    // independent hand-derived linearisation spec/tools/two_link_modes.py gives the same numbers,
+    // python/tests/test_arm.py) loses damping to the zero-order hold; adaptation then drives it
+    // unstable at 1 ms, not at 0.4 ms; with the estimates frozen the run at 1 ms tracks.
+    Scenario sc = scenario_of(read_json("golden_core/two_link_planar.json")["input"]);
+    const flexarm::ArmLoopModel L(sc);
+    const auto cont = flexarm::arm_least_damped_mode(L, 0.0);
+    EXPECT_GT(cont.damping, 0.0);
+    EXPECT_LT(cont.damping, 0.02);
+    const auto fine = flexarm::arm_least_damped_mode(L, 1e-6);  // the hold's limit T -> 0 is continuous control
+    EXPECT_NEAR(fine.frequency, cont.frequency, 1e-4 * cont.frequency);
+    EXPECT_NEAR(fine.damping, cont.damping, 1e-4);
+    double previous = cont.damping;
+    for (const double T : {2e-4, 4e-4, 6e-4, 8e-4, 1e-3}) {  // the longer the hold, the less damping
+        const auto held = flexarm::arm_least_damped_mode(L, T);
+        EXPECT_LT(held.damping, previous) << T;
+        EXPECT_GT(held.damping, 0.0) << T;  // frozen, the loop is still stable at 1 ms
+        previous = held.damping;
+    }
+    auto run = [&](double T, double gamma) {
+        Scenario s = sc;
+        s.controller.sample_period = T;
+        s.adaptation.gamma_J = s.adaptation.gamma_b = gamma;
+        s.validate();
+        return flexarm::simulate(s);
+    };
+    const auto diverged = run(1e-3, sc.adaptation.gamma_J);
+    EXPECT_EQ(diverged.summary.status, "diverged");
+    EXPECT_NEAR(diverged.summary.stop_time, 4.33, 0.05);
+    ASSERT_EQ(diverged.warnings.size(), 1u);
+    EXPECT_EQ(diverged.warnings[0].first, "controller.sample_period");
+    EXPECT_NE(diverged.warnings[0].second.find("lightly damped mode"), std::string::npos) << diverged.warnings[0].second;
+    EXPECT_TRUE(run(1e-3, 0.0).summary.ok());  // the estimates frozen: it tracks
+    EXPECT_TRUE(run(4e-4, sc.adaptation.gamma_J).summary.ok());
+    EXPECT_TRUE(flexarm::simulate(sc).warnings.empty());  // continuous control: no sampling warning
+}
+
 // ---------------------------------------------------------------------------------------------
 // Physically consistent estimates (arm.physical_consistency = "pseudo_inertia").
 
@@ -607,6 +646,58 @@ TEST(ArmTransmissions, DrakeAndFlexarmTagsGiveTheJointData) {
     EXPECT_DOUBLE_EQ(flexarm::ArmLoopModel(sc).K[1], 600.0);
 }
 
+TEST(ArmTransmissions, MechanicalReductionIsTheGearRatioWhereDrakeGivesNone) {
+    // The standard transmission_interface form: <mechanicalReduction>N</mechanicalReduction> in the
+    // actuator, or (older URDFs) in the transmission itself; drake:gear_ratio wins where both are given.
+    auto model = [](const std::string& transmissions, const std::string& tag, bool lists) {
+        Scenario sc = two_link();
+        sc.arm.motor_inertia.clear();
+        if (lists) sc.arm.motor_inertia = {0.4, 0.2};
+        sc.arm.urdf = urdf_with(transmissions, tag);
+        return flexarm::ArmLoopModel(sc);
+    };
+    const std::string elbow_old_form =
+        "<transmission name=\"t_elbow\"><type>transmission_interface/SimpleTransmission</type><joint name=\"elbow\"/>"
+        "<actuator name=\"m_elbow\"><drake:rotor_inertia value=\"2e-5\"/></actuator><mechanicalReduction> -100 </mechanicalReduction>"
+        "</transmission>";
+    const auto L = model(transmission("shoulder", "<drake:rotor_inertia value=\"4e-5\"/><mechanicalReduction>100</mechanicalReduction>") +
+                             elbow_old_form,
+                         "reduction", false);
+    EXPECT_NEAR(L.J_m[0], 100.0 * 100.0 * 4e-5, 1e-15);  // N² J_rotor = 0.4
+    EXPECT_NEAR(L.J_m[1], 100.0 * 100.0 * 2e-5, 1e-15);  // the sign of N only turns the motor the other way
+    const auto tr = flexarm::read_transmissions(urdf_with(elbow_old_form, "reduction_raw"));
+    EXPECT_EQ(*tr.at("elbow").mechanical_reduction, -100.0);
+    EXPECT_FALSE(tr.at("elbow").gear_ratio.has_value());
+    // drake:gear_ratio wins over <mechanicalReduction>.
+    const auto both = model(transmission("shoulder", "<drake:rotor_inertia value=\"4e-5\"/><drake:gear_ratio value=\"50\"/>"
+                                                     "<mechanicalReduction>100</mechanicalReduction>") +
+                                transmission("elbow", "<drake:rotor_inertia value=\"2e-5\"/><mechanicalReduction>100</mechanicalReduction>"),
+                            "both", false);
+    EXPECT_NEAR(both.J_m[0], 50.0 * 50.0 * 4e-5, 1e-15);
+    // A reduction alone (a ROS transmission without motor data) is no error and gives no motor
+    // inertia: the scenario's list does; and without it the error names the joint.
+    const std::string plain = transmission("shoulder", "<mechanicalReduction>1</mechanicalReduction>") +
+                              transmission("elbow", "<mechanicalReduction>160</mechanicalReduction>");
+    const auto given = model(plain, "plain", true);
+    EXPECT_DOUBLE_EQ(given.J_m[1], 0.2);
+    try {
+        model(plain, "plain_missing", false);
+        ADD_FAILURE() << "no error without motor inertia";
+    } catch (const flexarm::ValidationError& e) {
+        EXPECT_EQ(e.key(), "arm.motor_inertia");
+        EXPECT_NE(std::string(e.what()).find("joint 'shoulder' has no motor_inertia"), std::string::npos) << e.what();
+    }
+    // The run is the one of the lists: the reduction only fills them in.
+    Scenario a = two_link(), b = two_link();
+    a.arm.motor_inertia.clear();
+    a.arm.urdf = urdf_with(transmission("shoulder", "<drake:rotor_inertia value=\"4e-5\"/><mechanicalReduction>100</mechanicalReduction>") +
+                               elbow_old_form,
+                           "reduction_run");
+    const auto ra = flexarm::simulate(a), rb = flexarm::simulate(b);
+    ASSERT_TRUE(ra.summary.ok());
+    EXPECT_NEAR(ra.summary.rms_error, rb.summary.rms_error, 1e-12);
+}
+
 template <typename F>
 void expect_transmission_error(const char* key, const std::string& needle, const std::string& transmissions, F&& change) {
     Scenario sc = two_link();
@@ -639,10 +730,30 @@ TEST(ArmTransmissions, EveryMissingOrInvalidValueNamesTheJoint) {
     expect_transmission_error("arm.urdf", "must be >= 0", transmission("shoulder", "<flexarm:joint_damping value=\"-1\"/>") + elbow, none);
     expect_transmission_error("arm.urdf", "not a finite number", transmission("shoulder", "<drake:gear_ratio value=\"inf\"/>") + elbow, none);
     expect_transmission_error("arm.urdf", "needs a value attribute", transmission("shoulder", "<drake:gear_ratio/>") + elbow, none);
-    expect_transmission_error("arm.urdf", "drake:gear_ratio is missing", transmission("shoulder", "<drake:rotor_inertia value=\"1e-5\"/>") + elbow,
+    expect_transmission_error("arm.urdf", "drake:gear_ratio or <mechanicalReduction> is missing",
+                              transmission("shoulder", "<drake:rotor_inertia value=\"1e-5\"/>") + elbow,
                               none);
     expect_transmission_error("arm.urdf", "is given twice",
                               transmission("shoulder", "<flexarm:stiffness value=\"1\"/><flexarm:stiffness value=\"2\"/>") + elbow, none);
+    // <mechanicalReduction>: a finite nonzero number as its text, once per transmission.
+    const std::string rotor = "<drake:rotor_inertia value=\"4e-5\"/><flexarm:stiffness value=\"800\"/>";
+    for (const char* bad : {"abc", "nan", "inf", "1e999", "100 rad", "0x"})
+        expect_transmission_error("arm.urdf", "joint 'shoulder' (transmission 't_shoulder'): <mechanicalReduction>" + std::string(bad) +
+                                                  "</mechanicalReduction> is not a finite number",
+                                  transmission("shoulder", rotor + "<mechanicalReduction>" + bad + "</mechanicalReduction>") + elbow, none);
+    expect_transmission_error("arm.urdf", "joint 'shoulder' (transmission 't_shoulder'): <mechanicalReduction> must be nonzero",
+                              transmission("shoulder", rotor + "<mechanicalReduction>0</mechanicalReduction>") + elbow, none);
+    expect_transmission_error("arm.urdf", "joint 'shoulder' (transmission 't_shoulder'): <mechanicalReduction> needs a number",
+                              transmission("shoulder", rotor + "<mechanicalReduction/>") + elbow, none);
+    expect_transmission_error("arm.urdf", "joint 'elbow' (transmission 't_elbow'): <mechanicalReduction> is given twice",
+                              transmission("shoulder", full) +
+                                  "<transmission name=\"t_elbow\"><joint name=\"elbow\"/><actuator name=\"m\">" + rotor +
+                                  "<mechanicalReduction>100</mechanicalReduction></actuator><mechanicalReduction>100</mechanicalReduction>"
+                                  "</transmission>",
+                              none);
+    expect_transmission_error("arm.urdf", "drake:rotor_inertia is missing",
+                              transmission("shoulder", "<drake:gear_ratio value=\"100\"/><mechanicalReduction>100</mechanicalReduction>") + elbow,
+                              none);
     // Structure.
     expect_transmission_error("arm.urdf", "joint 'elbow' has two transmissions", elbow + elbow + transmission("shoulder", full), none);
     expect_transmission_error("arm.urdf", "names joint 'wrist'", transmission("wrist", full) + elbow + transmission("shoulder", full), none);

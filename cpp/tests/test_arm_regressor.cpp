@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "flexarm/arm/arm_dynamics.hpp"
 #include "flexarm/core/error.hpp"
@@ -68,6 +70,8 @@ struct TwoLink {
         return out;
     }
 };
+
+std::vector<std::pair<std::string, flexarm::ArmModel>> test_arms();
 
 /// max |Y a - (M a_r + C v_r + g)| over random states, with M, C, g from Pinocchio's algorithms.
 double worst_regressor_residual(const flexarm::ArmModel& arm, int trials) {
@@ -130,6 +134,34 @@ TEST(ArmRegressor, PandaMatchesPinocchioAlgorithms) {
     EXPECT_LE(worst, 1e-10);
 }
 
+TEST(ArmRegressor, AppliedWithoutFormingYIsTheMatrixProduct) {
+    // slotine_li_apply's O(n) passes give Y p and Y^T s of the matrix regressor, for any parameter
+    // vector (not only physical ones: random signs, as adaptation can reach) and any s: on the
+    // two-link arm, the 7-joint Panda, and the whole Panda (9 joints: a tree, the hand carrying two
+    // prismatic fingers).
+    for (const auto& [name, arm] : test_arms()) {
+        flexarm::ArmData d(arm);
+        const int n = arm.n(), np = flexarm::kBodyParameters * n;
+        MatrixXd Y(n, np);
+        VectorXd tau(n), y(np);
+        std::mt19937_64 rng(13);
+        double worst_tau = 0.0, worst_y = 0.0;
+        for (int k = 0; k < 200; ++k) {
+            const VectorXd q = random_vector(rng, n, 1.5), v = random_vector(rng, n, 2.0), vr = random_vector(rng, n, 2.0),
+                           ar = random_vector(rng, n, 3.0), s = random_vector(rng, n, 1.0),
+                           p = k == 0 ? arm.parameters() : VectorXd(random_vector(rng, np, 1.0));
+            flexarm::slotine_li_regressor(arm, d, q, v, vr, ar, Y);
+            flexarm::slotine_li_apply(arm, d, q, v, vr, ar, p, s, tau, y);
+            const VectorXd want_tau = Y * p, want_y = Y.transpose() * s;
+            worst_tau = std::max(worst_tau, (tau - want_tau).cwiseAbs().maxCoeff() / (1.0 + want_tau.cwiseAbs().maxCoeff()));
+            worst_y = std::max(worst_y, (y - want_y).cwiseAbs().maxCoeff() / (1.0 + want_y.cwiseAbs().maxCoeff()));
+        }
+        RecordProperty(name + " worst", show(std::max(worst_tau, worst_y)));
+        EXPECT_LE(worst_tau, 1e-13) << name;
+        EXPECT_LE(worst_y, 1e-13) << name;
+    }
+}
+
 TEST(ArmRegressor, RegressorWithoutReferenceVelocityIsPinocchios) {
     // With q'_r = q' the Slotine–Li regressor is the inverse-dynamics regressor Y_rnea(q, q', q''_r).
     const flexarm::ArmModel arm({urdf("two_link_planar.urdf"), {}, 9.81});
@@ -163,14 +195,57 @@ TEST(ArmRegressor, MassMatrixRateMinusTwoCIsSkew) {
     }
 }
 
+/// The two-link arm, and where installed the 7-joint Panda and the whole 9-joint Panda (a tree: the
+/// hand carries two prismatic fingers).
+std::vector<std::pair<std::string, flexarm::ArmModel>> test_arms() {
+    std::vector<std::pair<std::string, flexarm::ArmModel>> arms;
+    arms.emplace_back("two-link", flexarm::ArmModel({urdf("two_link_planar.urdf"), {}, 9.81}));
+    if (!panda_urdf().empty()) {
+        arms.emplace_back("panda", panda());
+        arms.emplace_back("panda with fingers", flexarm::ArmModel({panda_urdf(), {}, 9.81}));
+    }
+    return arms;
+}
+
 TEST(ArmRegressor, ForwardDynamicsInvertsRnea) {
-    const flexarm::ArmModel arm({urdf("two_link_planar.urdf"), {}, 9.81});
-    flexarm::ArmData d(arm);
-    std::mt19937_64 rng(9);
-    const VectorXd q = random_vector(rng, 2, 3.0), v = random_vector(rng, 2, 2.0), tau = random_vector(rng, 2, 20.0);
-    VectorXd qdd(2);
-    flexarm::forward_dynamics(arm, d, q, v, tau, qdd);
-    EXPECT_LE((flexarm::inverse_dynamics(arm, d, q, v, qdd) - tau).cwiseAbs().maxCoeff(), 1e-11);
+    // flexarm's articulated-body pass against Pinocchio's rnea, at random states of each arm.
+    for (const auto& [name, arm] : test_arms()) {
+        flexarm::ArmData d(arm);
+        const int n = arm.n();
+        std::mt19937_64 rng(9);
+        VectorXd qdd(n);
+        double worst = 0.0;
+        for (int k = 0; k < 200; ++k) {
+            const VectorXd q = random_vector(rng, n, 3.0), v = random_vector(rng, n, 2.0), tau = random_vector(rng, n, 20.0);
+            flexarm::forward_dynamics(arm, d, q, v, tau, qdd);
+            worst = std::max(worst, (flexarm::inverse_dynamics(arm, d, q, v, qdd) - tau).cwiseAbs().maxCoeff() / (1.0 + tau.cwiseAbs().maxCoeff()));
+        }
+        RecordProperty(name + " worst", show(worst));
+        EXPECT_LE(worst, 1e-12) << name;
+    }
+}
+
+TEST(ArmRegressor, ControllerAndPlantShareThePlacementsOfOneState) {
+    // The joint placements are computed once per q and shared: any order of calls at any states gives
+    // bit for bit what a fresh workspace gives (the Pinocchio algorithms in between use their own).
+    for (const auto& [name, arm] : test_arms()) {
+        flexarm::ArmData shared(arm);
+        const int n = arm.n(), np = flexarm::kBodyParameters * n;
+        std::mt19937_64 rng(21);
+        const VectorXd p = arm.parameters();
+        VectorXd qdd(n), qdd_fresh(n), tau(n), tau_fresh(n), y(np), y_fresh(np);
+        for (int k = 0; k < 20; ++k) {
+            const VectorXd q = random_vector(rng, n, 3.0), v = random_vector(rng, n, 2.0), vr = random_vector(rng, n, 2.0),
+                           ar = random_vector(rng, n, 3.0), s = random_vector(rng, n, 1.0), u = random_vector(rng, n, 20.0);
+            flexarm::ArmData fresh(arm), fresh2(arm);
+            flexarm::slotine_li_apply(arm, fresh, q, v, vr, ar, p, s, tau_fresh, y_fresh);
+            flexarm::forward_dynamics(arm, fresh2, q, v, u, qdd_fresh);
+            if (k % 2) flexarm::mass_matrix(arm, shared, q + v);  // Pinocchio's own use of the workspace
+            flexarm::slotine_li_apply(arm, shared, q, v, vr, ar, p, s, tau, y);
+            flexarm::forward_dynamics(arm, shared, q, v, u, qdd);
+            EXPECT_TRUE(tau == tau_fresh && y == y_fresh && qdd == qdd_fresh) << name << " at state " << k;
+        }
+    }
 }
 
 TEST(ArmModel, ErrorsNameTheKey) {

@@ -110,7 +110,8 @@ NB_MODULE(_pinocchio, m) {
                       if (v) row[key] = *v;
                   };
                   put("rotor_inertia", d.rotor_inertia);
-                  put("gear_ratio", d.gear_ratio);
+                  put("gear_ratio", d.ratio());
+                  put("mechanical_reduction", d.mechanical_reduction);
                   put("motor_inertia", d.motor_inertia());
                   put("stiffness", d.stiffness);
                   put("joint_damping", d.joint_damping);
@@ -120,7 +121,8 @@ NB_MODULE(_pinocchio, m) {
               return out;
           },
           "urdf"_a,
-          "The URDF's <transmission> data by joint: rotor_inertia, gear_ratio, motor_inertia = N² J_rotor (Drake's tags), "
+          "The URDF's <transmission> data by joint: rotor_inertia, gear_ratio (drake:gear_ratio, else <mechanicalReduction>), "
+          "mechanical_reduction (where given), motor_inertia = N² J_rotor, "
           "stiffness, joint_damping, motor_damping (flexarm's tags), each where given.");
     m.def("locate_urdf", &flexarm::locate_urdf, "name"_a,
           "The file arm.urdf names: as given, else in $FLEXARM_URDF_PATH, the shipped URDFs and example-robot-data's robots folder.");

@@ -4,6 +4,7 @@ benchmark golden, and the regressor against the hand-derived two-link arm."""
 import json
 import math
 import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -113,7 +114,11 @@ def test_command_line_writes_per_joint_columns(tmp_path):
     header = (out / "trace.csv").read_text().splitlines()[0].split(",")
     assert header[:3] == ["t", "q_1", "q_2"]
     assert {"theta_2", "elastic_torque_1", "Izz_hat_2", "b_hat_2"} <= set(header)
-    assert json.loads((out / "summary.json").read_text())["status"] == "ok"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "ok"
+    # the printed summary speaks of the arm, not of the one-joint plant's unused defaults
+    assert re.search(r"^joints +2$", p.stdout, re.M) and f"{summary['peak_elastic_torque']:.6g} N·m" in p.stdout
+    assert "true J_l" not in p.stdout and "elastic frequency" not in p.stdout and "nan" not in p.stdout
 
 
 def test_golden_vectors_of_the_n_joint_profile():
@@ -178,6 +183,30 @@ def test_transmissions_fill_the_joint_data_and_scenario_show_lists_them(tmp_path
     assert "0.1 (URDF damping)" in rows["elbow"]
 
 
+def test_mechanical_reduction_is_the_gear_ratio_where_drake_gives_none(tmp_path):
+    import subprocess
+    import sys
+
+    urdf = _urdf_with_transmissions(tmp_path, shoulder='<drake:rotor_inertia value="4e-5"/>'
+                                    '<mechanicalReduction> 100 </mechanicalReduction><flexarm:stiffness value="800"/>')
+    tr = arm.transmissions(str(urdf))
+    assert tr["shoulder"]["mechanical_reduction"] == 100.0 and tr["shoulder"]["gear_ratio"] == 100.0
+    assert tr["shoulder"]["motor_inertia"] == pytest.approx(0.4, rel=1e-15)  # N² J_rotor
+    assert "mechanical_reduction" not in tr["elbow"] and tr["elbow"]["gear_ratio"] == 100.0  # drake:gear_ratio
+    path = SPEC / "scenarios" / "core" / "two_link_planar.toml"
+    base = flexarm.simulate(path, sim__t_final=0.5)
+    via = flexarm.simulate(path, sim__t_final=0.5, arm__urdf=str(urdf), arm__stiffness=[], arm__motor_inertia=[])
+    assert via.summary.ok and abs(via.summary.rms_error - base.summary.rms_error) < 1e-12
+    # A bad reduction: exit 2 from the CLI, naming the key, the joint and the rule.
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    bad_urdf = _urdf_with_transmissions(bad, shoulder='<drake:rotor_inertia value="4e-5"/><mechanicalReduction>0</mechanicalReduction>')
+    p = subprocess.run([sys.executable, "-m", "flexarm", "run", str(path), "--set", f'arm.urdf="{bad_urdf}"', "--set", "sim.t_final=0.01",
+                        "--out", str(tmp_path / "out"), "--no-plots"], capture_output=True, text=True)
+    assert p.returncode == 2, p.stderr
+    assert "arm.urdf" in p.stderr and "joint 'shoulder'" in p.stderr and "<mechanicalReduction> must be nonzero" in p.stderr, p.stderr
+
+
 def test_a_joint_without_stiffness_is_named(tmp_path):
     urdf = _urdf_with_transmissions(tmp_path, shoulder='<drake:rotor_inertia value="4e-5"/><drake:gear_ratio value="100"/>')
     with pytest.raises(ValueError, match=r"arm\.stiffness: joint 'shoulder' has no stiffness"):
@@ -185,3 +214,44 @@ def test_a_joint_without_stiffness_is_named(tmp_path):
     bad = _urdf_with_transmissions(tmp_path, shoulder='<drake:gear_ratio value="-3"/><drake:rotor_inertia value="1e-5"/>')
     with pytest.raises(ValueError, match=r"arm\.urdf: joint 'shoulder' .*must be > 0"):
         flexarm.simulate(SPEC / "scenarios" / "core" / "two_link_planar.toml", arm__urdf=str(bad))
+
+
+def test_sampled_two_link_warns_of_its_lightly_damped_mode_and_why_it_diverges():
+    """docs/arm.md "Sampled control of the two-link arm": the frozen loop's least-damped mode as
+    flexarm's warning gives it agrees with the hand-derived linearisation of spec/tools/two_link_modes.py;
+    at 1 ms the run's Izz_hat_2 passes the ratio above which that mode is unstable before the run
+    diverges, at 0.4 ms and with continuous control it stays below its own."""
+    import re
+    import sys
+
+    sys.path.insert(0, str(SPEC / "tools"))
+    import tomllib
+
+    import two_link_modes as tm
+
+    path = SPEC / "scenarios" / "core" / "two_link_planar.toml"
+    with open(path, "rb") as f:
+        doc = tomllib.load(f)
+    izz2 = tm.ref.TRUE_PI[6]  # Izz_2 = I2 + m2 lc2² about the elbow: 0.32 kg·m²
+    for T, diverges in ((1e-3, True), (4e-4, False)):
+        res = flexarm.simulate(path, controller__sample_period=T)
+        (key, message), = res.summary.warnings
+        assert key == "controller.sample_period"
+        w, z, wc, zc = (float(x) for x in re.search(
+            r"mode: (\S+) rad/s with damping ratio (\S+) sampled every .* s \((\S+) rad/s, (\S+) with continuous", message).groups())
+        w_ref, z_ref = tm.least_damped_mode(doc, T)
+        wc_ref, zc_ref = tm.least_damped_mode(doc, 0.0)
+        assert w == pytest.approx(w_ref, rel=1e-3) and z == pytest.approx(z_ref, rel=1e-3), (message, w_ref, z_ref)
+        assert wc == pytest.approx(wc_ref, rel=1e-3) and zc == pytest.approx(zc_ref, rel=1e-3)
+        assert 0 < z < zc < 0.02  # lightly damped, and the hold takes damping away
+        critical = tm.critical_izz2_ratio(doc, T)
+        ratio = res.columns["Izz_hat_2"] / izz2
+        assert res.summary.ok != diverges
+        if diverges:
+            t_cross = res.columns["t"][np.argmax(ratio > critical)]
+            assert ratio.max() > critical and t_cross < res.summary.stop_time - 0.5, (critical, t_cross)
+        else:
+            assert ratio.max() < critical - 0.2, (ratio.max(), critical)
+    cont = flexarm.simulate(path)
+    assert not cont.summary.warnings
+    assert (cont.columns["Izz_hat_2"] / izz2).max() < tm.critical_izz2_ratio(doc, 0.0) - 0.5

@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
@@ -235,8 +237,7 @@ double ArmLoopModel::elastic_frequency() const {
 }
 
 ArmControl::ArmControl(int n)
-    : q_d(n), q_dot_r(n), q_ddot_r(n), s(n), desired_torque(n), theta_d(n), u(n), rate((kBodyParameters + 1) * n),
-      Y(n, kBodyParameters * n) {}
+    : q_d(n), q_dot_r(n), q_ddot_r(n), s(n), desired_torque(n), theta_d(n), u(n), rate((kBodyParameters + 1) * n) {}
 
 ArmLoopData::ArmLoopData(const ArmLoopModel& L)
     : dyn(L.arm), c(L.n), tau_s(L.n), link(L.n), qdd(L.n), u_applied(L.n), meas(4 * L.n + L.na), rng(L.sensor.seed),
@@ -286,8 +287,9 @@ void arm_control(const ArmLoopModel& L, ArmLoopData& d, const ReferenceSample& r
         c.q_ddot_r[j] = L.ref_scale[j] * r.q_ddot - L.lambda * e_dot;
         c.s[j] = v[j] - c.q_dot_r[j];
     }
-    slotine_li_regressor(L.arm, d.dyn, q, v, c.q_dot_r, c.q_ddot_r, c.Y);
-    c.desired_torque.noalias() = c.Y * a.head(kBodyParameters * n);
+    auto rate_pi = c.rate.head(kBodyParameters * n);
+    // tau_s,d's regressor part Y pi_hat and Y^T s in O(n), without forming Y
+    slotine_li_apply(L.arm, d.dyn, q, v, c.q_dot_r, c.q_ddot_r, a.head(kBodyParameters * n), c.s, c.desired_torque, rate_pi);
     for (int j = 0; j < n; ++j) {
         c.desired_torque[j] += a[kBodyParameters * n + j] * c.q_dot_r[j];
         c.desired_torque[j] -= L.k_s * c.s[j];
@@ -295,8 +297,6 @@ void arm_control(const ArmLoopModel& L, ArmLoopData& d, const ReferenceSample& r
         c.u[j] = L.K[j] * (th[j] - q[j]) - L.k_pm[j] * (th[j] - c.theta_d[j]) - L.k_dm[j] * (thd[j] - c.q_dot_r[j]);
         if (L.feedforward) c.u[j] += L.J_m[j] * c.q_ddot_r[j] + L.B_m[j] * c.q_dot_r[j];
     }
-    auto rate_pi = c.rate.head(kBodyParameters * n);
-    rate_pi.noalias() = c.Y.transpose() * c.s;
     for (int i = 0; i < kBodyParameters * n; ++i) rate_pi[i] *= -L.gamma[i];
     for (int j = 0; j < n; ++j) c.rate[kBodyParameters * n + j] = -L.gamma[kBodyParameters * n + j] * c.q_dot_r[j] * c.s[j];
     if (L.sigma != 0.0)
@@ -734,11 +734,106 @@ Result run_sampled(const ArmLoopModel& L) {
 
 }  // namespace
 
+
+namespace {
+
+/// exp(Z) by scaling and squaring of a Taylor series (Z small after scaling: |Z|/2^s <= 1/2).
+Eigen::MatrixXd expm(const Eigen::MatrixXd& Z) {
+    const double norm = Z.cwiseAbs().rowwise().sum().maxCoeff();
+    int squarings = 0;
+    while (norm / std::ldexp(1.0, squarings) > 0.5) ++squarings;
+    const Eigen::MatrixXd A = Z / std::ldexp(1.0, squarings);
+    Eigen::MatrixXd E = Eigen::MatrixXd::Identity(Z.rows(), Z.cols()), term = E;
+    for (int k = 1; k <= 18; ++k) {
+        term = term * A / static_cast<double>(k);
+        E += term;
+    }
+    for (int i = 0; i < squarings; ++i) E = E * E;
+    return E;
+}
+
+}  // namespace
+
+ArmMode arm_least_damped_mode(const ArmLoopModel& L, double T) {
+    const int n = L.n, np = 4 * n;
+    ArmLoopData d(L);
+    const ReferenceSample r = reference(L.reference, 0.0);
+    const VectorXd X0 = L.initial;
+    VectorXd xdot(np);
+    auto control = [&](const VectorXd& X) {
+        arm_control(L, d, r, X);
+        return VectorXd(d.c.u);
+    };
+    auto plant = [&](const VectorXd& X, const VectorXd& u) {
+        arm_plant_derivative(L, d, 0.0, X, u, xdot);
+        return VectorXd(xdot);
+    };
+    const VectorXd u0 = control(X0);
+    Eigen::MatrixXd A(np, np), B(np, n), F(n, np);
+    for (int i = 0; i < np; ++i) {  // central differences in the plant state, estimates frozen at a_0
+        const double h = 1e-6 * std::max(1.0, std::fabs(X0[i]));
+        VectorXd up = X0, dn = X0;
+        up[i] += h;
+        dn[i] -= h;
+        A.col(i) = (plant(up, u0) - plant(dn, u0)) / (2.0 * h);
+        F.col(i) = (control(up) - control(dn)) / (2.0 * h);
+    }
+    for (int j = 0; j < n; ++j) {
+        const double h = 1e-6 * std::max(1.0, std::fabs(u0[j]));
+        VectorXd up = u0, dn = u0;
+        up[j] += h;
+        dn[j] -= h;
+        B.col(j) = (plant(X0, up) - plant(X0, dn)) / (2.0 * h);
+    }
+    Eigen::VectorXcd s;
+    if (T <= 0.0) {
+        s = Eigen::EigenSolver<Eigen::MatrixXd>(A + B * F, false).eigenvalues();
+    } else {  // zero-order hold over T: x_(k+1) = (Phi + Gamma F) x_k, [Phi Gamma] from exp([[A, B], [0, 0]] T)
+        Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(np + n, np + n);
+        Z.topLeftCorner(np, np) = A * T;
+        Z.topRightCorner(np, n) = B * T;
+        const Eigen::MatrixXd E = expm(Z);
+        const Eigen::VectorXcd z =
+            Eigen::EigenSolver<Eigen::MatrixXd>(E.topLeftCorner(np, np) + E.topRightCorner(np, n) * F, false).eigenvalues();
+        s = z.unaryExpr([T](const std::complex<double>& zi) { return std::log(zi) / T; });
+    }
+    ArmMode worst;
+    for (const auto& si : s) {
+        const double w = std::abs(si);
+        if (w < 1e-9) continue;
+        const double zeta = -si.real() / w;
+        if (zeta < worst.damping) worst = {w, zeta};
+    }
+    return worst;
+}
+
+std::vector<std::pair<std::string, std::string>> arm_warnings(const ArmLoopModel& L) {
+    std::vector<std::pair<std::string, std::string>> out;
+    if (!L.sampled()) return out;
+    const ArmMode held = arm_least_damped_mode(L, L.sample_period);
+    if (held.damping >= kArmLightDamping) return out;
+    const ArmMode cont = arm_least_damped_mode(L, 0.0);
+    auto sig = [](double v) {  // 4 significant digits
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.4g", v);
+        return std::string(buf);
+    };
+    out.emplace_back("controller.sample_period",
+                     "the loop linearised at the start with the estimates frozen has a lightly damped mode: " + sig(held.frequency) +
+                         " rad/s with damping ratio " + sig(held.damping) + " sampled every " + detail::show(L.sample_period) +
+                         " s (" + sig(cont.frequency) + " rad/s, " + sig(cont.damping) +
+                         " with continuous control); adaptation that raises the inertia estimates can lower it below 0 and the run diverges "
+                         "(docs/arm.md)");
+    return out;
+}
+
 Result simulate_arm(const ArmLoopModel& L) { return L.sampled() ? run_sampled(L) : run_continuous(L); }
 
 Result simulate_arm(const Scenario& sc) {
     const ArmLoopModel L(sc);
-    return simulate_arm(L);
+    Result res = simulate_arm(L);
+    res.warnings = arm_warnings(L);
+    return res;
 }
 
 }  // namespace flexarm

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include <tinyxml2.h>
 
@@ -41,8 +42,30 @@ double number(const tinyxml2::XMLElement* e, const Where& w) {
     return v;
 }
 
+/// <mechanicalReduction>N</mechanicalReduction>: the element's text, a finite nonzero number.
+double reduction(const tinyxml2::XMLElement* e, const Where& w) {
+    const char* raw = e->GetText();
+    std::string text = raw ? raw : "";
+    const auto a = text.find_first_not_of(" \t\r\n"), b = text.find_last_not_of(" \t\r\n");
+    text = a == std::string::npos ? "" : text.substr(a, b - a + 1);
+    if (text.empty()) throw ValidationError("arm.urdf", w.describe() + ": <mechanicalReduction> needs a number as its text");
+    errno = 0;
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+        throw ValidationError("arm.urdf", w.describe() + ": <mechanicalReduction>" + text + "</mechanicalReduction> is not a finite number");
+    if (v == 0.0) throw ValidationError("arm.urdf", w.describe() + ": <mechanicalReduction> must be nonzero (got " + text + ")");
+    return v;
+}
+
 void read_tags(const tinyxml2::XMLElement* parent, TransmissionData& t, const Where& w) {
     for (const auto* e = parent->FirstChildElement(); e; e = e->NextSiblingElement()) {
+        if (std::strcmp(e->Name(), "mechanicalReduction") == 0) {
+            const double v = reduction(e, w);
+            if (t.mechanical_reduction) throw ValidationError("arm.urdf", w.describe() + ": <mechanicalReduction> is given twice");
+            t.mechanical_reduction = v;
+            continue;
+        }
         struct Tag {
             const char* name;
             std::optional<double> TransmissionData::*slot;
@@ -90,9 +113,12 @@ std::map<std::string, TransmissionData> read_transmissions(const std::string& pa
         t.transmission = w.transmission;
         read_tags(tr, t, w);
         for (const auto* act = tr->FirstChildElement("actuator"); act; act = act->NextSiblingElement("actuator")) read_tags(act, t, w);
-        if (t.rotor_inertia.has_value() != t.gear_ratio.has_value())
-            throw ValidationError("arm.urdf", w.describe() + ": drake:rotor_inertia and drake:gear_ratio go together (J_m = N² J_rotor); " +
-                                                  (t.rotor_inertia ? "drake:gear_ratio" : "drake:rotor_inertia") + " is missing");
+        if (t.rotor_inertia && !t.ratio())
+            throw ValidationError("arm.urdf", w.describe() + ": drake:rotor_inertia needs a gear ratio (J_m = N² J_rotor): drake:gear_ratio "
+                                                  "or <mechanicalReduction> is missing");
+        if (t.gear_ratio && !t.rotor_inertia)
+            throw ValidationError("arm.urdf", w.describe() + ": drake:rotor_inertia and drake:gear_ratio go together (J_m = N² J_rotor); "
+                                                  "drake:rotor_inertia is missing");
         if (out.count(w.joint))
             throw ValidationError("arm.urdf", "joint '" + w.joint + "' has two transmissions ('" + out[w.joint].transmission + "' and '" +
                                                   w.transmission + "')");

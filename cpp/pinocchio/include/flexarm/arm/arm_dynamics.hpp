@@ -66,6 +66,16 @@ void forward_dynamics(const ArmModel& m, ArmData& d, const VecRef& q, const VecR
 void slotine_li_regressor(const ArmModel& m, ArmData& d, const VecRef& q, const VecRef& v, const VecRef& v_r, const VecRef& a_r,
                           Eigen::Ref<Eigen::MatrixXd> Y);
 
+/// (model, data, q, q', q'_r, q''_r, p[10 n], s[n]) => tau = Y p [n] and y = Y^T s [10 n], Y the
+/// Slotine–Li regressor above, without forming Y: O(n) recursive passes instead of O(n²). One
+/// kinematics pass (joint placements) and three body velocities per joint, those of (q' + q'_r)/2,
+/// (q' - q'_r)/2 and s, with the accelerations of the polarised form; per body the 6 x 10 body
+/// regressor Phi_i = Phi(v+_i, a+_i) - Phi(v-_i, a-_i) gives the body force Phi_i p_i (summed to the
+/// root: tau_j = S_j^T F_j) and y_i = Phi_i^T w_i, w_i the body's velocity under joint rates s
+/// (the sum over the joints j above i of Y(j, i) s_j is exactly that). Allocates nothing.
+void slotine_li_apply(const ArmModel& m, ArmData& d, const VecRef& q, const VecRef& v, const VecRef& v_r, const VecRef& a_r, const VecRef& p,
+                      const VecRef& s, Eigen::Ref<Eigen::VectorXd> tau, Eigen::Ref<Eigen::VectorXd> y);
+
 /// (model, data, q, q', q'') => Y_rnea[n x 10n] with Y_rnea a = M q'' + C q' + g (Pinocchio's regressor).
 void torque_regressor(const ArmModel& m, ArmData& d, const VecRef& q, const VecRef& v, const VecRef& a, Eigen::Ref<Eigen::MatrixXd> Y);
 

@@ -11,6 +11,7 @@
 
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -64,7 +65,6 @@ struct ArmLoopModel {
 /// Every signal of the controller at one instant (per joint unless said).
 struct ArmControl {
     Eigen::VectorXd q_d, q_dot_r, q_ddot_r, s, desired_torque, theta_d, u, rate;  ///< rate: [11 n]
-    Eigen::MatrixXd Y;                                                             ///< [n x 10 n]
     explicit ArmControl(int n);
 };
 
@@ -118,6 +118,26 @@ bool project_physically_consistent(Eigen::Ref<Eigen::VectorXd> p);
 
 /// Stored energy ½ q'ᵀ M q' + U_g(q) + ½ theta'ᵀ J_m theta' + ½ δᵀ K δ, δ = theta - q [J].
 double arm_energy(const ArmLoopModel& L, ArmLoopData& d, const Eigen::VectorXd& X);
+
+/// One mode of a linearised loop: natural frequency |s| [rad/s] and damping ratio -Re(s)/|s|.
+struct ArmMode {
+    double frequency{0.0};
+    double damping{1.0};
+};
+
+/// The least-damped mode of the loop linearised at X(0) (central differences) with the estimates
+/// frozen at a_hat(0) and the reference at t = 0: continuous control (sample_period = 0, the
+/// eigenvalues s of A + B F) or the controller sampled every T under a zero-order hold (z of
+/// Phi + Gamma F, [Phi Gamma] = the first rows of exp([[A, B], [0, 0]] T), s = log(z) / T).
+ArmMode arm_least_damped_mode(const ArmLoopModel& L, double sample_period);
+
+/// Damping ratio below which a sampled run warns of its least-damped mode (as flexarm.analysis
+/// calls a frozen loop lightly damped).
+constexpr double kArmLightDamping = 0.1;
+
+/// A sampled run's advisory findings: the frozen loop's least-damped mode when its damping ratio is
+/// below kArmLightDamping, with its continuous-control value (docs/arm.md).
+std::vector<std::pair<std::string, std::string>> arm_warnings(const ArmLoopModel& L);
 
 /// Runs the loop (continuous or sampled, as the scenario says).
 Result simulate_arm(const ArmLoopModel& L);
