@@ -293,6 +293,9 @@ int run(const Args& a) {
         std::printf("peak tip deflection %.6g m\n", s.link->peak_tip_deflection);
         std::printf("composite index J_c %.6g (error %.4g, modal %.4g, modal rate %.4g, effort %.4g)\n", s.link->composite_index,
                     s.link->cost_error, s.link->cost_modal, s.link->cost_modal_rate, s.link->cost_effort);
+        if (s.link->payload)
+            std::printf("payload estimate    %.6g kg (true tip mass %.6g, error %+.4g)\n", s.link->tip_mass_hat_final, sc.plant.tip_mass,
+                        s.link->tip_mass_error);
     } else {
         std::printf("final J_hat         %.6f kg.m^2 (true %.6g)\n", s.J_hat_final, sc.plant.link_inertia);
         std::printf("final b_hat         %.6f N.m.s/rad (true %.6g)\n", s.b_hat_final, sc.plant.link_damping);

@@ -115,5 +115,15 @@ def test_the_spillover_study_finds_what_its_numbers_say():
     # ... at a price in tracking (its delay), which unit weights make dominate J_c, on both commands.
     assert f["rms_cost_zvd"] > 0.1 and f["Jc_change_step_zvd"] > 0 and f["Jc_change_smooth_zvd"] > 1
     assert rows[("step", "zvd", 5)]["peak_tip_deflection"] < rows[("step", "none", 5)]["peak_tip_deflection"]
-    for k in ("omitted_peak_step", "peak_cut_zv", "peak_cut_zvd", "omitted_cut_zvd"):
+    # The notch on the hub torque lowers the step's peak tip deflection but leaves more vibration: the frozen loop
+    # says why (the collocated loop's damping of the mode is notched away); against noise fed back it pays.
+    assert f["tip_notch"] < f["tip_step"] and f["residual_rise_notch"] > 10
+    assert f["damping_mode1_notch"] < 0.25 * f["damping_mode1_loop"]
+    assert f["noise_vibration_cut_notch"] > 1.05 and f["noise_tip_notch"] < f["noise_tip"]
+    # The low-pass cuts the step's vibration at a price in tracking, a large one on the smooth reference.
+    assert f["tip_lowpass"] < 0.6 * f["tip_step"] and f["vibration_cut_lowpass"] > 2
+    assert f["rms_cost_lowpass"] > 0 and f["Jc_change_smooth_lowpass"] > 1
+    assert all(r["status"] == "ok" for r in st.rows) and len(st.rows) == 13
+    for k in ("omitted_peak_step", "peak_cut_zv", "peak_cut_zvd", "omitted_cut_zvd", "residual_rise_notch",
+              "damping_mode1_notch", "noise_vibration_cut_notch", "vibration_cut_lowpass"):
         assert f"{f[k]:.3g}" in st.finding, k

@@ -69,6 +69,10 @@ void visit_summary_extras(const Summary& s, Visitor&& visit) {
         visit("peak_tip_deflection", s.link->peak_tip_deflection);
         visit("omitted_energy_peak", s.link->omitted_energy_peak);
         visit("omitted_energy_mean", s.link->omitted_energy_mean);
+        if (s.link->payload) {
+            visit("tip_mass_hat_final", s.link->tip_mass_hat_final);
+            visit("tip_mass_error", s.link->tip_mass_error);
+        }
     }
 }
 

@@ -166,6 +166,17 @@ def _print_summary(result, out_dir: pathlib.Path) -> None:
             ("composite index J_c", f"{s.composite_index:.6g} (error {s.cost_error:.4g}, modal {s.cost_modal:.4g}, "
                                     f"modal rate {s.cost_modal_rate:.4g}, effort {s.cost_effort:.4g})"),
         ]
+        if s.tip_mass_hat_final is not None:  # link.payload = estimate
+            rows.append(("payload estimate", f"{s.tip_mass_hat_final * 1e3:.4f} g (true tip mass {p.tip_mass * 1e3:g} g, "
+                                             f"error {s.tip_mass_error * 1e3:+.4f} g)"))
+    elif p.kind == "flexible_joint":  # an arm: its estimates and joints are in the trace, per joint
+        from . import arm
+
+        rows += [
+            ("joints", str(arm.joint_count(result))),
+            ("peak deflection", f"{s.peak_deflection:.6g} rad (largest |theta_i - q_i|)"),
+            ("peak elastic torque", f"{s.peak_elastic_torque:.6g} N·m"),
+        ]
     else:
         rows += [
             ("final J_hat", f"{s.J_hat_final:.6f} kg·m²   (true J_l = {p.link_inertia:g})"),

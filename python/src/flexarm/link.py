@@ -126,6 +126,7 @@ class LinkAnalysis:
     warnings: tuple
     model: LinkModel = field(repr=False)
     result: Any = field(repr=False)
+    zeros: dict = field(default_factory=dict)  #: transfer-function zeros of the modal model (link_zeros)
 
     # The names the joint's Analysis has, for code that reads either.
     @property
@@ -155,7 +156,7 @@ class LinkAnalysis:
                       "eigenvalues_initial": list(self.eigenvalues_initial),
                       "eigenvalues_final": list(self.eigenvalues_final),
                       "least_modal_damping": self.least_modal_damping, "dt_max": self.dt_max,
-                      "composite": self.composite,
+                      "composite": self.composite, "zeros": self.zeros,
                       "warnings": [{"key": k, "message": m} for k, m in self.warnings]})
 
     def report(self) -> str:
@@ -175,6 +176,15 @@ class LinkAnalysis:
             lines.append(f"  [{c.verdict:8s}] {c.name}: {c.detail} (needs {c.requirement})")
             if c.change:
                 lines.append(f"             change: {c.change}")
+        z = self.zeros
+        if z:
+            lines += ["", "zeros of the linearised modal model (hub torque -> output; undamped poles on the hub "
+                          f"{', '.join(f'{w:.5g}' for w in z['poles'][:4])}{', ...' if len(z['poles']) > 4 else ''} rad/s)",
+                      f"  hub angle (collocated): {len(z['hub'])} zeros, {z['hub_nmp']} non-minimum-phase, "
+                      f"{'interlacing' if z['hub_interlaced'] else 'NOT interlacing'} with the poles: "
+                      + ", ".join(_show_zero(x) for x in z["hub"][:8]) + (", ..." if len(z["hub"]) > 8 else ""),
+                      f"  tip position (non-collocated): {len(z['tip'])} zeros, {z['tip_nmp']} non-minimum-phase "
+                      f"(Re s > 0): " + ", ".join(_show_zero(x) for x in z["tip"][:8]) + (", ..." if len(z["tip"]) > 8 else "")]
         cp = self.composite
         lines += ["", "composite index (lesson §8)  J_c = int (Q_q e^2 + eta' Q_eta eta + eta_dot' Q_d eta_dot + R u^2) dt",
                   f"  Q_q = {cp['weights']['cost_error']:g}, Q_eta = {cp['weights']['cost_modal']:g} diag(omega_i^2), "
@@ -227,6 +237,101 @@ def closed_loop_matrix(m: LinkModel, scenario: Scenario, J_hat: float, b_hat: fl
     du/dq = -lambda (b_hat + k_s) and du/dq' = -(lambda J_hat + k_s)."""
     c = scenario.controller
     return plant_matrix(m, scenario, c.lambda_ * (b_hat + c.k_s), c.lambda_ * J_hat + c.k_s)
+
+
+def input_output(m: LinkModel, scenario: Scenario, measurement: str = "hub") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C) of the open link, x' = A x + B u, y = C x with u the hub torque and y the angle the
+    controller measures: the hub angle q ("hub") or the tip's angle seen from the hub, q + w(L)/L ("tip")."""
+    M, K, D = _mass_stiffness_damping(m, scenario)
+    n = m.r + 1
+    Mi = np.linalg.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ D]])
+    B = np.concatenate([np.zeros(n), Mi[:, 0]])
+    c = np.zeros(n)
+    c[0] = 1.0
+    if measurement == "tip":
+        c[1:] = m.phi_tip / m.length
+    elif measurement != "hub":
+        raise ValueError(f"measurement must be hub or tip (got {measurement!r})")
+    return A, B, np.concatenate([c, np.zeros(n)])
+
+
+def frozen_loop_matrix(m: LinkModel, scenario: Scenario, J_hat: float, b_hat: float, measurement: str = "hub",
+                       notch: tuple[float, float, float] | None = None) -> np.ndarray:
+    """The continuous loop with the estimates frozen and the reference at rest, on the measured angle y:
+    u = -k_q y - k_v y' (k_q = lambda (b_hat + k_s), k_v = lambda J_hat + k_s), through a notch
+    (w, zeta_z, zeta_p) on the command when given (states z after x: z1' = z2, z2' = v - w^2 z1 - 2 zeta_p w z2,
+    u = v + 2 (zeta_z - zeta_p) w z2). With measurement = "hub" and no notch it is closed_loop_matrix."""
+    c = scenario.controller
+    A, B, C = input_output(m, scenario, measurement)
+    n = m.r + 1
+    F = c.lambda_ * (b_hat + c.k_s) * C + (c.lambda_ * J_hat + c.k_s) * np.concatenate([np.zeros(n), C[:n]])
+    if notch is None:
+        return A - np.outer(B, F)
+    w, zz, zp = notch
+    g = 2 * (zz - zp) * w
+    N = 2 * n
+    out = np.zeros((N + 2, N + 2))
+    out[:N, :N] = A - np.outer(B, F)
+    out[:N, N + 1] = B * g
+    out[N, N + 1] = 1.0
+    out[N + 1, :N] = -F
+    out[N + 1, N] = -w * w
+    out[N + 1, N + 1] = -2 * zp * w
+    return out
+
+
+def _show_zero(z: complex) -> str:
+    if abs(z.imag) <= 1e-9 * max(1.0, abs(z)):
+        return f"{z.real:.5g}"
+    return f"{z.real:.4g} {'+' if z.imag > 0 else '-'} {abs(z.imag):.5g}i"
+
+
+def link_zeros(m: LinkModel, scenario: Scenario) -> dict[str, Any]:
+    """The zeros of hub torque -> hub angle and -> tip position (transmission_zeros), those with Re s > 0
+    counted as non-minimum-phase, and whether the hub angle's zeros interlace with the poles on the
+    imaginary axis (0 < |z_1| < omega_1 < |z_2| < omega_2 < ...: the collocated pattern)."""
+    hub, tip = transmission_zeros(m, scenario, "hub"), transmission_zeros(m, scenario, "tip")
+    poles = np.sort(m.omega_model_hub)
+    hz = np.sort(np.abs(hub[hub.imag > 0]))
+    inter = bool(len(hz) == len(poles) and all(hz[i] < poles[i] for i in range(len(poles)))
+                 and all(poles[i] < hz[i + 1] for i in range(len(poles) - 1)))
+    tol = 1e-9
+    return {"poles": [float(w) for w in poles],
+            "hub": [complex(x) for x in hub], "hub_nmp": int(np.sum(hub.real > tol * np.abs(hub))),
+            "hub_interlaced": inter,
+            "tip": [complex(x) for x in tip], "tip_nmp": int(np.sum(tip.real > tol * np.abs(tip)))}
+
+
+def transmission_zeros(m: LinkModel, scenario: Scenario, output: str = "tip") -> np.ndarray:
+    """Zeros of the transfer function hub torque -> hub angle ("hub") or -> tip position L q + w(L) ("tip")
+    of the linearised modal model: the finite generalised eigenvalues of the Rosenbrock pencil
+    [[A, B], [C, 0]] - s [[I, 0], [0, 0]] (2r of them, sorted by |s|, then by the real part)."""
+    from scipy.linalg import eigvals
+
+    A, B, C = input_output(m, scenario, output)
+    n = A.shape[0]
+    P = np.block([[A, B[:, None]], [C[None, :], np.zeros((1, 1))]])
+    Q = np.zeros((n + 1, n + 1))
+    Q[:n, :n] = np.eye(n)
+    z = eigvals(P, Q)
+    z = z[np.isfinite(z) & (np.abs(z) < 1e12)]
+    return np.array(sorted(z, key=lambda x: (round(abs(x), 6), x.real, x.imag)))
+
+
+def zero_dynamics(m: LinkModel, scenario: Scenario, output: str = "tip") -> np.ndarray:
+    """The same zeros computed another way: the motions the output y = c^T [q; eta] = 0 allows. With
+    q = -a^T eta (a = 0 for the hub, phi_i(L) / L for the tip) the modal equations, which the torque does
+    not enter, become (I - M_qe a^T) eta'' + D eta' + K eta = 0: their eigenvalues (companion form)."""
+    r = m.r
+    a = np.zeros(r) if output == "hub" else m.phi_tip / m.length
+    Mz = np.eye(r) - np.outer(m.M_qe, a)
+    K = np.diag(m.omega_clamped**2)
+    D = np.diag(2 * scenario.plant.modal_damping * m.omega_clamped)
+    Mi = np.linalg.inv(Mz)
+    comp = np.block([[np.zeros((r, r)), np.eye(r)], [-Mi @ K, -Mi @ D]])
+    z = np.linalg.eigvals(comp)
+    return np.array(sorted(z, key=lambda x: (round(abs(x), 6), x.real, x.imag)))
 
 
 # --------------------------------------------------------------------------------------------
@@ -287,8 +392,14 @@ def analyze_link(result) -> LinkAnalysis:
                                relative_error=float(m.omega_model_hub[i] / w_exact - 1.0)))
     w1, w_max = float(m.omega_model_hub[0]), float(m.omega_model_hub[-1])
     s = result.summary
-    A0 = closed_loop_matrix(m, sc, sc.initial.J_hat, sc.initial.b_hat)
-    A1 = closed_loop_matrix(m, sc, s.J_hat_final, s.b_hat_final)
+    # The frozen loop as it runs: on the measured angle (link.measurement), through the notch when it is on.
+    notch = None
+    if sc.link.notch != "none":
+        notch = (sc.link.notch_frequency or float(link_model(sc.with_overrides({"plant.modes": sc.link.design_modes or r}),
+                                                             exact_modes=1, points=2).omega_model_hub[0]),
+                 sc.link.notch_zero_damping, sc.link.notch_pole_damping)
+    A0 = frozen_loop_matrix(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement, notch)
+    A1 = frozen_loop_matrix(m, sc, s.J_hat_final, s.b_hat_final, sc.link.measurement, notch)
     e0, e1 = np.linalg.eigvals(A0), np.linalg.eigvals(A1)
     if sc.sampled:  # RK4 integrates the plant alone between samples
         ep = np.linalg.eigvals(plant_matrix(m, sc))
@@ -304,10 +415,14 @@ def analyze_link(result) -> LinkAnalysis:
                         f">= {STEPS_PER_PERIOD} steps per period of omega_max", "ok" if spp >= STEPS_PER_PERIOD else "fail",
                         f"{spp:.4g} steps per period of omega_max = {w_max:.4g} rad/s (mode {r} on the hub)",
                         "" if spp >= STEPS_PER_PERIOD else f"sim.dt <= {2 * math.pi / (STEPS_PER_PERIOD * w_max):.3g} s"))
-    checks.append(Check("integration step inside the RK4 stability region", "sim.dt", dt_max / dt,
-                        "dt <= the largest stable RK4 step", "ok" if dt <= dt_max else "fail",
-                        f"dt = {dt:g} s, largest stable {dt_max:.4g} s ({loop})",
-                        "" if dt <= dt_max else f"sim.dt <= {dt_max:.3g} s"))
+    if dt_max > 0:
+        checks.append(Check("integration step inside the RK4 stability region", "sim.dt", dt_max / dt,
+                            "dt <= the largest stable RK4 step", "ok" if dt <= dt_max else "fail",
+                            f"dt = {dt:g} s, largest stable {dt_max:.4g} s ({loop})",
+                            "" if dt <= dt_max else f"sim.dt <= {dt_max:.3g} s"))
+    else:  # an unstable loop has no stable RK4 step: the stability check below says so
+        checks.append(Check("integration step inside the RK4 stability region", "sim.dt", math.nan,
+                            "dt <= the largest stable RK4 step", "n/a", f"the {loop} is itself unstable"))
     if sc.sampled:
         T = c.sample_period
         n_s = 2 * math.pi / (w1 * T)
@@ -341,7 +456,10 @@ def analyze_link(result) -> LinkAnalysis:
     checks.append(Check("frozen closed loop stable", "controller", max_re, "max Re lambda < 0 at the initial and final estimates",
                         "ok" if stable else "fail",
                         f"max Re lambda {max_re:.4g} 1/s; least damping ratio of a flexible mode {zmin:.3g} "
-                        f"(structural zeta = {p.modal_damping:g})", "" if stable else "lower the gains"))
+                        f"(structural zeta = {p.modal_damping:g}); feedback of the {sc.link.measurement} angle"
+                        + ("" if notch is None else f", notch at {notch[0]:.4g} rad/s"),
+                        "" if stable else ("feed back the hub angle (link.measurement = hub): the tip's transfer function has "
+                                           "non-minimum-phase zeros" if sc.link.measurement == "tip" else "lower the gains")))
     from .analysis import regressor
 
     q_ddot_r, q_dot_r, _ = regressor(result)
@@ -367,7 +485,7 @@ def analyze_link(result) -> LinkAnalysis:
     return LinkAnalysis(scenario=sc.name, first_frequency=w1, modes=tuple(modes), bandwidth=tuple(checks),
                         eigenvalues_initial=tuple(complex(z) for z in e0), eigenvalues_final=tuple(complex(z) for z in e1),
                         least_modal_damping=zmin, dt_max=dt_max, composite=composite_index(result, m),
-                        warnings=tuple(warnings), model=m, result=result)
+                        warnings=tuple(warnings), model=m, result=result, zeros=link_zeros(m, sc))
 
 
 # --------------------------------------------------------------------------------------------

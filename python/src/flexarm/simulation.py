@@ -23,7 +23,7 @@ PROFILE_COLUMNS = tuple(_core.profile_columns())
 
 #: The summary figures only a flexible-link run has.
 LINK_FIGURES = ("first_mode_frequency", "composite_index", "cost_error", "cost_modal", "cost_modal_rate", "cost_effort",
-                "peak_tip_deflection", "omitted_energy_peak", "omitted_energy_mean")
+                "peak_tip_deflection", "omitted_energy_peak", "omitted_energy_mean", "tip_mass_hat_final", "tip_mass_error")
 
 
 @dataclass(frozen=True)
@@ -58,6 +58,8 @@ class Summary:
     peak_tip_deflection: float | None = None  #: max |w(L)| [m]
     omitted_energy_peak: float | None = None  #: max energy of the plant's modes above link.design_modes [J]
     omitted_energy_mean: float | None = None  #: its mean over the samples [J]
+    tip_mass_hat_final: float | None = None  #: link.payload = estimate: the tip-mass estimate at the end [kg]
+    tip_mass_error: float | None = None  #: and its error against plant.tip_mass [kg]
 
     @property
     def ok(self) -> bool:

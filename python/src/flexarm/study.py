@@ -13,7 +13,8 @@ table's own numbers (``st.facts`` holds each number it quotes), not from what th
 - ``excitation``: constant reference, two sines, four sines (``rich_excitation``), four slow sines,
   over a long horizon (Problem 4).
 - ``spillover``: the flexible link (the Quanser loop unless the base is a link) designed on one mode,
-  simulated on five; a step and a smooth command, unshaped, ZV- and ZVD-shaped (Problem 5).
+  simulated on five; a step and a smooth command, unshaped, ZV- and ZVD-shaped, notched on the hub
+  torque or low-passed, and the hub held under encoder noise with and without the notch (Problem 5).
 
 Command line: ``python -m flexarm.study NAME [--out DIR] [--t-final S] [--set KEY=VALUE ...]``.
 """
@@ -341,7 +342,8 @@ def _bias_clause(rows: list, b_l: float, T: str) -> str:
 
 
 # --------------------------------------------------------------------------------------------
-# spillover (Problem 5): a design on few modes, a plant with more, a fast and a smooth command, shaped or not
+# spillover (Problem 5): a design on few modes, a plant with more, a fast and a smooth command, shaped, notched or
+# low-passed, and noise fed back
 # --------------------------------------------------------------------------------------------
 
 #: The Quanser Rotary Flexible Link's loop (spec/scenarios/core/quanser_flexible_link.toml; the plant's
@@ -356,7 +358,24 @@ LINK_BASE = {"plant.kind": "flexible_link", "controller.lambda": 6.0, "controlle
 COMMANDS = {"step": {"reference.amplitudes": [], "reference.frequencies": [], "reference.phases": [],
                      "reference.offset": 0.3},
             "smooth": {}}
+#: the hub held at its initial angle under sampled control (2 kHz) with noisy encoders (1 mrad) and
+#: filtered-difference velocities: the torque's content at the mode comes from the feedback of the noise.
+NOISE = {"reference.amplitudes": [], "reference.frequencies": [], "reference.phases": [], "reference.offset": 0.0,
+         "controller.sample_period": 5e-4, "sensing.link_noise": 1e-3, "sensing.motor_noise": 1e-3,
+         "sensing.velocity": "filtered_difference"}
 SPILLOVER_SETTLE = 1.5  #: residual vibration is measured over t >= this [s]
+#: the low-pass prefilter: 2nd-order Butterworth at omega_1 / 5 (the analysis' rule for a command below the mode)
+LOWPASS_ORDER, LOWPASS_RATIO = 2, 5.0
+
+
+def _shaping(name: str, w1: float) -> dict:
+    """The [link] keys of a command shaping: none, zv, zvd (on the design model's first mode), notch (on
+    the hub torque command at that mode, zeta_z = 0, zeta_p = 0.5) or lowpass."""
+    if name in ("none", "zv", "zvd"):
+        return {"link.shaper": name}
+    if name == "notch":
+        return {"link.notch": "command"}
+    return {"link.prefilter_order": LOWPASS_ORDER, "link.prefilter_cutoff": w1 / LOWPASS_RATIO}
 
 
 def _spillover(base: Scenario, design_modes: int = 1, plant_modes: int = 5, t_final: float = 3.0, **_) -> Study:
@@ -365,10 +384,13 @@ def _spillover(base: Scenario, design_modes: int = 1, plant_modes: int = 5, t_fi
     from .link import link_model
 
     common = {"plant.modes": plant_modes, "link.design_modes": design_modes, "sim.dt": 2.5e-4, "sim.t_final": float(t_final)}
+    w1 = link_model(base.with_overrides({"plant.modes": design_modes}), exact_modes=1, points=2).omega_model_hub[0]
     rows, series = [], {}
-    cases = [(c, sh, plant_modes) for c in COMMANDS for sh in ("none", "zv", "zvd")] + [("step", "none", design_modes)]
+    commands = {**COMMANDS, "noise": NOISE}
+    cases = ([(c, sh, plant_modes) for c in COMMANDS for sh in ("none", "zv", "zvd", "notch", "lowpass")]
+             + [("noise", sh, plant_modes) for sh in ("none", "notch")] + [("step", "none", design_modes)])
     for command, shaper, modes in cases:
-        over = {**common, **COMMANDS[command], "link.shaper": shaper, "plant.modes": modes,
+        over = {**common, **commands[command], **_shaping(shaper, w1), "plant.modes": modes,
                 "link.design_modes": min(design_modes, modes)}
         sc = base.with_overrides(over)
         r = simulate(sc)
@@ -405,7 +427,41 @@ def _spillover(base: Scenario, design_modes: int = 1, plant_modes: int = 5, t_fi
         "residual_cut_zvd": step["residual_mode1_energy"] / zvd["residual_mode1_energy"],
         "tip_truncated": trunc["peak_tip_deflection"], "tip_full": step["peak_tip_deflection"],
     }
+    notch, low = by[("step", "notch", P)], by[("step", "lowpass", P)]
+    noise, noise_notch = by[("noise", "none", P)], by[("noise", "notch", P)]
+    smooth_low, smooth_notch = by[("smooth", "lowpass", P)], by[("smooth", "notch", P)]
+    facts.update({
+        "lowpass_cutoff": w1 / LOWPASS_RATIO,
+        "tip_notch": notch["peak_tip_deflection"], "tip_lowpass": low["peak_tip_deflection"],
+        "residual_step": step["residual_mode1_energy"], "residual_notch": notch["residual_mode1_energy"],
+        "residual_rise_notch": notch["residual_mode1_energy"] / step["residual_mode1_energy"],
+        "rms_cost_notch": notch["rms_error"] / step["rms_error"] - 1.0,
+        "rms_cost_lowpass": low["rms_error"] / step["rms_error"] - 1.0,
+        "Jc_change_step_notch": notch["composite_index"] / step["composite_index"] - 1.0,
+        "Jc_change_step_lowpass": low["composite_index"] / step["composite_index"] - 1.0,
+        "Jc_change_smooth_lowpass": smooth_low["composite_index"] / smooth["composite_index"] - 1.0,
+        "Jc_change_smooth_notch": smooth_notch["composite_index"] / smooth["composite_index"] - 1.0,
+        "vibration_cut_lowpass": step["vibration_cost"] / low["vibration_cost"],
+        "noise_vibration_cut_notch": noise["vibration_cost"] / noise_notch["vibration_cost"],
+        "noise_tip": noise["peak_tip_deflection"], "noise_tip_notch": noise_notch["peak_tip_deflection"],
+    })
     f = facts
+    on_step = {k: by[("step", k, P)] for k in ("zv", "zvd", "notch", "lowpass")}
+    least_tip = min(on_step, key=lambda k: on_step[k]["peak_tip_deflection"])
+    least_Jc = min(["none", *on_step], key=lambda k: by[("step", k, P)]["composite_index"])
+    facts["least_tip_step"], facts["least_Jc_step"] = least_tip, least_Jc
+    # Why the notch leaves more vibration: the frozen loop (initial estimates) with and without it; the least
+    # damping ratio of its poles below 2 omega_1 (the first mode's, and what the notch adds there).
+    from .link import frozen_loop_matrix
+    sc5 = base.with_overrides({**common, "plant.modes": P})
+    m5 = link_model(sc5, exact_modes=1, points=2)
+    for key, nt in (("damping_mode1_loop", None), ("damping_mode1_notch", (w1, sc5.link.notch_zero_damping,
+                                                                               sc5.link.notch_pole_damping))):
+        e = np.linalg.eigvals(frozen_loop_matrix(m5, sc5, sc5.initial.J_hat, sc5.initial.b_hat, notch=nt))
+        facts[key] = float(min(-z.real / abs(z) for z in e if z.imag > 1e-9 and abs(z) < 2 * w1))
+
+    def change(x, what):  # a relative change in words
+        return f"{'raises' if x > 0 else 'lowers'} {what} {abs(100 * x):.0f}%"
     finding = (f"Design on {design_modes} mode(s), plant on {P}: the step puts {f['omitted_peak_step']:.3g} J at peak into "
                f"the omitted modes ({100 * f['omitted_share_step']:.2g}% of the peak modal energy), "
                f"{f['omitted_ratio_step_smooth']:.3g} times what the smooth reference puts there "
@@ -419,12 +475,28 @@ def _spillover(base: Scenario, design_modes: int = 1, plant_modes: int = 5, t_fi
                f"smooth reference ZVD raises J_c {100 * f['Jc_change_smooth_zvd']:+.0f}%: shaping pays for the vibration "
                f"only when the command reaches the modes and the weights value vibration over tracking. The residual "
                f"vibration after {SPILLOVER_SETTLE:g} s falls only {f['residual_cut_zvd']:.3g}x (ZVD): the shaper is tuned "
-               f"on the open-loop mode, and the loop moves it.")
+               f"on the open-loop mode, and the loop moves it. "
+               f"The notch on the hub torque at that mode lowers the step's peak tip deflection to "
+               f"{1e3 * f['tip_notch']:.3g} mm, and the residual vibration of mode 1 "
+               f"{'rises' if f['residual_rise_notch'] > 1 else 'falls'} {max(f['residual_rise_notch'], 1 / f['residual_rise_notch']):.3g}x: "
+               f"on the command it also notches the collocated loop's own damping of the mode: the frozen loop's least "
+               f"damping ratio below 2 omega_1 falls from {f['damping_mode1_loop']:.3g} to {f['damping_mode1_notch']:.3g}. "
+               f"With unit weights the notch {change(f['Jc_change_step_notch'], 'J_c')} on the step and "
+               f"{change(f['Jc_change_smooth_notch'], 'it')} on the smooth reference. Where it pays is against what feedback puts at the mode: with the hub held under noisy "
+               f"encoders it cuts the vibration part of J_c {f['noise_vibration_cut_notch']:.3g}x and the peak tip deflection "
+               f"from {1e3 * f['noise_tip']:.3g} to {1e3 * f['noise_tip_notch']:.3g} mm. The low-pass prefilter "
+               f"(order {LOWPASS_ORDER}, {f['lowpass_cutoff']:.3g} rad/s) lowers the step's peak tip deflection to "
+               f"{1e3 * f['tip_lowpass']:.3g} mm and the vibration part of J_c {f['vibration_cut_lowpass']:.3g}x, but "
+               f"{change(f['rms_cost_lowpass'], 'the RMS error')} "
+               f"and J_c {100 * f['Jc_change_step_lowpass']:+.0f}% (on the smooth reference {100 * f['Jc_change_smooth_lowpass']:+.0f}%). "
+               f"Of the four, {least_tip} gives the step the least peak tip deflection, and "
+               f"{'no shaping' if least_Jc == 'none' else least_Jc} the least J_c with unit weights.")
     cols = ("command", "shaper", "plant_modes", "status", "rms_error", "composite_index", "vibration_cost",
             "peak_tip_deflection",
             "residual_mode1_energy", "omitted_energy_peak", "omitted_energy_mean", "peak_modal_energy")
-    return Study("spillover", f"Problem 5: design on {design_modes} mode(s), plant on {P}; step vs smooth command, "
-                              "ZV/ZVD shaping", cols, rows, finding, facts, {"tip": series})
+    return Study("spillover", f"Problem 5: design on {design_modes} mode(s), plant on {P}; step, smooth and noise-driven "
+                              "runs, ZV/ZVD shaping, a notch on the hub torque, a low-pass prefilter", cols, rows, finding, facts,
+                 {"tip": series})
 
 
 STUDIES: dict[str, Callable[..., Study]] = {

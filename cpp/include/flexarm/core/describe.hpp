@@ -301,6 +301,28 @@ void describe(S& sc, Visitor&& v) {
             "Undamped frequency of the mode the shaper cancels; 0 = the design model's first frequency on its hub."}, sc.link.shaper_frequency);
     v(Field{"link", "shaper_damping", Kind::number, Rule::nonnegative, "1", true, "",
             "Damping ratio the shaper assumes for that mode (< 1)."}, sc.link.shaper_damping);
+    v(Field{"link", "notch", Kind::choice, Rule::any, "", true, "none|command",
+            "Notch filter on the hub torque command (after the controller, its hold and delay, before the saturation): none or command. On the command it keeps every source of torque (reference, feedback of noise) from driving the mode at notch_frequency; it also removes the collocated loop's own damping of that mode (docs/flexible_link.md)."}, sc.link.notch);
+    v(Field{"link", "notch_frequency", Kind::number, Rule::nonnegative, "rad/s", true, "",
+            "Centre of the notch; 0 = the design model's first frequency on its hub."}, sc.link.notch_frequency);
+    v(Field{"link", "notch_zero_damping", Kind::number, Rule::nonnegative, "1", true, "",
+            "zeta_z of N(s) = (s^2 + 2 zeta_z w s + w^2) / (s^2 + 2 zeta_p w s + w^2): the gain at w is zeta_z / zeta_p (0 = full notch); < notch_pole_damping."}, sc.link.notch_zero_damping);
+    v(Field{"link", "notch_pole_damping", Kind::number, Rule::positive, "1", true, "",
+            "zeta_p of the notch, its width: a full notch (zeta_z = 0) is -3 dB at w (sqrt(1 + zeta_p^2) +- zeta_p), a band 2 zeta_p w wide."}, sc.link.notch_pole_damping);
+    v(Field{"link", "prefilter_order", Kind::integer, Rule::nonnegative, "1", true, "",
+            "Order of a Butterworth low-pass on the reference (after the shaper), 1 to 4; 0 = none. The controller tracks the filtered reference and its derivatives, the filter starting at rest at the hub's initial angle."}, sc.link.prefilter_order);
+    v(Field{"link", "prefilter_cutoff", Kind::number, Rule::nonnegative, "rad/s", true, "",
+            "The prefilter's -3 dB frequency (> 0 when prefilter_order > 0)."}, sc.link.prefilter_cutoff);
+    v(Field{"link", "measurement", Kind::choice, Rule::any, "", true, "hub|tip",
+            "The angle the controller measures and feeds back (sensing.link_* act on it): hub = q, the collocated hub encoder; tip = q + w(L)/L, the tip's angle seen from the hub (non-collocated: the tip transfer function has non-minimum-phase zeros, and the hub law's gains can destabilise the loop; flexarm analyze shows both)."}, sc.link.measurement);
+    v(Field{"link", "payload", Kind::choice, Rule::any, "", true, "off|estimate",
+            "estimate: the unknown tip mass is estimated on line, J_hat = J_0 + L^2 m_hat (J_0 = J_h + rho A L^3/3 + J_t known) with m_hat' = -gamma_m L^2 q_r'' s projected onto payload_bounds (adaptation.gamma_J, J_bounds and initial.J_hat are then unused); off: J_hat is estimated as a whole."}, sc.link.payload);
+    v(Field{"link", "gamma_m", Kind::number, Rule::nonnegative, "kg·s²/(m²·rad²)", true, "",
+            "Gain of the tip-mass law m_hat' = -gamma_m L^2 q_r'' s (the J_hat law with gamma_J = gamma_m L^4)."}, sc.link.gamma_m);
+    v(Field{"link", "payload_bounds", Kind::bounds, Rule::nonnegative, "kg", true, "",
+            "[min, max] projection interval of m_hat; 0 <= min <= max; the true tip mass should lie in it."}, Bounds<D>{sc.link.payload_min, sc.link.payload_max});
+    v(Field{"link", "payload_initial", Kind::number, Rule::nonnegative, "kg", true, "",
+            "m_hat(0), in payload_bounds."}, sc.link.payload_initial);
 }
 
 }  // namespace flexarm

@@ -168,6 +168,19 @@ struct LinkControlParameters {
     std::string shaper{"none"};    ///< input shaper on the reference: none, zv, zvd
     double shaper_frequency{0.0};  ///< [rad/s] the mode the shaper cancels; 0 = the design model's first mode on its hub
     double shaper_damping{0.0};    ///< damping ratio the shaper assumes
+    // Filters (sim/link_filters.hpp), continuous-time, integrated by RK4 with the plant.
+    std::string notch{"none"};           ///< notch on the hub torque command: none, command
+    double notch_frequency{0.0};         ///< [rad/s] the notch's centre; 0 = the design model's first mode on its hub
+    double notch_zero_damping{0.0};      ///< zeta_z of (s^2 + 2 zeta_z w s + w^2) / (s^2 + 2 zeta_p w s + w^2); gain at w = zeta_z / zeta_p
+    double notch_pole_damping{0.5};      ///< zeta_p (> zeta_z), the notch's width
+    long long prefilter_order{0};        ///< Butterworth low-pass on the reference: order 1 to 4; 0 = none
+    double prefilter_cutoff{0.0};        ///< [rad/s] its -3 dB frequency (> 0 when prefilter_order > 0)
+    std::string measurement{"hub"};      ///< the angle the controller feeds back: hub (q, collocated) or tip (q + w(L)/L)
+    // Adaptive payload (docs/flexible_link.md): J_hat = J_0 + L^2 m_hat, m_hat' = Proj(-gamma_m L^2 q_r'' s).
+    std::string payload{"off"};          ///< off: J_hat estimated as a whole (adaptation.*); estimate: the tip mass m_hat
+    double gamma_m{1.0};                 ///< [kg·s²/(m²·rad²)] gain of the m_hat law
+    double payload_min{0.0}, payload_max{0.5};  ///< [kg] projection interval of m_hat
+    double payload_initial{0.0};         ///< [kg] m_hat(0)
 };
 
 constexpr long long kMaxSteps = 50000000;     ///< N <= this

@@ -5,8 +5,9 @@
 //   u = J_hat q_ddot_r + b_hat q_dot_r - k_s s,   a_hat' = Proj(-Gamma Y s - sigma Gamma (a_hat - a_0))
 // The drive is rigid, so the motor loop of the two-loop law has no spring to act through: the hub
 // torque is the outer loop's desired torque, and (J_hat, b_hat) estimate the link's rigid-body inertia
-// and the hub friction. The sensors see the hub: q, q' (link_counts, link_noise; motor = hub).
-// Continuous control integrates [x, J_hat, b_hat]; sampled control holds u over each period.
+// and the hub friction. The sensors see the hub, q, q' (link_counts, link_noise; motor = hub), or with
+// link.measurement = tip the tip's angle from the hub, q + w(L)/L (non-collocated feedback).
+// Continuous control integrates [x, J_hat, b_hat, filter states]; sampled control holds u over each period.
 #pragma once
 
 #include <algorithm>
@@ -25,6 +26,7 @@
 #include "../plant/flexible_link.hpp"
 #include "../reference.hpp"
 #include "../sensing/sensor.hpp"
+#include "link_filters.hpp"
 #include "simulate.hpp"
 
 namespace flexarm {
@@ -55,9 +57,28 @@ inline void validate_flexible_link(const Scenario& sc, const FlexibleLink* model
                                                        std::to_string(sc.link.design_modes) + ")");
     if (sc.link.shaper_damping >= 1.0)
         throw ValidationError("link.shaper_damping", "must be < 1: the shaper cancels an oscillatory mode (got " + detail::show(sc.link.shaper_damping) + ")");
+    if (sc.link.notch != "none" && sc.link.notch_zero_damping >= sc.link.notch_pole_damping)
+        throw ValidationError("link.notch_zero_damping", "must be < link.notch_pole_damping = " + detail::show(sc.link.notch_pole_damping) +
+                                                             ": the filter is a notch, not a peak (got " + detail::show(sc.link.notch_zero_damping) + ")");
+    if (sc.link.payload == "estimate")
+        detail::inside("link.payload_initial", sc.link.payload_initial, sc.link.payload_min, sc.link.payload_max, "link.payload_bounds");
+    if (sc.link.prefilter_order > 4)
+        throw ValidationError("link.prefilter_order", "must be 0 (none) to 4 (got " + std::to_string(sc.link.prefilter_order) + ")");
+    if (sc.link.prefilter_order > 0 && !(sc.link.prefilter_cutoff > 0.0))
+        throw ValidationError("link.prefilter_cutoff", "must be > 0 when link.prefilter_order > 0 (got " + detail::show(sc.link.prefilter_cutoff) + ")");
     const FlexibleLink own = model ? *model : FlexibleLink(sc.plant);
     const double w = highest_link_frequency(own);
     const double h = 2.0 * 3.14159265358979323846 / (20.0 * w);
+    // The filters are integrated at dt with the plant: their own frequencies obey the plant's rule.
+    const double two_pi = 2.0 * 3.14159265358979323846;
+    if (sc.link.notch != "none" && sc.link.notch_frequency > 0.0 && sc.sim.dt > two_pi / (20.0 * sc.link.notch_frequency))
+        throw ValidationError("link.notch_frequency", "must be resolved by sim.dt: dt <= 2*pi/(20*notch_frequency), so at most " +
+                                                          detail::show(two_pi / (20.0 * sc.sim.dt)) + " rad/s for dt = " + detail::show(sc.sim.dt) +
+                                                          " s (got " + detail::show(sc.link.notch_frequency) + ")");
+    if (sc.link.prefilter_order > 0 && sc.sim.dt > two_pi / (20.0 * sc.link.prefilter_cutoff))
+        throw ValidationError("link.prefilter_cutoff", "must be resolved by sim.dt: dt <= 2*pi/(20*prefilter_cutoff), so at most " +
+                                                           detail::show(two_pi / (20.0 * sc.sim.dt)) + " rad/s for dt = " + detail::show(sc.sim.dt) +
+                                                           " s (got " + detail::show(sc.link.prefilter_cutoff) + ")");
     if (sc.sim.dt > h)
         throw ValidationError("sim.dt", "must resolve the highest simulated mode of the link: dt <= 2*pi/(20*omega_max) = " + detail::show(h) +
                                             " s for omega_max = " + detail::show(w) + " rad/s (got " + detail::show(sc.sim.dt) + ")");
@@ -115,6 +136,12 @@ struct LinkLoop {
     int design_modes;      ///< modes of the design model; the plant's modes above are the omitted ones
     double design_frequency;  ///< the design model's first frequency on its hub [rad/s]
     InputShaper shaper;
+    NotchFilter notch;     ///< on the hub torque command (inactive: link.notch = none)
+    Prefilter prefilter;   ///< low-pass on the (shaped) reference (inactive: order 0)
+    int filter_states;     ///< 2 (notch) + prefilter order, integrated after the plant's state (and the estimates)
+    bool tip_feedback;     ///< link.measurement = tip: the controller measures q + w(L)/L
+    bool payload;          ///< link.payload = estimate: J_hat = J_0 + L^2 m_hat
+    double J_0, L2;        ///< the known rigid-body inertia without the tip mass [kg·m²], L^2 [m²]
     Limits limits;
     double dt;
     long long steps, record_every, steps_per_sample, delay;
@@ -122,22 +149,69 @@ struct LinkLoop {
     Eigen::VectorXd initial;  ///< [x (2 (r + 1)), J_hat, b_hat]
 
     explicit LinkLoop(const Scenario& sc)
-        : plant(sc.plant), controller(sc.controller, sc.adaptation, sc.plant), actuator(sc.actuator), sensor(sc.sensing),
+        : plant(sc.plant), controller(sc.controller, link_adaptation(sc), sc.plant), actuator(sc.actuator), sensor(sc.sensing),
           disturbance(sc.disturbance), disturbed(!is_zero(sc.disturbance.link) || !is_zero(sc.disturbance.motor)),
           reference(sc.reference), weights(sc.link),
           design_modes(sc.link.design_modes > 0 ? static_cast<int>(sc.link.design_modes) : static_cast<int>(sc.plant.modes)),
           design_frequency(first_link_frequency(design_model(sc))),
           shaper(sc.link.shaper, sc.link.shaper_frequency > 0.0 ? sc.link.shaper_frequency : design_frequency, sc.link.shaper_damping),
+          notch(make_notch(sc, design_frequency)), prefilter(static_cast<int>(sc.link.prefilter_order), sc.link.prefilter_cutoff),
+          filter_states((notch.active() ? 2 : 0) + prefilter.n), tip_feedback(sc.link.measurement == "tip"),
+          payload(sc.link.payload == "estimate"), J_0(known_inertia(sc.plant)), L2(sc.plant.beam_length * sc.plant.beam_length),
           limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every),
           steps_per_sample(sc.steps_per_sample()), delay(sc.controller.delay_samples),
           sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt) {
         const int nx = plant.nx();
-        initial = Eigen::VectorXd::Zero(nx + 2);
+        initial = Eigen::VectorXd::Zero(nx + 2 + filter_states);
         initial[0] = sc.initial.state[0];
         initial[plant.r + 1] = sc.initial.state[1];
-        initial[nx] = sc.initial.J_hat;
+        initial[nx] = payload ? J_0 + L2 * sc.link.payload_initial : sc.initial.J_hat;
         initial[nx + 1] = sc.initial.b_hat;
+        // The notch starts at rest with no torque; the prefilter at rest at the hub's initial angle.
+        if (prefilter.active()) initial[nx + 2 + notch_states()] = sc.initial.state[0];
     }
+    /// J_0 = J_h + rho A L^3 / 3 + J_t: the rigid-body inertia M_qq without the tip mass's m_t L^2.
+    static double known_inertia(const PlantParameters& p) {
+        return p.hub_inertia + p.beam_mass * p.beam_length * p.beam_length / 3.0 + p.tip_inertia;
+    }
+    /// The adaptation the controller runs. With link.payload = estimate, the tip-mass law
+    /// m_hat' = Proj_[m_min, m_max](-gamma_m L^2 q_r'' s) in the coordinates J_hat = J_0 + L^2 m_hat: the J_hat law
+    /// with gamma_J = gamma_m L^4, J_bounds = J_0 + L^2 [m_min, m_max] and a_0 = J_0 + L^2 m_hat(0) (exactly the same m_hat).
+    static AdaptationParameters link_adaptation(const Scenario& sc) {
+        AdaptationParameters a = sc.adaptation;
+        if (sc.link.payload != "estimate") return a;
+        const double J0 = known_inertia(sc.plant), L2 = sc.plant.beam_length * sc.plant.beam_length;
+        a.gamma_J = sc.link.gamma_m * L2 * L2;
+        a.J_min = J0 + L2 * sc.link.payload_min;
+        a.J_max = J0 + L2 * sc.link.payload_max;
+        a.J_nominal = J0 + L2 * sc.link.payload_initial;
+        return a;
+    }
+    /// m_hat of an estimate J_hat [kg].
+    double tip_mass_of(double J_hat) const { return (J_hat - J_0) / L2; }
+    static NotchFilter make_notch(const Scenario& sc, double design_frequency) {
+        NotchFilter f;
+        if (sc.link.notch == "none") return f;
+        f.w = sc.link.notch_frequency > 0.0 ? sc.link.notch_frequency : design_frequency;
+        f.zeta_z = sc.link.notch_zero_damping;
+        f.zeta_p = sc.link.notch_pole_damping;
+        return f;
+    }
+    int notch_states() const { return notch.active() ? 2 : 0; }
+    /// What the sensors see, as the joint's (q, q', theta, theta') (motor = the same angle): the hub angle, or
+    /// with link.measurement = tip the tip's angle from the hub, q + w(L)/L, and its rate.
+    template <typename X>
+    FlexibleJoint1::State sensed(const X& x) const {
+        const int n = plant.r + 1;
+        double y = x[0], yd = x[n];
+        if (tip_feedback)
+            for (int i = 0; i < plant.r; ++i) {
+                const double a = plant.modal.phi_tip[i] / plant.geometry.length;
+                y += a * x[1 + i], yd += a * x[n + 1 + i];
+            }
+        return (FlexibleJoint1::State() << y, yd, y, yd).finished();
+    }
+    bool filtered() const { return filter_states > 0; }
     bool sampled() const { return steps_per_sample > 0; }
     bool omits() const { return design_modes < plant.r; }
     /// The link as the design sees it: the plant on link.design_modes modes.
@@ -146,8 +220,15 @@ struct LinkLoop {
         if (sc.link.design_modes > 0 && sc.link.design_modes < p.modes) p.modes = sc.link.design_modes;
         return FlexibleLink(p);
     }
-    /// What the controller tracks at t: the reference, shaped when link.shaper is on.
+    /// What the controller tracks at t: the reference, shaped when link.shaper is on (before the prefilter).
     ReferenceSample command(double t) const { return shaper(reference, t, initial[0]); }
+    /// The command after the prefilter, for prefilter state p (the shaped command when it is off).
+    ReferenceSample filtered_command(const ReferenceSample& r, const double* p) const {
+        if (!prefilter.active()) return r;
+        double y[3];
+        prefilter.outputs(p, r.q, r.q_dot, y);
+        return ReferenceSample{y[0], y[1], y[2]};
+    }
     /// Disturbance torque on the hub at t: d_link + d_motor (both act on the one hub equation) [N·m].
     double hub_disturbance(double t) const {
         return disturbed ? flexarm::disturbance(disturbance.link, t) + flexarm::disturbance(disturbance.motor, t) : 0.0;
@@ -162,7 +243,7 @@ struct LinkLoopSignals {
     PlantSignals plant;
     ControllerSignals controller;
     std::size_t applied_torque{kNoSlot}, saturated{kNoSlot}, q_measured{kNoSlot}, q_dot_measured{kNoSlot}, d_hub{kNoSlot};
-    std::size_t q_command{kNoSlot}, omitted_energy{kNoSlot};
+    std::size_t q_command{kNoSlot}, omitted_energy{kNoSlot}, tip_mass_hat{kNoSlot};
     LinkSignals link;
 
     explicit LinkLoopSignals(const LinkLoop& L)
@@ -182,15 +263,16 @@ struct LinkLoopSignals {
 
 private:
     SignalLayout& add_options(const LinkLoop& L) {
-        if (L.actuator.limited() || L.delay > 0) applied_torque = layout.add("applied_torque", "N·m");
+        if (L.actuator.limited() || L.delay > 0 || L.notch.active()) applied_torque = layout.add("applied_torque", "N·m");
         if (L.actuator.limited()) saturated = layout.add("saturated", "1");
         if (!L.sensor.exact) {
             q_measured = layout.add("q_measured", "rad");
             q_dot_measured = layout.add("q_dot_measured", "rad/s");
         }
         if (L.disturbed) d_hub = layout.add("d_hub", "N·m");
-        if (L.shaper.active()) q_command = layout.add("q_command", "rad");
+        if (L.shaper.active() || L.prefilter.active()) q_command = layout.add("q_command", "rad");
         if (L.omits()) omitted_energy = layout.add("omitted_energy", "J");
+        if (L.payload) tip_mass_hat = layout.add("tip_mass_hat", "kg");
         return layout;
     }
 };
@@ -279,7 +361,7 @@ inline void finish_link_summary(Summary& sm, const Recorder& rec, const LinkSumm
 /// Continuous control: controller in every RK4 stage, estimates integrated with the plant.
 inline Result simulate_link_continuous(const LinkLoop& L) {
     using X = Eigen::VectorXd;
-    const int nx = L.plant.nx(), n = L.plant.r + 1;
+    const int nx = L.plant.nx();
     const long long N = L.steps;
     const LinkLoopSignals S(L);
     Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
@@ -287,24 +369,29 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
     std::vector<double> sig(S.layout.size(), 0.0);
     const auto rules = active_stop_rules(L.limits);
     Rk4Data<X> w;
-    for (X* v : {&w.k1, &w.k2, &w.k3, &w.k4, &w.stage}) v->setZero(nx + 2);
+    for (X* v : {&w.k1, &w.k2, &w.k3, &w.k4, &w.stage}) v->setZero(nx + 2 + L.filter_states);
     X x = L.initial, next = L.initial;
     Result res;
     Summary& sm = res.summary;
     sm.stop_time = static_cast<double>(N) * L.dt;
     long long last = N;
+    const int zf = nx + 2, pf = zf + L.notch_states();  // the notch's and the prefilter's states
     auto eval = [&](double t, const X& xs, X& xd, double* out) {
-        const ReferenceSample r = L.command(t), rd = L.shaper.active() ? reference(L.reference, t) : r;
-        const Measurement m = measure_continuous(L.sensor, (FlexibleJoint1::State() << xs[0], xs[n], xs[0], xs[n]).finished());
-        const TwoLoopAdaptive::State a_hat = xs.template tail<2>();
+        const ReferenceSample r0 = L.command(t), r = L.filtered_command(r0, xs.data() + pf);
+        const ReferenceSample rd = L.shaper.active() || L.prefilter.active() ? reference(L.reference, t) : r;
+        const Measurement m = measure_continuous(L.sensor, L.sensed(xs));
+        const TwoLoopAdaptive::State a_hat = xs.template segment<2>(nx);
         ControlOutput c;
         detail::link_control(L, r, m, a_hat, c);
-        const double u = apply_actuator(L.actuator, c.motor_torque);
-        const bool sat = saturates(L.actuator, c.motor_torque);
+        const double u_cmd = L.notch.output(xs.data() + zf, c.motor_torque);  // = motor_torque without a notch
+        const double u = apply_actuator(L.actuator, u_cmd);
+        const bool sat = saturates(L.actuator, u_cmd);
         if (sat && L.controller.freeze_on_saturation) c.rate.setZero();
         const double d = L.hub_disturbance(t);
         link_derivative(L.plant, xs, u + d, xd);
-        xd.template tail<2>() = c.rate;
+        xd.template segment<2>(nx) = c.rate;
+        if (L.notch.active()) L.notch.derivative(xs.data() + zf, c.motor_torque, xd.data() + zf);
+        if (L.prefilter.active()) L.prefilter.derivative(xs.data() + pf, r0.q, xd.data() + pf);
         if (out) {
             out[S.t] = t;
             out[S.q_ref] = rd.q;
@@ -312,6 +399,7 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
             S.put(S.q_command, r.q, out);
             S.write_plant(L, xs, out);
             S.controller.write(a_hat, c, out);
+            S.put(S.tip_mass_hat, L.tip_mass_of(a_hat[0]), out);
             S.put(S.applied_torque, u, out);
             S.put(S.saturated, sat ? 1.0 : 0.0, out);
             S.put(S.q_measured, m.q, out);
@@ -322,7 +410,7 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
     for (long long k = 0; k < N; ++k) {
         const double t = static_cast<double>(k) * L.dt;
         rk4_step([&](int stage, double ts, const X& xs, X& xd) { eval(ts, xs, xd, stage == 0 ? sig.data() : nullptr); }, t, x, L.dt, w, next);
-        auto a_hat = next.tail<2>();
+        auto a_hat = next.segment<2>(nx);
         clamp_into(L.controller.box, a_hat);
         rec.record(static_cast<std::size_t>(k), sig.data());
         const char* reason = nullptr;
@@ -344,11 +432,11 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
     return res;
 }
 
-/// Sampled control: the controller runs every sample_period on the measured hub, its command is held
+/// Sampled control: the controller runs every sample_period on the measured angle, its command is held
 /// (zero-order hold), delayed by whole samples and saturated; the plant integrates at dt between.
 inline Result simulate_link_sampled(const LinkLoop& L) {
     using X = Eigen::VectorXd;
-    const int nx = L.plant.nx(), n = L.plant.r + 1;
+    const int nx = L.plant.nx();
     const long long N = L.steps, m = L.steps_per_sample;
     const LinkLoopSignals S(L);
     Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
@@ -359,33 +447,47 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
     std::vector<double> queue(static_cast<std::size_t>(L.delay + 1), 0.0);
     std::size_t head = 0;
     Rk4Data<X> w;
-    for (X* v : {&w.k1, &w.k2, &w.k3, &w.k4, &w.stage}) v->setZero(nx);
-    X x = L.initial.head(nx), next = x;
-    TwoLoopAdaptive::State a_hat = L.initial.tail<2>();
+    const int fs = L.filter_states, zf = nx, pf = nx + L.notch_states();  // filter states follow the plant's
+    for (X* v : {&w.k1, &w.k2, &w.k3, &w.k4, &w.stage}) v->setZero(nx + fs);
+    X x(nx + fs);
+    x.head(nx) = L.initial.head(nx);
+    x.tail(fs) = L.initial.tail(fs);
+    X next = x;
+    TwoLoopAdaptive::State a_hat = L.initial.segment<2>(nx);
     Result res;
     Summary& sm = res.summary;
     sm.stop_time = static_cast<double>(N) * L.dt;
     long long last = N;
-    double applied = 0.0;
+    double applied = 0.0, held = 0.0;  // held: the delayed command the notch filters between samples
     for (long long k = 0; k <= N; ++k) {
         const double t = static_cast<double>(k) * L.dt;
-        const ReferenceSample r = L.command(t), rd = L.shaper.active() ? reference(L.reference, t) : r;
+        const ReferenceSample r = L.filtered_command(L.command(t), x.data() + pf);
+        const ReferenceSample rd = L.shaper.active() || L.prefilter.active() ? reference(L.reference, t) : r;
         if (k % m == 0) {  // a controller sample
             const Measurement meas =
-                measure_sampled(L.sensor, sensor_data, (FlexibleJoint1::State() << x[0], x[n], x[0], x[n]).finished(), L.sample_period);
+                measure_sampled(L.sensor, sensor_data, L.sensed(x), L.sample_period);
             ControlOutput c;
             detail::link_control(L, r, meas, a_hat, c);
             S.controller.write(a_hat, c, sig.data());
+            S.put(S.tip_mass_hat, L.tip_mass_of(a_hat[0]), sig.data());
             const bool frozen = L.controller.freeze_on_saturation && saturates(L.actuator, c.motor_torque);
             if (!frozen) sampled_update(L.controller, a_hat, c.rate, L.sample_period);
             queue[head] = c.motor_torque;
             head = (head + 1) % queue.size();
             const double u_delayed = queue[head];
-            applied = apply_actuator(L.actuator, u_delayed);
-            S.put(S.applied_torque, applied, sig.data());
-            S.put(S.saturated, saturates(L.actuator, u_delayed) ? 1.0 : 0.0, sig.data());
+            held = u_delayed;
+            if (!L.notch.active()) {
+                applied = apply_actuator(L.actuator, u_delayed);
+                S.put(S.applied_torque, applied, sig.data());
+                S.put(S.saturated, saturates(L.actuator, u_delayed) ? 1.0 : 0.0, sig.data());
+            }
             S.put(S.q_measured, meas.q, sig.data());
             S.put(S.q_dot_measured, meas.q_dot, sig.data());
+        }
+        if (L.notch.active()) {  // the notch filters the held command continuously: the hub torque moves within a sample
+            const double u_cmd = L.notch.output(x.data() + zf, held);
+            S.put(S.applied_torque, apply_actuator(L.actuator, u_cmd), sig.data());
+            S.put(S.saturated, saturates(L.actuator, u_cmd) ? 1.0 : 0.0, sig.data());
         }
         sig[S.t] = t;
         sig[S.q_ref] = rd.q;
@@ -395,8 +497,21 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
         S.put(S.d_hub, L.hub_disturbance(t), sig.data());
         rec.record(static_cast<std::size_t>(k), sig.data());
         if (k == N) break;
-        rk4_step([&](int, double ts, const X& xs, X& xd) { link_derivative(L.plant, xs, applied + L.hub_disturbance(ts), xd); }, t, x, L.dt, w,
-                 next);
+        if (!L.filtered())
+            rk4_step([&](int, double ts, const X& xs, X& xd) { link_derivative(L.plant, xs, applied + L.hub_disturbance(ts), xd); }, t, x, L.dt,
+                     w, next);
+        else
+            rk4_step(
+                [&](int, double ts, const X& xs, X& xd) {
+                    double u = applied;
+                    if (L.notch.active()) {
+                        u = apply_actuator(L.actuator, L.notch.output(xs.data() + zf, held));
+                        L.notch.derivative(xs.data() + zf, held, xd.data() + zf);
+                    }
+                    link_derivative(L.plant, xs, u + L.hub_disturbance(ts), xd);
+                    if (L.prefilter.active()) L.prefilter.derivative(xs.data() + pf, L.command(ts).q, xd.data() + pf);
+                },
+                t, x, L.dt, w, next);
         const char* reason = nullptr;
         if (const char* status = detail::check_link_stop(rules, L, next, &reason)) {
             sm.status = status;
@@ -414,9 +529,16 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
 
 /// Runs a validated flexible-link scenario (continuous or sampled, as the scenario says).
 inline Result simulate_flexible_link(const Scenario& sc) {
+    if (sc.plant.modes < 1 || sc.plant.modes > 30)  // before the model is built on them
+        throw ValidationError("plant.modes", "must be 1 to 30 for plant.kind = flexible_link (got " + std::to_string(sc.plant.modes) + ")");
     const LinkLoop L(sc);
     validate_flexible_link(sc, &L.plant);
     Result res = L.sampled() ? simulate_link_sampled(L) : simulate_link_continuous(L);
+    if (L.payload && res.summary.link) {
+        res.summary.link->payload = true;
+        res.summary.link->tip_mass_hat_final = L.tip_mass_of(res.summary.J_hat_final);
+        res.summary.link->tip_mass_error = res.summary.link->tip_mass_hat_final - sc.plant.tip_mass;
+    }
     const double T = sc.controller.sample_period, w1 = std::sqrt(L.plant.modal.stiffness_matrix()(1, 1));
     if (T > 0.0 && T > 2.0 * 3.14159265358979323846 / (10.0 * w1))
         res.warnings.emplace_back("controller.sample_period", "samples the link's first clamped mode (omega_1 = " + detail::show(w1) +

@@ -44,6 +44,9 @@ struct Summary {
         double peak_tip_deflection{0.0};  ///< max |w(L)| [m]
         double omitted_energy_peak{0.0};  ///< max over the samples of the energy of the modes above link.design_modes [J]
         double omitted_energy_mean{0.0};  ///< its mean over the samples [J]
+        bool payload{false};              ///< link.payload = estimate: the two figures below are reported
+        double tip_mass_hat_final{0.0};   ///< m_hat at the end [kg]
+        double tip_mass_error{0.0};       ///< m_hat at the end - plant.tip_mass [kg]
     };
     std::optional<Link> link;
     bool ok() const { return status == "ok"; }
