@@ -72,7 +72,7 @@ if(FLEXARM_BUILD_TESTS)
   add_executable(flexarm-tests
     tests/test_golden.cpp tests/test_rk4_order.cpp tests/test_energy.cpp tests/test_lyapunov.cpp
     tests/test_no_alloc.cpp tests/test_validation.cpp tests/test_cli.cpp tests/test_options.cpp
-    tests/test_beam_modes.cpp tests/test_flexible_link.cpp tests/test_link_filters.cpp tests/test_record_every.cpp tests/test_stiffness_estimate.cpp
+    tests/test_beam_modes.cpp tests/test_flexible_link.cpp tests/test_link_filters.cpp tests/test_link_elastic_drive.cpp tests/test_link_strain.cpp tests/test_record_every.cpp tests/test_stiffness_estimate.cpp
     tests/test_backstepping.cpp
     tests/test_cli_input.cpp tests/test_cli_publish.cpp)
   target_include_directories(flexarm-tests PRIVATE cli)

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flexarm/flexarm.hpp"
+#include "scenario_input.hpp"
 #include "scenario_json.hpp"
 
 namespace flexarm::test {
@@ -21,6 +22,15 @@ inline nlohmann::json read_json(const std::string& rel) {
 inline Scenario load_scenario(const std::string& name) {
     Scenario sc;
     cli::apply_document(read_json("scenarios/json/" + name + ".json"), sc);
+    sc.validate();
+    return sc;
+}
+
+/// A shipped scenario of spec/scenarios/core (TOML), read as the CLI reads it.
+inline Scenario load_core_scenario(const std::string& name) {
+    const std::string path = spec_path("scenarios/core/" + name + ".toml");
+    Scenario sc;
+    cli::apply_document(cli::parse_document(cli::read_file_capped(path, path), cli::FileKind::toml, path), sc);
     sc.validate();
     return sc;
 }

@@ -151,12 +151,12 @@ nb::tuple result_to_python(flexarm::Result&& res) {
 
 /// The flexible link's modal model, as the core builds it for a scenario (plant.kind = flexible_link):
 /// the clamped basis, the model's frequencies and modes on its hub, the exact hub roots of the frequency
-/// equation (`exact_modes` of them), and the clamped shapes phi_i(x) sampled at x = xi L.
+/// equation (`exact_modes` of them), the drive train's frequencies (omega_drive: with plant.drive = elastic
+/// those of motor, joint and link) and the clamped shapes phi_i(x) sampled at x = xi L.
 nb::dict link_model(const nb::dict& d, int exact_modes, const std::vector<double>& xi) {
     const flexarm::Scenario sc = to_scenario(d);
     sc.validate();
-    if (sc.plant.modes < 1 || sc.plant.modes > 30)
-        throw flexarm::ValidationError("plant.modes", "must be 1 to 30 for plant.kind = flexible_link");
+    flexarm::validate_link_modes(sc);
     const flexarm::FlexibleLink m(sc.plant);
     const int r = m.r;
     nb::dict out;
@@ -176,6 +176,10 @@ nb::dict link_model(const nb::dict& d, int exact_modes, const std::vector<double
     for (int a = 0; a <= r; ++a)
         for (int i = 1; i <= r; ++i) vecs.push_back(es.eigenvectors()(a, i));
     out["modes_model_hub"] = to_numpy(std::move(vecs));
+    // The whole drive train (with an elastic drive: motor, joint and link, the motor free; else the same).
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> ed(m.stiffness_matrix(), m.mass_matrix(), Eigen::EigenvaluesOnly);
+    const Eigen::VectorXd wd = ed.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    out["omega_drive"] = vec(wd.tail(m.dofs() - 1));
     const std::vector<double> roots = flexarm::beam::roots(m.geometry.on_hub(), exact_modes);
     std::vector<double> beta_hub(roots), omega_hub;
     for (double b : roots) omega_hub.push_back(b * b * m.geometry.frequency_scale());

@@ -154,6 +154,8 @@ def _print_summary(result, out_dir: pathlib.Path) -> None:
         ("max |error|", f"{_fixed(s.max_abs_error)} rad"),
     ]
     if s.composite_index is not None:  # a flexible link: the estimates stand for M_qq and b_h; omega_1 on the hub
+        import numpy as np
+
         from .link import link_model
 
         m = link_model(result.scenario, exact_modes=1, points=2)
@@ -161,11 +163,16 @@ def _print_summary(result, out_dir: pathlib.Path) -> None:
         rows += [
             ("final J_hat", f"{s.J_hat_final:.6f} kg·m²   (rigid-body inertia M_qq = {m.M_qq:.6g})"),
             ("final b_hat", f"{s.b_hat_final:.6f} N·m·s/rad (hub damping b_h = {p.hub_damping:g})"),
-            ("first mode on hub", f"{w1:.4f} rad/s ({w1 / (2 * 3.141592653589793):.4f} Hz)"),
+            ("first mode, drive train" if m.elastic else "first mode on hub",
+             f"{w1:.4f} rad/s ({w1 / (2 * 3.141592653589793):.4f} Hz)"),
             ("peak tip deflection", f"{s.peak_tip_deflection * 1e3:.4f} mm"),
             ("composite index J_c", f"{s.composite_index:.6g} (error {s.cost_error:.4g}, modal {s.cost_modal:.4g}, "
                                     f"modal rate {s.cost_modal_rate:.4g}, effort {s.cost_effort:.4g})"),
         ]
+        if m.elastic:  # the link behind an elastic joint: how far the joint winds up
+            rows.append(("peak joint torque", f"{float(np.max(np.abs(result.elastic_torque))):.4f} N·m "
+                                              f"(K = {p.stiffness:g} N·m/rad, peak theta - q "
+                                              f"{float(np.max(np.abs(result.theta - result.q))):.4g} rad)"))
         if s.tip_mass_hat_final is not None:  # link.payload = estimate
             rows.append(("payload estimate", f"{s.tip_mass_hat_final * 1e3:.4f} g (true tip mass {p.tip_mass * 1e3:g} g, "
                                              f"error {s.tip_mass_error * 1e3:+.4f} g)"))

@@ -50,10 +50,27 @@ class LinkModel:
     xi: np.ndarray  #: x / L of the sampled shapes
     shapes: np.ndarray  #: phi_i(x) at xi [1/sqrt(kg)] (r x len(xi))
     length: float
+    omega_drive: np.ndarray = field(default_factory=lambda: np.zeros(0))  #: the drive train's non-zero frequencies
+    #: [rad/s]: with plant.drive = elastic those of motor, joint and link with the motor free (r + 1); else omega_model_hub
+    elastic: bool = False  #: plant.drive = elastic (the link behind an elastic joint)
+    K: float = 0.0  #: joint stiffness (elastic drive) [N·m/rad]
+    D: float = 0.0  #: joint damping (elastic drive) [N·m·s/rad]
+    J_m: float = 0.0  #: motor inertia (elastic drive) [kg·m²]
+    b_m: float = 0.0  #: motor damping (elastic drive) [N·m·s/rad]
 
     @property
     def r(self) -> int:
         return len(self.omega_clamped)
+
+    @property
+    def first_frequency(self) -> float:
+        """The lowest non-zero frequency of the simulated drive train [rad/s] (the first mode on the hub, or with an
+        elastic drive of motor, joint and link)."""
+        return float(self.omega_drive[0])
+
+    @property
+    def highest_frequency(self) -> float:
+        return float(self.omega_drive[-1])
 
     def hub_shapes(self) -> np.ndarray:
         """w(x) = x q + sum phi_i(x) eta_i of each model mode on the hub, scaled to max |w| = 1 (r x len(xi))."""
@@ -73,7 +90,10 @@ def link_model(scenario: Scenario, exact_modes: int | None = None, points: int =
                      beta_hub=np.asarray(d["beta_hub"]), omega_hub=np.asarray(d["omega_hub"]),
                      phi_tip=np.asarray(d["phi_tip"]), phi_root_curvature=np.asarray(d["phi_root_curvature"]),
                      frequency_scale=float(d["frequency_scale"]), xi=xi,
-                     shapes=np.asarray(d["shapes"]).reshape(r, points), length=float(scenario.plant.beam_length))
+                     shapes=np.asarray(d["shapes"]).reshape(r, points), length=float(scenario.plant.beam_length),
+                     omega_drive=np.asarray(d["omega_drive"]), elastic=scenario.plant.drive == "elastic",
+                     K=float(scenario.plant.stiffness), D=float(scenario.plant.joint_damping),
+                     J_m=float(scenario.plant.motor_inertia), b_m=float(scenario.plant.motor_damping))
 
 
 def cantilever_frequency_function(beta: float | np.ndarray, mu: float = 0.0, j: float = 0.0) -> np.ndarray:
@@ -161,9 +181,17 @@ class LinkAnalysis:
 
     def report(self) -> str:
         p = self.result.scenario.plant
-        lines = [f"analysis of {self.scenario} (flexible link, {self.model.r} clamped modes)",
-                 f"first mode on the hub  omega_1 = {self.first_frequency:.4f} rad/s ({self.first_frequency / (2 * math.pi):.4f} Hz)",
-                 "", "modes: the model against the roots of the frequency equations",
+        drive = (f", behind an elastic joint K = {self.model.K:g} N·m/rad, J_m = {self.model.J_m:g} kg·m²"
+                 if self.model.elastic else "")
+        lines = [f"analysis of {self.scenario} (flexible link, {self.model.r} clamped modes{drive})",
+                 f"first mode {'of motor, joint and link' if self.model.elastic else 'on the hub'}  "
+                 f"omega_1 = {self.first_frequency:.4f} rad/s ({self.first_frequency / (2 * math.pi):.4f} Hz)"]
+        if self.model.elastic:
+            lines.append("  frequencies of motor, joint and link (motor free): "
+                         + ", ".join(f"{w / (2 * math.pi):.5g} Hz" for w in self.model.omega_drive[:8])
+                         + (", ..." if len(self.model.omega_drive) > 8 else ""))
+        lines += ["", "modes: the model against the roots of the frequency equations"
+                  + (" (the link on its free hub, without the joint and the motor)" if self.model.elastic else ""),
                  "   n  beta_n L (clamped)  |cantilever eq.|  clamped [Hz]  model on hub [Hz]  exact on hub [Hz]  model/exact - 1"]
         for m in self.modes:
             lines.append(f"  {m.n:2d}  {m.beta_clamped:18.10f}  {m.clamped_residual:15.2e}  {m.clamped_hz:12.5f}  "
@@ -178,10 +206,13 @@ class LinkAnalysis:
                 lines.append(f"             change: {c.change}")
         z = self.zeros
         if z:
-            lines += ["", "zeros of the linearised modal model (hub torque -> output; undamped poles on the hub "
+            lines += ["", f"zeros of the linearised modal model ({z['input']} -> output; undamped poles "
+                          + ("of motor, joint and link " if self.model.elastic else "on the hub ") +
                           f"{', '.join(f'{w:.5g}' for w in z['poles'][:4])}{', ...' if len(z['poles']) > 4 else ''} rad/s)",
-                      f"  hub angle (collocated): {len(z['hub'])} zeros, {z['hub_nmp']} non-minimum-phase, "
-                      f"{'interlacing' if z['hub_interlaced'] else 'NOT interlacing'} with the poles: "
+                      f"  hub angle ({'behind the joint spring' if z['hub_interlaced'] is None else 'collocated'}): "
+                      f"{len(z['hub'])} zeros, {z['hub_nmp']} non-minimum-phase"
+                      + ("" if z["hub_interlaced"] is None else
+                         f", {'interlacing' if z['hub_interlaced'] else 'NOT interlacing'} with the poles") + ": "
                       + ", ".join(_show_zero(x) for x in z["hub"][:8]) + (", ..." if len(z["hub"]) > 8 else ""),
                       f"  tip position (non-collocated): {len(z['tip'])} zeros, {z['tip_nmp']} non-minimum-phase "
                       f"(Re s > 0): " + ", ".join(_show_zero(x) for x in z["tip"][:8]) + (", ..." if len(z["tip"]) > 8 else "")]
@@ -212,19 +243,37 @@ class LinkAnalysis:
 # --------------------------------------------------------------------------------------------
 
 def _mass_stiffness_damping(m: LinkModel, scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(M, K, D) over [q, eta_1..eta_r], then theta with an elastic drive (the joint spring between q and theta)."""
     r = m.r
     M = np.eye(r + 1)
     M[0, 0] = m.M_qq
     M[0, 1:] = M[1:, 0] = m.M_qe
     K = np.diag(np.concatenate([[0.0], m.omega_clamped**2]))
     D = np.diag(np.concatenate([[scenario.plant.hub_damping], 2 * scenario.plant.modal_damping * m.omega_clamped]))
+    if not m.elastic:
+        return M, K, D
+    n = r + 2
+    grow = [np.pad(X, ((0, 1), (0, 1))) for X in (M, K, D)]
+    M, K, D = grow
+    M[n - 1, n - 1] = m.J_m
+    spring = np.zeros((n, n))
+    spring[0, 0] = spring[n - 1, n - 1] = 1.0
+    spring[0, n - 1] = spring[n - 1, 0] = -1.0
+    K = K + m.K * spring
+    D = D + m.D * spring
+    D[n - 1, n - 1] += m.b_m
     return M, K, D
 
 
+def _dofs(m: LinkModel) -> int:
+    return m.r + 1 + (1 if m.elastic else 0)
+
+
 def plant_matrix(m: LinkModel, scenario: Scenario, k_q: float = 0.0, k_v: float = 0.0) -> np.ndarray:
-    """x' = A x of the link with u = -k_q q - k_v q' (x = [q, eta, q', eta'], 2 (r + 1))."""
+    """x' = A x of the link with a hub torque u = -k_q q - k_v q' (x = [q, eta, q', eta'], 2 (r + 1); with an
+    elastic drive x = [q, eta, theta, q', eta', theta'] and k_q, k_v act on the hub too)."""
     M, K, D = _mass_stiffness_damping(m, scenario)
-    n = m.r + 1
+    n = _dofs(m)
     K, D = K.copy(), D.copy()
     K[0, 0] += k_q
     D[0, 0] += k_v
@@ -233,24 +282,27 @@ def plant_matrix(m: LinkModel, scenario: Scenario, k_q: float = 0.0, k_v: float 
 
 
 def closed_loop_matrix(m: LinkModel, scenario: Scenario, J_hat: float, b_hat: float) -> np.ndarray:
-    """The continuous loop with the estimates frozen: u = J_hat q_r'' + b_hat q_r' - k_s s gives
+    """The continuous loop of a rigid drive with the estimates frozen: u = J_hat q_r'' + b_hat q_r' - k_s s gives
     du/dq = -lambda (b_hat + k_s) and du/dq' = -(lambda J_hat + k_s)."""
+    if m.elastic:
+        raise ValueError("closed_loop_matrix is for plant.drive = rigid; use frozen_loop_matrix")
     c = scenario.controller
     return plant_matrix(m, scenario, c.lambda_ * (b_hat + c.k_s), c.lambda_ * J_hat + c.k_s)
 
 
 def input_output(m: LinkModel, scenario: Scenario, measurement: str = "hub") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A, B, C) of the open link, x' = A x + B u, y = C x with u the hub torque and y the angle the
-    controller measures: the hub angle q ("hub") or the tip's angle seen from the hub, q + w(L)/L ("tip")."""
+    """(A, B, C) of the open link, x' = A x + B u, y = C x with u the drive's torque (on the hub, or with an elastic
+    drive on the motor) and y the angle the controller measures: the hub angle q ("hub") or the tip's angle seen
+    from the hub, q + w(L)/L ("tip")."""
     M, K, D = _mass_stiffness_damping(m, scenario)
-    n = m.r + 1
+    n = _dofs(m)
     Mi = np.linalg.inv(M)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ D]])
-    B = np.concatenate([np.zeros(n), Mi[:, 0]])
+    B = np.concatenate([np.zeros(n), Mi[:, n - 1 if m.elastic else 0]])
     c = np.zeros(n)
     c[0] = 1.0
     if measurement == "tip":
-        c[1:] = m.phi_tip / m.length
+        c[1:m.r + 1] = m.phi_tip / m.length
     elif measurement != "hub":
         raise ValueError(f"measurement must be hub or tip (got {measurement!r})")
     return A, B, np.concatenate([c, np.zeros(n)])
@@ -261,11 +313,30 @@ def frozen_loop_matrix(m: LinkModel, scenario: Scenario, J_hat: float, b_hat: fl
     """The continuous loop with the estimates frozen and the reference at rest, on the measured angle y:
     u = -k_q y - k_v y' (k_q = lambda (b_hat + k_s), k_v = lambda J_hat + k_s), through a notch
     (w, zeta_z, zeta_p) on the command when given (states z after x: z1' = z2, z2' = v - w^2 z1 - 2 zeta_p w z2,
-    u = v + 2 (zeta_z - zeta_p) w z2). With measurement = "hub" and no notch it is closed_loop_matrix."""
+    u = v + 2 (zeta_z - zeta_p) w z2). With measurement = "hub" and no notch it is closed_loop_matrix.
+    With an elastic drive the command is the motor servo's, on the measured y and the motor's theta (the
+    controller's K, J_m, b_m): tau_d = -k_q y - k_v y', u = (K - k_pm)(theta - y) + (k_pm / K) tau_d
+    - k_dm (theta' + lambda y) [- J_m lambda y' - b_m lambda y with servo_feedforward]. With a rigid drive and
+    link.strain_gain = k_eps the hub torque adds k_eps EI w''(0) (direct strain feedback)."""
     c = scenario.controller
     A, B, C = input_output(m, scenario, measurement)
-    n = m.r + 1
-    F = c.lambda_ * (b_hat + c.k_s) * C + (c.lambda_ * J_hat + c.k_s) * np.concatenate([np.zeros(n), C[:n]])
+    n = _dofs(m)
+    Cd = np.concatenate([np.zeros(n), C[:n]])  # y'
+    F = c.lambda_ * (b_hat + c.k_s) * C + (c.lambda_ * J_hat + c.k_s) * Cd  # tau_d = -F x
+    if m.elastic:
+        def own(v, plant):  # the controller's nominal value, or "plant": the plant's
+            return plant if v is None or v == "plant" else float(v)
+
+        K, J_m, b_m = own(c.stiffness, m.K), own(c.motor_inertia, m.J_m), own(c.motor_damping, m.b_m)
+        th, thd = np.zeros(2 * n), np.zeros(2 * n)
+        th[n - 1], thd[2 * n - 1] = 1.0, 1.0
+        G = (K - c.k_pm) * (th - C) - (c.k_pm / K) * F - c.k_dm * (thd + c.lambda_ * C)  # u = G x
+        if c.inner_loop == "servo_feedforward":
+            G = G - J_m * c.lambda_ * Cd - b_m * c.lambda_ * C
+        F = -G
+    elif scenario.link.strain_gain != 0.0:  # direct strain feedback: u += k_eps EI w''(0) = k_eps EI sum phi_i''(0) eta_i
+        F = F.copy()
+        F[1:m.r + 1] -= scenario.link.strain_gain * scenario.plant.beam_EI * m.phi_root_curvature
     if notch is None:
         return A - np.outer(B, F)
     w, zz, zp = notch
@@ -290,14 +361,16 @@ def _show_zero(z: complex) -> str:
 def link_zeros(m: LinkModel, scenario: Scenario) -> dict[str, Any]:
     """The zeros of hub torque -> hub angle and -> tip position (transmission_zeros), those with Re s > 0
     counted as non-minimum-phase, and whether the hub angle's zeros interlace with the poles on the
-    imaginary axis (0 < |z_1| < omega_1 < |z_2| < omega_2 < ...: the collocated pattern)."""
+    imaginary axis (0 < |z_1| < omega_1 < |z_2| < omega_2 < ...: the collocated pattern). With an elastic
+    drive the input is the motor's torque, the poles those of the drive train, and the hub is not collocated
+    with it (the joint spring lies between): hub_interlaced is None."""
     hub, tip = transmission_zeros(m, scenario, "hub"), transmission_zeros(m, scenario, "tip")
-    poles = np.sort(m.omega_model_hub)
+    poles = np.sort(m.omega_drive)
     hz = np.sort(np.abs(hub[hub.imag > 0]))
-    inter = bool(len(hz) == len(poles) and all(hz[i] < poles[i] for i in range(len(poles)))
-                 and all(poles[i] < hz[i + 1] for i in range(len(poles) - 1)))
+    inter = None if m.elastic else bool(len(hz) == len(poles) and all(hz[i] < poles[i] for i in range(len(poles)))
+                                        and all(poles[i] < hz[i + 1] for i in range(len(poles) - 1)))
     tol = 1e-9
-    return {"poles": [float(w) for w in poles],
+    return {"input": "motor torque" if m.elastic else "hub torque", "poles": [float(w) for w in poles],
             "hub": [complex(x) for x in hub], "hub_nmp": int(np.sum(hub.real > tol * np.abs(hub))),
             "hub_interlaced": inter,
             "tip": [complex(x) for x in tip], "tip_nmp": int(np.sum(tip.real > tol * np.abs(tip)))}
@@ -390,13 +463,13 @@ def analyze_link(result) -> LinkAnalysis:
                                model_hub_hz=float(m.omega_model_hub[i] / (2 * math.pi)),
                                exact_hub_hz=float(w_exact / (2 * math.pi)),
                                relative_error=float(m.omega_model_hub[i] / w_exact - 1.0)))
-    w1, w_max = float(m.omega_model_hub[0]), float(m.omega_model_hub[-1])
+    w1, w_max = m.first_frequency, m.highest_frequency
     s = result.summary
     # The frozen loop as it runs: on the measured angle (link.measurement), through the notch when it is on.
     notch = None
     if sc.link.notch != "none":
         notch = (sc.link.notch_frequency or float(link_model(sc.with_overrides({"plant.modes": sc.link.design_modes or r}),
-                                                             exact_modes=1, points=2).omega_model_hub[0]),
+                                                             exact_modes=1, points=2).first_frequency),
                  sc.link.notch_zero_damping, sc.link.notch_pole_damping)
     A0 = frozen_loop_matrix(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement, notch)
     A1 = frozen_loop_matrix(m, sc, s.J_hat_final, s.b_hat_final, sc.link.measurement, notch)
@@ -413,7 +486,8 @@ def analyze_link(result) -> LinkAnalysis:
     spp = 2 * math.pi / (w_max * dt)
     checks.append(Check("integration step resolves the highest simulated mode", "sim.dt", spp,
                         f">= {STEPS_PER_PERIOD} steps per period of omega_max", "ok" if spp >= STEPS_PER_PERIOD else "fail",
-                        f"{spp:.4g} steps per period of omega_max = {w_max:.4g} rad/s (mode {r} on the hub)",
+                        f"{spp:.4g} steps per period of omega_max = {w_max:.4g} rad/s "
+                        + (f"(the highest of motor, joint and {r} modes)" if m.elastic else f"(mode {r} on the hub)"),
                         "" if spp >= STEPS_PER_PERIOD else f"sim.dt <= {2 * math.pi / (STEPS_PER_PERIOD * w_max):.3g} s"))
     if dt_max > 0:
         checks.append(Check("integration step inside the RK4 stability region", "sim.dt", dt_max / dt,
@@ -457,6 +531,7 @@ def analyze_link(result) -> LinkAnalysis:
                         "ok" if stable else "fail",
                         f"max Re lambda {max_re:.4g} 1/s; least damping ratio of a flexible mode {zmin:.3g} "
                         f"(structural zeta = {p.modal_damping:g}); feedback of the {sc.link.measurement} angle"
+                        + ("" if sc.link.strain_gain == 0 else f", strain feedback k_eps = {sc.link.strain_gain:g}")
                         + ("" if notch is None else f", notch at {notch[0]:.4g} rad/s"),
                         "" if stable else ("feed back the hub angle (link.measurement = hub): the tip's transfer function has "
                                            "non-minimum-phase zeros" if sc.link.measurement == "tip" else "lower the gains")))

@@ -49,7 +49,7 @@ class Summary:
     elastic_frequency: float  #: omega_e [rad/s]; a flexible link's: its first mode on the hub
     warnings: tuple = ()  #: (key, message) of each advisory finding (a sample period too slow, ...)
     # plant.kind = "flexible_link" only (None otherwise; docs/flexible_link.md "The composite index"):
-    first_mode_frequency: float | None = None  #: lowest non-zero frequency of the simulated link on its hub [rad/s]
+    first_mode_frequency: float | None = None  #: lowest non-zero frequency of the simulated link on its hub (with plant.drive = elastic, of motor, joint and link) [rad/s]
     composite_index: float | None = None  #: J_c = cost_error + cost_modal + cost_modal_rate + cost_effort
     cost_error: float | None = None  #: int Q_q e^2 dt
     cost_modal: float | None = None  #: int eta^T Q_eta eta dt, Q_eta = link.cost_modal diag(omega_i^2)

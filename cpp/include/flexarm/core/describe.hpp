@@ -129,8 +129,10 @@ void describe(S& sc, Visitor&& v) {
             "flexible_link: inertia of the hub and drive at the output shaft (the link clamped to it)."}, sc.plant.hub_inertia);
     v(Field{"plant", "hub_damping", Kind::number, Rule::nonnegative, "N·m·s/rad", true, "",
             "flexible_link: viscous friction at the hub."}, sc.plant.hub_damping);
+    v(Field{"plant", "drive", Kind::choice, Rule::any, "", true, "rigid|elastic",
+            "flexible_link: rigid, the drive turns the hub directly (theta = q); elastic, the link behind an elastic joint: the motor (motor_inertia, motor_damping) turns the hub through the joint spring tau_s = K (theta - q) + D (theta' - q') (stiffness, joint_damping), and the controller's motor servo acts on it (joint and link flexibility together)."}, sc.plant.drive);
     v(Field{"plant", "modes", Kind::integer, Rule::nonnegative, "1", true, "",
-            "flexible_link: r, clamped assumed modes simulated (1 to 30); sim.dt must resolve the highest."}, sc.plant.modes);
+            "flexible_link: r, clamped assumed modes simulated (1 to 30; 0, a rigid link, with drive = elastic); sim.dt must resolve the highest."}, sc.plant.modes);
     v(Field{"plant", "modal_damping", Kind::number, Rule::nonnegative, "1", true, "",
             "flexible_link: damping ratio zeta of every mode, D_eta = diag(2 zeta omega_i)."}, sc.plant.modal_damping);
     v(Field{"controller", "kind", Kind::choice, Rule::any, "", true, "two_loop_adaptive",
@@ -315,6 +317,8 @@ void describe(S& sc, Visitor&& v) {
             "The prefilter's -3 dB frequency (> 0 when prefilter_order > 0)."}, sc.link.prefilter_cutoff);
     v(Field{"link", "measurement", Kind::choice, Rule::any, "", true, "hub|tip",
             "The angle the controller measures and feeds back (sensing.link_* act on it): hub = q, the collocated hub encoder; tip = q + w(L)/L, the tip's angle seen from the hub (non-collocated: the tip transfer function has non-minimum-phase zeros, and the hub law's gains can destabilise the loop; flexarm analyze shows both)."}, sc.link.measurement);
+    v(Field{"link", "strain_gain", Kind::number, Rule::any, "1", true, "",
+            "k_eps of direct strain feedback (plant.drive = rigid): a strain gauge at the link's root reads the root moment M = EI w''(0), and the hub torque gets k_eps M added to the outer loop's (the trace's strain_feedback column). The energy V = E + k_eps E_beam + (1/2) k_q e^2 of the loop with its estimates frozen falls for any k_eps > -1; k_eps > 0 damps the modes. 0 = off; must be > -1 (docs/flexible_link.md)."}, sc.link.strain_gain);
     v(Field{"link", "payload", Kind::choice, Rule::any, "", true, "off|estimate",
             "estimate: the unknown tip mass is estimated on line, J_hat = J_0 + L^2 m_hat (J_0 = J_h + rho A L^3/3 + J_t known) with m_hat' = -gamma_m L^2 q_r'' s projected onto payload_bounds (adaptation.gamma_J, J_bounds and initial.J_hat are then unused); off: J_hat is estimated as a whole."}, sc.link.payload);
     v(Field{"link", "gamma_m", Kind::number, Rule::nonnegative, "kg·s²/(m²·rad²)", true, "",

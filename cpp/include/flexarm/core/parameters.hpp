@@ -35,6 +35,9 @@ struct PlantParameters {
     double hub_damping{0.015};       ///< viscous friction at the hub [N·m·s/rad]
     long long modes{3};              ///< r, modes simulated
     double modal_damping{0.01};      ///< zeta of every mode
+    /// "rigid": the drive turns the hub directly; "elastic": a motor (motor_inertia, motor_damping) turns
+    /// it through the joint spring (stiffness, joint_damping), the link behind an elastic joint.
+    std::string drive{"rigid"};
 };
 
 /// [controller] the two-loop adaptive controller, its own model of the plant, and its sampling.
@@ -176,6 +179,7 @@ struct LinkControlParameters {
     long long prefilter_order{0};        ///< Butterworth low-pass on the reference: order 1 to 4; 0 = none
     double prefilter_cutoff{0.0};        ///< [rad/s] its -3 dB frequency (> 0 when prefilter_order > 0)
     std::string measurement{"hub"};      ///< the angle the controller feeds back: hub (q, collocated) or tip (q + w(L)/L)
+    double strain_gain{0.0};             ///< k_eps of direct strain feedback, u += k_eps EI w''(0) (> -1; 0 = off; rigid drive)
     // Adaptive payload (docs/flexible_link.md): J_hat = J_0 + L^2 m_hat, m_hat' = Proj(-gamma_m L^2 q_r'' s).
     std::string payload{"off"};          ///< off: J_hat estimated as a whole (adaptation.*); estimate: the tip mass m_hat
     double gamma_m{1.0};                 ///< [kg·s²/(m²·rad²)] gain of the m_hat law

@@ -3,10 +3,15 @@
 // options (saturation, sensing, sampling and delay, disturbances, stop rules).
 //   e = q - q_d, q_dot_r = q_d' - lambda e, q_ddot_r = q_d'' - lambda e', s = q' - q_dot_r
 //   u = J_hat q_ddot_r + b_hat q_dot_r - k_s s,   a_hat' = Proj(-Gamma Y s - sigma Gamma (a_hat - a_0))
-// The drive is rigid, so the motor loop of the two-loop law has no spring to act through: the hub
-// torque is the outer loop's desired torque, and (J_hat, b_hat) estimate the link's rigid-body inertia
-// and the hub friction. The sensors see the hub, q, q' (link_counts, link_noise; motor = hub), or with
-// link.measurement = tip the tip's angle from the hub, q + w(L)/L (non-collocated feedback).
+// With a rigid drive (plant.drive = rigid) the motor loop of the two-loop law has no spring to act
+// through: the hub torque is the outer loop's desired torque. With an elastic drive (the link behind an
+// elastic joint) the two-loop law runs whole: the outer loop's desired joint torque tau_s,d, the virtual
+// motor command theta_d = y + tau_s,d / K and the motor servo on the motor's encoder. Either way
+// (J_hat, b_hat) estimate the link's rigid-body inertia and the hub friction. The sensors see the hub, q, q'
+// (link_counts, link_noise), or with link.measurement = tip the tip's angle from the hub, q + w(L)/L
+// (non-collocated feedback); the motor encoder sees theta (= q with a rigid drive).
+// link.strain_gain adds direct strain feedback to a rigid drive's hub torque: u += k_eps EI w''(0), the
+// root moment a strain gauge at the root reads (exact, read at each controller sample).
 // Continuous control integrates [x, J_hat, b_hat, filter states]; sampled control holds u over each period.
 #pragma once
 
@@ -31,27 +36,41 @@
 
 namespace flexarm {
 
-/// Highest natural frequency of the simulated link on its hub: sqrt of the largest eigenvalue of
-/// (K, M) [rad/s].
+/// Highest natural frequency of the simulated link on its hub (with an elastic drive: of motor, joint
+/// and link, the motor free): sqrt of the largest eigenvalue of (K, M) [rad/s].
 inline double highest_link_frequency(const FlexibleLink& m) {
-    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(m.modal.stiffness_matrix(), m.modal.mass_matrix(),
-                                                                        Eigen::EigenvaluesOnly);
-    return std::sqrt(es.eigenvalues()[m.r]);
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(m.stiffness_matrix(), m.mass_matrix(), Eigen::EigenvaluesOnly);
+    return std::sqrt(es.eigenvalues()[m.dofs() - 1]);
 }
 
-/// Lowest non-zero natural frequency of the simulated link on its hub [rad/s].
+/// Lowest non-zero natural frequency of the simulated link on its hub (with an elastic drive: of motor,
+/// joint and link, the motor free; with no mode, the joint's sqrt(K (1/M_qq + 1/J_m))) [rad/s].
 inline double first_link_frequency(const FlexibleLink& m) {
-    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(m.modal.stiffness_matrix(), m.modal.mass_matrix(),
-                                                                        Eigen::EigenvaluesOnly);
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(m.stiffness_matrix(), m.mass_matrix(), Eigen::EigenvaluesOnly);
     return std::sqrt(std::max(es.eigenvalues()[1], 0.0));
+}
+
+/// plant.modes for a flexible link: 1 to 30, or 0 (a rigid link) behind an elastic joint.
+inline void validate_link_modes(const Scenario& sc) {
+    const bool elastic = sc.plant.drive == "elastic";
+    if (sc.plant.modes < (elastic ? 0 : 1) || sc.plant.modes > 30)
+        throw ValidationError("plant.modes", std::string("must be ") + (elastic ? "0" : "1") + " to 30 for plant.kind = flexible_link" +
+                                                 (elastic ? " (0: a rigid link behind the elastic joint)" : " with plant.drive = rigid") +
+                                                 " (got " + std::to_string(sc.plant.modes) + ")");
 }
 
 /// The flexible link's own rules, checked when the run starts (after Scenario::validate()).
 inline void validate_flexible_link(const Scenario& sc, const FlexibleLink* model = nullptr) {
-    if (sc.plant.modes < 1 || sc.plant.modes > 30)
-        throw ValidationError("plant.modes", "must be 1 to 30 for plant.kind = flexible_link (got " + std::to_string(sc.plant.modes) + ")");
-    if (sc.initial.state[2] != sc.initial.state[0] || sc.initial.state[3] != sc.initial.state[1])
-        throw ValidationError("initial.state", "flexible_link: the drive is rigid, so theta = q and theta_dot = q_dot at t = 0");
+    validate_link_modes(sc);
+    const bool elastic = sc.plant.drive == "elastic";
+    if (!elastic && (sc.initial.state[2] != sc.initial.state[0] || sc.initial.state[3] != sc.initial.state[1]))
+        throw ValidationError("initial.state", "flexible_link: the drive is rigid (plant.drive = rigid), so theta = q and theta_dot = q_dot at t = 0");
+    if (sc.plant.modes == 0) {  // no mode to tune a filter on by default
+        if (sc.link.shaper != "none" && !(sc.link.shaper_frequency > 0.0))
+            throw ValidationError("link.shaper_frequency", "must be > 0 with plant.modes = 0: a rigid link has no mode to tune the shaper on");
+        if (sc.link.notch != "none" && !(sc.link.notch_frequency > 0.0))
+            throw ValidationError("link.notch_frequency", "must be > 0 with plant.modes = 0: a rigid link has no mode to centre the notch on");
+    }
     if (sc.link.design_modes > sc.plant.modes)
         throw ValidationError("link.design_modes", "must be at most plant.modes = " + std::to_string(sc.plant.modes) + " (0 = plant.modes; got " +
                                                        std::to_string(sc.link.design_modes) + ")");
@@ -62,6 +81,11 @@ inline void validate_flexible_link(const Scenario& sc, const FlexibleLink* model
                                                              ": the filter is a notch, not a peak (got " + detail::show(sc.link.notch_zero_damping) + ")");
     if (sc.link.payload == "estimate")
         detail::inside("link.payload_initial", sc.link.payload_initial, sc.link.payload_min, sc.link.payload_max, "link.payload_bounds");
+    if (!(sc.link.strain_gain > -1.0))
+        throw ValidationError("link.strain_gain", "must be > -1: with k_eps <= -1 the loop's energy V = E + k_eps E_beam + k_q e^2 / 2 is "
+                                                  "no longer positive definite (got " + detail::show(sc.link.strain_gain) + ")");
+    if (sc.link.strain_gain != 0.0 && sc.plant.drive == "elastic")
+        throw ValidationError("link.strain_gain", "must be 0 with plant.drive = elastic: strain feedback acts on the hub torque of a rigid drive");
     if (sc.link.prefilter_order > 4)
         throw ValidationError("link.prefilter_order", "must be 0 (none) to 4 (got " + std::to_string(sc.link.prefilter_order) + ")");
     if (sc.link.prefilter_order > 0 && !(sc.link.prefilter_cutoff > 0.0))
@@ -140,6 +164,7 @@ struct LinkLoop {
     Prefilter prefilter;   ///< low-pass on the (shaped) reference (inactive: order 0)
     int filter_states;     ///< 2 (notch) + prefilter order, integrated after the plant's state (and the estimates)
     bool tip_feedback;     ///< link.measurement = tip: the controller measures q + w(L)/L
+    double strain_gain;    ///< k_eps: u += k_eps EI w''(0), the root moment a strain gauge reads (0: off)
     bool payload;          ///< link.payload = estimate: J_hat = J_0 + L^2 m_hat
     double J_0, L2;        ///< the known rigid-body inertia without the tip mass [kg·m²], L^2 [m²]
     Limits limits;
@@ -157,6 +182,7 @@ struct LinkLoop {
           shaper(sc.link.shaper, sc.link.shaper_frequency > 0.0 ? sc.link.shaper_frequency : design_frequency, sc.link.shaper_damping),
           notch(make_notch(sc, design_frequency)), prefilter(static_cast<int>(sc.link.prefilter_order), sc.link.prefilter_cutoff),
           filter_states((notch.active() ? 2 : 0) + prefilter.n), tip_feedback(sc.link.measurement == "tip"),
+          strain_gain(sc.link.strain_gain),
           payload(sc.link.payload == "estimate"), J_0(known_inertia(sc.plant)), L2(sc.plant.beam_length * sc.plant.beam_length),
           limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every),
           steps_per_sample(sc.steps_per_sample()), delay(sc.controller.delay_samples),
@@ -165,6 +191,10 @@ struct LinkLoop {
         initial = Eigen::VectorXd::Zero(nx + 2 + filter_states);
         initial[0] = sc.initial.state[0];
         initial[plant.r + 1] = sc.initial.state[1];
+        if (plant.elastic) {
+            initial[plant.theta_index()] = sc.initial.state[2];
+            initial[plant.theta_index() + 1] = sc.initial.state[3];
+        }
         initial[nx] = payload ? J_0 + L2 * sc.link.payload_initial : sc.initial.J_hat;
         initial[nx + 1] = sc.initial.b_hat;
         // The notch starts at rest with no torque; the prefilter at rest at the hub's initial angle.
@@ -198,8 +228,8 @@ struct LinkLoop {
         return f;
     }
     int notch_states() const { return notch.active() ? 2 : 0; }
-    /// What the sensors see, as the joint's (q, q', theta, theta') (motor = the same angle): the hub angle, or
-    /// with link.measurement = tip the tip's angle from the hub, q + w(L)/L, and its rate.
+    /// What the sensors see, as the joint's (q, q', theta, theta'): the hub angle, or with link.measurement = tip
+    /// the tip's angle from the hub, q + w(L)/L, and its rate; the motor's angle (the same with a rigid drive).
     template <typename X>
     FlexibleJoint1::State sensed(const X& x) const {
         const int n = plant.r + 1;
@@ -209,6 +239,7 @@ struct LinkLoop {
                 const double a = plant.modal.phi_tip[i] / plant.geometry.length;
                 y += a * x[1 + i], yd += a * x[n + 1 + i];
             }
+        if (plant.elastic) return (FlexibleJoint1::State() << y, yd, x[plant.theta_index()], x[plant.theta_index() + 1]).finished();
         return (FlexibleJoint1::State() << y, yd, y, yd).finished();
     }
     bool filtered() const { return filter_states > 0; }
@@ -229,21 +260,25 @@ struct LinkLoop {
         prefilter.outputs(p, r.q, r.q_dot, y);
         return ReferenceSample{y[0], y[1], y[2]};
     }
-    /// Disturbance torque on the hub at t: d_link + d_motor (both act on the one hub equation) [N·m].
-    double hub_disturbance(double t) const {
-        return disturbed ? flexarm::disturbance(disturbance.link, t) + flexarm::disturbance(disturbance.motor, t) : 0.0;
+    /// What acts on the plant at t with the drive's torque u: d_link on the hub, d_motor on the motor (on the
+    /// hub too with a rigid drive) [N·m].
+    PlantInput input(double u, double t) const {
+        if (!disturbed) return PlantInput{u, 0.0, 0.0};
+        return PlantInput{u, flexarm::disturbance(disturbance.link, t), flexarm::disturbance(disturbance.motor, t)};
     }
 };
 
-/// Slots of the link loop's signal buffer: the profile's (theta = q, elastic_torque = the root
-/// moment EI w''(0)), the options', then the link's own.
+/// Slots of the link loop's signal buffer: the profile's (with a rigid drive theta = q and elastic_torque =
+/// the root moment EI w''(0); with an elastic drive the motor's theta and the joint's tau_s), the options',
+/// then the link's own.
 struct LinkLoopSignals {
     SignalLayout layout;
     std::size_t t, q_ref, error;
     PlantSignals plant;
     ControllerSignals controller;
     std::size_t applied_torque{kNoSlot}, saturated{kNoSlot}, q_measured{kNoSlot}, q_dot_measured{kNoSlot}, d_hub{kNoSlot};
-    std::size_t q_command{kNoSlot}, omitted_energy{kNoSlot}, tip_mass_hat{kNoSlot};
+    std::size_t d_motor{kNoSlot}, root_moment{kNoSlot}, theta_measured{kNoSlot}, theta_dot_measured{kNoSlot};
+    std::size_t q_command{kNoSlot}, omitted_energy{kNoSlot}, tip_mass_hat{kNoSlot}, strain_feedback{kNoSlot};
     LinkSignals link;
 
     explicit LinkLoopSignals(const LinkLoop& L)
@@ -253,11 +288,23 @@ struct LinkLoopSignals {
     void put(std::size_t slot, double v, double* sig) const {
         if (slot != kNoSlot) sig[slot] = v;
     }
+    /// The profile's plant columns of a link: (q, q', theta, theta', elastic torque).
+    static PlantOutputs profile_outputs(const FlexibleLink& m, const LinkOutputs& y) {
+        return {y.q, y.q_dot, y.theta, y.theta_dot, m.elastic ? y.joint_torque : y.root_moment};
+    }
+    /// The disturbance columns at t.
+    void write_disturbance(const LinkLoop& L, double t, double* sig) const {
+        if (d_hub == kNoSlot) return;
+        const PlantInput in = L.input(0.0, t);
+        put(d_hub, L.plant.elastic ? in.d_link : in.d_link + in.d_motor, sig);
+        put(d_motor, in.d_motor, sig);
+    }
     template <typename X>
     void write_plant(const LinkLoop& L, const X& x, double* sig) const {
         const LinkOutputs y = link_outputs(L.plant, x);
-        plant.write({y.q, y.q_dot, y.q, y.q_dot, y.root_moment}, sig);
+        plant.write(profile_outputs(L.plant, y), sig);
         link.write(L.plant, x, y, sig);
+        put(root_moment, y.root_moment, sig);
         put(omitted_energy, modal_energy(L.plant, x, L.design_modes), sig);
     }
 
@@ -268,22 +315,39 @@ private:
         if (!L.sensor.exact) {
             q_measured = layout.add("q_measured", "rad");
             q_dot_measured = layout.add("q_dot_measured", "rad/s");
+            if (L.plant.elastic) {
+                theta_measured = layout.add("theta_measured", "rad");
+                theta_dot_measured = layout.add("theta_dot_measured", "rad/s");
+            }
         }
-        if (L.disturbed) d_hub = layout.add("d_hub", "N·m");
+        if (L.disturbed) d_hub = layout.add("d_hub", "N·m");  // with an elastic drive: d_link alone
+        if (L.disturbed && L.plant.elastic) d_motor = layout.add("d_motor", "N·m");
+        if (L.plant.elastic) root_moment = layout.add("root_moment", "N·m");
         if (L.shaper.active() || L.prefilter.active()) q_command = layout.add("q_command", "rad");
         if (L.omits()) omitted_energy = layout.add("omitted_energy", "J");
         if (L.payload) tip_mass_hat = layout.add("tip_mass_hat", "kg");
+        if (L.strain_gain != 0.0) strain_feedback = layout.add("strain_feedback", "N·m");
         return layout;
     }
 };
 
 namespace detail {
 
-/// (loop, q_d(t), measurement, a_hat) => controller signals with u = the outer loop's torque.
+/// k_eps EI w''(0): the strain feedback torque at plant state x (0 when off) [N·m].
+template <typename X>
+double strain_feedback(const LinkLoop& L, const X& x) {
+    if (L.strain_gain == 0.0) return 0.0;
+    double curvature = 0.0;
+    for (int i = 0; i < L.plant.r; ++i) curvature += L.plant.modal.phi_root_curv[i] * x[1 + i];
+    return L.strain_gain * L.plant.geometry.EI * curvature;
+}
+
+/// (loop, q_d(t), measurement, a_hat, strain feedback torque) => controller signals: u = the outer loop's
+/// torque (plus the strain feedback) with a rigid drive, the motor servo's command with an elastic one.
 inline void link_control(const LinkLoop& L, const ReferenceSample& r, const Measurement& m, const TwoLoopAdaptive::State& a_hat,
-                         ControlOutput& c) {
+                         double strain, ControlOutput& c) {
     control(L.controller, r, m, a_hat, c);
-    c.motor_torque = c.desired_torque;
+    if (!L.plant.elastic) c.desired_torque += strain, c.motor_torque = c.desired_torque;
 }
 
 template <typename X>
@@ -294,8 +358,7 @@ const char* check_link_stop(const std::vector<const StopRule*>& rules, const Lin
             return "diverged";
         }
     if (!rules.empty()) {
-        const LinkOutputs y = link_outputs(L.plant, next);
-        const PlantOutputs p{y.q, y.q_dot, y.q, y.q_dot, y.root_moment};
+        const PlantOutputs p = LinkLoopSignals::profile_outputs(L.plant, link_outputs(L.plant, next));
         for (const StopRule* rule : rules)
             if (rule->violated(L.limits, p)) {
                 *reason = rule->reason;
@@ -382,13 +445,13 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
         const Measurement m = measure_continuous(L.sensor, L.sensed(xs));
         const TwoLoopAdaptive::State a_hat = xs.template segment<2>(nx);
         ControlOutput c;
-        detail::link_control(L, r, m, a_hat, c);
+        const double strain = detail::strain_feedback(L, xs);
+        detail::link_control(L, r, m, a_hat, strain, c);
         const double u_cmd = L.notch.output(xs.data() + zf, c.motor_torque);  // = motor_torque without a notch
         const double u = apply_actuator(L.actuator, u_cmd);
         const bool sat = saturates(L.actuator, u_cmd);
         if (sat && L.controller.freeze_on_saturation) c.rate.setZero();
-        const double d = L.hub_disturbance(t);
-        link_derivative(L.plant, xs, u + d, xd);
+        link_derivative(L.plant, xs, L.input(u, t), xd);
         xd.template segment<2>(nx) = c.rate;
         if (L.notch.active()) L.notch.derivative(xs.data() + zf, c.motor_torque, xd.data() + zf);
         if (L.prefilter.active()) L.prefilter.derivative(xs.data() + pf, r0.q, xd.data() + pf);
@@ -400,11 +463,14 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
             S.write_plant(L, xs, out);
             S.controller.write(a_hat, c, out);
             S.put(S.tip_mass_hat, L.tip_mass_of(a_hat[0]), out);
+            S.put(S.strain_feedback, strain, out);
             S.put(S.applied_torque, u, out);
             S.put(S.saturated, sat ? 1.0 : 0.0, out);
             S.put(S.q_measured, m.q, out);
             S.put(S.q_dot_measured, m.q_dot, out);
-            S.put(S.d_hub, d, out);
+            S.put(S.theta_measured, m.theta, out);
+            S.put(S.theta_dot_measured, m.theta_dot, out);
+            S.write_disturbance(L, t, out);
         }
     };
     for (long long k = 0; k < N; ++k) {
@@ -467,8 +533,10 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
             const Measurement meas =
                 measure_sampled(L.sensor, sensor_data, L.sensed(x), L.sample_period);
             ControlOutput c;
-            detail::link_control(L, r, meas, a_hat, c);
+            const double strain = detail::strain_feedback(L, x);  // the gauge, read at the sample
+            detail::link_control(L, r, meas, a_hat, strain, c);
             S.controller.write(a_hat, c, sig.data());
+            S.put(S.strain_feedback, strain, sig.data());
             S.put(S.tip_mass_hat, L.tip_mass_of(a_hat[0]), sig.data());
             const bool frozen = L.controller.freeze_on_saturation && saturates(L.actuator, c.motor_torque);
             if (!frozen) sampled_update(L.controller, a_hat, c.rate, L.sample_period);
@@ -483,6 +551,8 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
             }
             S.put(S.q_measured, meas.q, sig.data());
             S.put(S.q_dot_measured, meas.q_dot, sig.data());
+            S.put(S.theta_measured, meas.theta, sig.data());
+            S.put(S.theta_dot_measured, meas.theta_dot, sig.data());
         }
         if (L.notch.active()) {  // the notch filters the held command continuously: the hub torque moves within a sample
             const double u_cmd = L.notch.output(x.data() + zf, held);
@@ -494,11 +564,11 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
         sig[S.error] = x[0] - rd.q;
         S.put(S.q_command, r.q, sig.data());
         S.write_plant(L, x, sig.data());
-        S.put(S.d_hub, L.hub_disturbance(t), sig.data());
+        S.write_disturbance(L, t, sig.data());
         rec.record(static_cast<std::size_t>(k), sig.data());
         if (k == N) break;
         if (!L.filtered())
-            rk4_step([&](int, double ts, const X& xs, X& xd) { link_derivative(L.plant, xs, applied + L.hub_disturbance(ts), xd); }, t, x, L.dt,
+            rk4_step([&](int, double ts, const X& xs, X& xd) { link_derivative(L.plant, xs, L.input(applied, ts), xd); }, t, x, L.dt,
                      w, next);
         else
             rk4_step(
@@ -508,7 +578,7 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
                         u = apply_actuator(L.actuator, L.notch.output(xs.data() + zf, held));
                         L.notch.derivative(xs.data() + zf, held, xd.data() + zf);
                     }
-                    link_derivative(L.plant, xs, u + L.hub_disturbance(ts), xd);
+                    link_derivative(L.plant, xs, L.input(u, ts), xd);
                     if (L.prefilter.active()) L.prefilter.derivative(xs.data() + pf, L.command(ts).q, xd.data() + pf);
                 },
                 t, x, L.dt, w, next);
@@ -529,8 +599,7 @@ inline Result simulate_link_sampled(const LinkLoop& L) {
 
 /// Runs a validated flexible-link scenario (continuous or sampled, as the scenario says).
 inline Result simulate_flexible_link(const Scenario& sc) {
-    if (sc.plant.modes < 1 || sc.plant.modes > 30)  // before the model is built on them
-        throw ValidationError("plant.modes", "must be 1 to 30 for plant.kind = flexible_link (got " + std::to_string(sc.plant.modes) + ")");
+    validate_link_modes(sc);  // before the model is built on them
     const LinkLoop L(sc);
     validate_flexible_link(sc, &L.plant);
     Result res = L.sampled() ? simulate_link_sampled(L) : simulate_link_continuous(L);
@@ -539,10 +608,11 @@ inline Result simulate_flexible_link(const Scenario& sc) {
         res.summary.link->tip_mass_hat_final = L.tip_mass_of(res.summary.J_hat_final);
         res.summary.link->tip_mass_error = res.summary.link->tip_mass_hat_final - sc.plant.tip_mass;
     }
-    const double T = sc.controller.sample_period, w1 = std::sqrt(L.plant.modal.stiffness_matrix()(1, 1));
+    const double T = sc.controller.sample_period;
+    const double w1 = L.plant.r > 0 ? L.plant.modal.omega[0] : first_link_frequency(L.plant);
     if (T > 0.0 && T > 2.0 * 3.14159265358979323846 / (10.0 * w1))
-        res.warnings.emplace_back("controller.sample_period", "samples the link's first clamped mode (omega_1 = " + detail::show(w1) +
-                                                                  " rad/s) fewer than 10 times a period");
+        res.warnings.emplace_back("controller.sample_period", std::string("samples the ") + (L.plant.r > 0 ? "link's first clamped mode" : "joint's mode") +
+                                                                  " (omega_1 = " + detail::show(w1) + " rad/s) fewer than 10 times a period");
     return res;
 }
 
