@@ -77,3 +77,42 @@ def test_bad_payload_options_are_refused_naming_the_key(key, value, rule):
     with pytest.raises(flexarm.ScenarioError, match=key.replace(".", r"\.")) as e:
         flexarm.simulate(flexarm.load_scenario(QUANSER, {**PAYLOAD, "sim.t_final": 0.1, key: value}))
     assert rule in str(e.value) and e.value.key == key
+
+
+def test_the_analysis_reports_how_well_the_payload_was_identified():
+    from flexarm.link import payload_report
+
+    r = flexarm.simulate(flexarm.load_scenario(QUANSER, PAYLOAD | {"sim.t_final": 30.0}))
+    a = flexarm.analyze(r)
+    p = a.payload
+    assert p == payload_report(r)
+    m = r.columns["tip_mass_hat"]
+    assert p["true"] == 0.03 and p["final"] == m[-1] and p["error"] == pytest.approx(m[-1] - 0.03, abs=1e-15)
+    last = r.t >= 22.5
+    assert p["mean_last_quarter"] == pytest.approx(np.mean(m[last]), rel=1e-12)
+    # The settling time is the first sample from which |m_hat - m| stays inside the band: check both sides of it.
+    k = int(np.searchsorted(r.t, p["settling_time"]))
+    assert np.all(np.abs(m[k:] - 0.03) <= p["band"]) and abs(m[k - 1] - 0.03) > p["band"]
+    assert p["band"] == pytest.approx(1.5e-3) and not p["on_bound"] and p["excitation"] > 0
+    assert "payload (link.payload = estimate" in a.report()
+    # Bounds that exclude the truth: the estimate ends on the bound and never settles.
+    a2 = flexarm.analyze(flexarm.simulate(flexarm.load_scenario(QUANSER, PAYLOAD | {"sim.t_final": 10.0, "link.payload_bounds": [0.0, 0.01]})))
+    assert a2.payload["on_bound"] and a2.payload["settling_time"] is None
+    assert flexarm.analyze(flexarm.simulate(flexarm.load_scenario(QUANSER, {"sim.t_final": 1.0}))).payload is None
+
+
+def test_the_payload_estimate_under_sampled_control_finds_the_same_mass():
+    """The sampled loop (1 kHz, the tip-mass law integrated once per sample) against the continuous one."""
+    cont = flexarm.simulate(flexarm.load_scenario(QUANSER, PAYLOAD | {"sim.t_final": 60.0}))
+    samp = flexarm.simulate(flexarm.load_scenario(QUANSER, PAYLOAD | {"sim.t_final": 60.0, "controller.sample_period": 1e-3}))
+    assert samp.summary.ok, samp.summary.reason
+    late = samp.t > 40.0
+    m_c, m_s = cont.columns["tip_mass_hat"], samp.columns["tip_mass_hat"]
+    assert abs(np.mean(m_s[late]) - 0.03) < 1e-3  # within 1 g of the truth, as the continuous loop is
+    assert abs(np.mean(m_s[late]) - np.mean(m_c[late])) < 5e-4
+    # J_hat = J_0 + L^2 m_hat holds under sampled control too.
+    from flexarm.link import link_model
+
+    p = samp.scenario.plant
+    J_0 = link_model(samp.scenario.with_overrides({"plant.tip_mass": 0.0}), exact_modes=1, points=2).M_qq
+    np.testing.assert_allclose(samp.J_hat, J_0 + p.beam_length**2 * m_s, rtol=0, atol=1e-15)

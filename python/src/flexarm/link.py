@@ -147,6 +147,7 @@ class LinkAnalysis:
     model: LinkModel = field(repr=False)
     result: Any = field(repr=False)
     zeros: dict = field(default_factory=dict)  #: transfer-function zeros of the modal model (link_zeros)
+    payload: dict | None = None  #: link.payload = estimate: how well the tip mass was identified (payload_report)
 
     # The names the joint's Analysis has, for code that reads either.
     @property
@@ -176,7 +177,7 @@ class LinkAnalysis:
                       "eigenvalues_initial": list(self.eigenvalues_initial),
                       "eigenvalues_final": list(self.eigenvalues_final),
                       "least_modal_damping": self.least_modal_damping, "dt_max": self.dt_max,
-                      "composite": self.composite, "zeros": self.zeros,
+                      "composite": self.composite, "zeros": self.zeros, "payload": self.payload,
                       "warnings": [{"key": k, "message": m} for k, m in self.warnings]})
 
     def report(self) -> str:
@@ -224,6 +225,16 @@ class LinkAnalysis:
                   f"{cp['cost_modal']:.4g}, modal rate {cp['cost_modal_rate']:.4g}, effort {cp['cost_effort']:.4g}",
                   f"  rigid-body inertia M_qq = {self.model.M_qq:.6g} kg·m² (J_hat ends at {self.result.summary.J_hat_final:.6g}), "
                   f"hub damping {p.hub_damping:g} (b_hat ends at {self.result.summary.b_hat_final:.6g})"]
+        pl = self.payload
+        if pl:
+            settle = "never" if pl["settling_time"] is None else f"{pl['settling_time']:.4g} s"
+            lines += ["", "payload (link.payload = estimate: the tip mass from J_hat = J_0 + L^2 m_hat)",
+                      f"  true {pl['true'] * 1e3:.4g} g, estimate at the end {pl['final'] * 1e3:.4g} g "
+                      f"(error {pl['error'] * 1e3:+.4g} g), mean over the last quarter {pl['mean_last_quarter'] * 1e3:.4g} g "
+                      f"(spread {pl['spread_last_quarter'] * 1e3:.3g} g)",
+                      f"  within {pl['band'] * 1e3:.3g} g of the truth for good from t = {settle}; "
+                      f"excitation int (L^2 q_r'')^2 dt = {pl['excitation']:.4g} m^4/s^3"
+                      + ("; the estimate sits on a bound of link.payload_bounds" if pl["on_bound"] else "")]
         if self.warnings:
             lines += ["", "warnings"] + [f"  {k}: {m}" for k, m in self.warnings]
         return "\n".join(lines) + "\n"
@@ -433,6 +444,34 @@ def composite_index(result, m: LinkModel | None = None) -> dict[str, Any]:
 # The analysis
 # --------------------------------------------------------------------------------------------
 
+def payload_report(result, band: float | None = None) -> dict[str, Any] | None:
+    """How well a run with link.payload = estimate identified the tip mass (None for other runs): the final
+    estimate and its error, the mean and spread (max - min) over the last quarter of the run, the time from
+    which the estimate stays within ``band`` of the truth (default: 5 % of the true mass, at least 1 g), the
+    excitation of the tip-mass law's regressor, int (L^2 q_r'')^2 dt, and whether it ends on a bound."""
+    sc = result.scenario
+    if sc.link.payload != "estimate" or "tip_mass_hat" not in result.columns:
+        return None
+    from .analysis import regressor
+
+    m_hat = np.asarray(result.columns["tip_mass_hat"])
+    t = np.asarray(result.t)
+    true = float(sc.plant.tip_mass)
+    band = float(band if band is not None else max(0.05 * true, 1e-3))
+    outside = np.nonzero(np.abs(m_hat - true) > band)[0]
+    settle = 0.0 if len(outside) == 0 else (None if outside[-1] == len(t) - 1 else float(t[outside[-1] + 1]))
+    last = t >= t[0] + 0.75 * (t[-1] - t[0])
+    q_ddot_r, _, _ = regressor(result)
+    L2 = sc.plant.beam_length**2
+    trap = getattr(np, "trapezoid", None) or np.trapz
+    lo, hi = sc.link.payload_bounds
+    final = float(m_hat[-1])
+    return {"true": true, "final": final, "error": final - true, "mean_last_quarter": float(np.mean(m_hat[last])),
+            "spread_last_quarter": float(np.ptp(m_hat[last])), "band": band, "settling_time": settle,
+            "excitation": float(trap((L2 * q_ddot_r) ** 2, t)),
+            "on_bound": bool(min(abs(final - lo), abs(final - hi)) <= 1e-12 * max(1.0, abs(hi)))}
+
+
 def _grade(x: float) -> str:
     if not math.isfinite(x):
         return "fail"
@@ -560,7 +599,8 @@ def analyze_link(result) -> LinkAnalysis:
     return LinkAnalysis(scenario=sc.name, first_frequency=w1, modes=tuple(modes), bandwidth=tuple(checks),
                         eigenvalues_initial=tuple(complex(z) for z in e0), eigenvalues_final=tuple(complex(z) for z in e1),
                         least_modal_damping=zmin, dt_max=dt_max, composite=composite_index(result, m),
-                        warnings=tuple(warnings), model=m, result=result, zeros=link_zeros(m, sc))
+                        warnings=tuple(warnings), model=m, result=result, zeros=link_zeros(m, sc),
+                        payload=payload_report(result))
 
 
 # --------------------------------------------------------------------------------------------
