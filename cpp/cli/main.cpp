@@ -267,8 +267,10 @@ int run(const Args& a) {
     const flexarm::Result res = flexarm::simulate(sc);
     json sm = flexarm::cli::summary_json(res.summary);
     sm["scenario"] = sc.name;
-    // A link's elastic frequency is its first mode on the hub; the joint's omega_e means nothing there.
-    sm["elastic_frequency"] = res.summary.link ? res.summary.link->first_frequency : flexarm::elastic_frequency(sc.plant);
+    // A link's elastic frequency is its first mode, an arm's its lowest elastic mode; the joint's omega_e means nothing there.
+    sm["elastic_frequency"] = res.summary.link                  ? res.summary.link->first_frequency
+                              : res.summary.arm_first_frequency ? *res.summary.arm_first_frequency
+                                                                : flexarm::elastic_frequency(sc.plant);
     sm["implementation"] = "cpp";
     std::vector<std::string> warnings;
     {
@@ -289,7 +291,8 @@ int run(const Args& a) {
                                             sc.plant.tip_mass,    sc.plant.tip_inertia, sc.plant.hub_inertia};
         std::printf("final J_hat         %.6f kg.m^2 (rigid-body inertia about the hub %.6g)\n", s.J_hat_final, g.rigid_inertia());
         std::printf("final b_hat         %.6f N.m.s/rad (hub damping %.6g)\n", s.b_hat_final, sc.plant.hub_damping);
-        std::printf("first mode on hub   %.4f rad/s (%.4f Hz)\n", s.link->first_frequency, s.link->first_frequency / (2.0 * 3.14159265358979323846));
+        std::printf("%s %.4f rad/s (%.4f Hz)\n", sc.plant.drive == "elastic" ? "first mode, drive  " : "first mode on hub  ", s.link->first_frequency,
+                    s.link->first_frequency / (2.0 * 3.14159265358979323846));
         std::printf("peak tip deflection %.6g m\n", s.link->peak_tip_deflection);
         std::printf("composite index J_c %.6g (error %.4g, modal %.4g, modal rate %.4g, effort %.4g)\n", s.link->composite_index,
                     s.link->cost_error, s.link->cost_modal, s.link->cost_modal_rate, s.link->cost_effort);

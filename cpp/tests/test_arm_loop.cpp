@@ -103,6 +103,10 @@ TEST_P(ArmGolden, OneJointWithoutGravityReproducesTheGolden) {
     const double tol_trace = golden["tolerance"]["trace_abs"].get<double>();
     const auto res = flexarm::simulate(as_arm(load(GetParam())));
     const auto& s = res.summary;
+    // One joint: the arm's lowest elastic mode is the lesson's omega_e = sqrt(K (1/J_l + 1/J_m)).
+    ASSERT_TRUE(s.arm_first_frequency.has_value());
+    const double omega_e = flexarm::elastic_frequency(load(GetParam()).plant);
+    EXPECT_NEAR(*s.arm_first_frequency, omega_e, 1e-12 * omega_e);
     const auto& g = golden["summary"];
     EXPECT_EQ(s.status, g["status"].get<std::string>());
     EXPECT_EQ(s.steps, g["steps"].get<long long>());

@@ -255,3 +255,42 @@ def test_sampled_two_link_warns_of_its_lightly_damped_mode_and_why_it_diverges()
     cont = flexarm.simulate(path)
     assert not cont.summary.warnings
     assert (cont.columns["Izz_hat_2"] / izz2).max() < tm.critical_izz2_ratio(doc, 0.0) - 0.5
+
+
+def _two_link_mass_matrix(q):
+    """M(q) of spec/urdf/two_link_planar.urdf, derived by hand (as in the regressor test above)."""
+    m1, m2, l1, lc1, lc2 = 2.0, 1.5, 1.0, 0.5, 0.4
+    i1, i2 = 2.0 / 12.0, 1.5 * 0.64 / 12.0
+    c2 = math.cos(q[1])
+    return np.array([[m1 * lc1**2 + i1 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * c2) + i2, m2 * (lc2**2 + l1 * lc2 * c2) + i2],
+                     [m2 * (lc2**2 + l1 * lc2 * c2) + i2, m2 * lc2**2 + i2]])
+
+
+def test_the_summary_gives_the_arms_lowest_elastic_mode(tmp_path):
+    """first_mode_frequency (and elastic_frequency) of an arm: the lowest root of det(K_e - w^2 M_e) = 0 at q0,
+    M_e = diag(M(q0), J_m), K_e = [[K, -K], [-K, K]], against the hand-derived M and scipy."""
+    from scipy.linalg import eigh
+
+    path = SPEC / "scenarios" / "core" / "two_link_planar.toml"
+    res = flexarm.simulate(path, sim__t_final=0.05)
+    sc = res.scenario
+    q0 = [res.columns["q_1"][0], res.columns["q_2"][0]]
+    assert q0 == pytest.approx(list(sc.arm.initial_q), abs=1e-15)
+    K, Jm = np.diag(sc.arm.stiffness), np.diag(sc.arm.motor_inertia)
+    Me = np.block([[_two_link_mass_matrix(q0), np.zeros((2, 2))], [np.zeros((2, 2)), Jm]])
+    Ke = np.block([[K, -K], [-K, K]])
+    w = np.sqrt(eigh(Ke, Me, eigvals_only=True)[2:])
+    assert res.summary.first_mode_frequency == pytest.approx(w[0], rel=1e-10)
+    assert res.summary.elastic_frequency == pytest.approx(w[0], rel=1e-10)
+    assert w == pytest.approx([47.3867, 86.8567], abs=1e-4)  # as the scenario's comment says
+    # One joint: the lesson's omega_e = sqrt(K (1/J_l + 1/J_m)).
+    one = flexarm.simulate(None, plant__kind="flexible_joint", arm__urdf="one_link.urdf", arm__gravity=0.0,
+                           arm__stiffness=[40.0], arm__motor_inertia=[0.05], sim__t_final=0.05)
+    assert one.summary.first_mode_frequency == pytest.approx(math.sqrt(40.0 * (1 / 0.35 + 1 / 0.05)), rel=1e-10)
+    # summary.json says the same.
+    p = __import__("subprocess").run([__import__("sys").executable, "-m", "flexarm", "run", str(path), "--out", "res",
+                                      "--no-plots", "--set", "sim.t_final=0.05"], cwd=tmp_path, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    s = json.loads((tmp_path / "res" / "summary.json").read_text())
+    assert s["elastic_frequency"] == pytest.approx(w[0], rel=1e-10) and s["first_mode_frequency"] == s["elastic_frequency"]
+    assert "first elastic mode" in p.stdout

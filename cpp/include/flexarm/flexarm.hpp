@@ -74,6 +74,7 @@ void visit_summary_extras(const Summary& s, Visitor&& visit) {
             visit("tip_mass_error", s.link->tip_mass_error);
         }
     }
+    if (s.arm_first_frequency) visit("first_mode_frequency", *s.arm_first_frequency);
 }
 
 }  // namespace flexarm

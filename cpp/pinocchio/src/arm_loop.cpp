@@ -236,6 +236,16 @@ double ArmLoopModel::elastic_frequency() const {
     return w;
 }
 
+Eigen::VectorXd ArmLoopModel::elastic_modes() const {
+    ArmData d(arm);
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(2 * n, 2 * n), S = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+    M.topLeftCorner(n, n) = mass_matrix(arm, d, initial.head(n));
+    M.bottomRightCorner(n, n) = J_m.asDiagonal();
+    for (int j = 0; j < n; ++j) S(j, j) = S(n + j, n + j) = K[j], S(j, n + j) = S(n + j, j) = -K[j];
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(S, M, Eigen::EigenvaluesOnly);
+    return es.eigenvalues().tail(n).cwiseMax(0.0).cwiseSqrt();  // the first n are the free rigid motions (0)
+}
+
 ArmControl::ArmControl(int n)
     : q_d(n), q_dot_r(n), q_ddot_r(n), s(n), desired_torque(n), theta_d(n), u(n), rate((kBodyParameters + 1) * n) {}
 
@@ -832,6 +842,7 @@ Result simulate_arm(const ArmLoopModel& L) { return L.sampled() ? run_sampled(L)
 Result simulate_arm(const Scenario& sc) {
     const ArmLoopModel L(sc);
     Result res = simulate_arm(L);
+    res.summary.arm_first_frequency = L.elastic_modes()[0];
     res.warnings = arm_warnings(L);
     return res;
 }

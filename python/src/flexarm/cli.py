@@ -181,6 +181,7 @@ def _print_summary(result, out_dir: pathlib.Path) -> None:
 
         rows += [
             ("joints", str(arm.joint_count(result))),
+            ("first elastic mode", f"{s.first_mode_frequency:.4f} rad/s at q0 (links and motors free, no gravity stiffness)"),
             ("peak deflection", f"{s.peak_deflection:.6g} rad (largest |theta_i - q_i|)"),
             ("peak elastic torque", f"{s.peak_elastic_torque:.6g} N·m"),
         ]

@@ -21,7 +21,7 @@ SEED_COLUMNS = ("t", "q", "q_ref", "theta", "J_hat", "b_hat", "error")
 PROFILE_COLUMNS = tuple(_core.profile_columns())
 
 
-#: The summary figures only a flexible-link run has.
+#: The summary figures only a flexible-link run has (first_mode_frequency: an arm run too).
 LINK_FIGURES = ("first_mode_frequency", "composite_index", "cost_error", "cost_modal", "cost_modal_rate", "cost_effort",
                 "peak_tip_deflection", "omitted_energy_peak", "omitted_energy_mean", "tip_mass_hat_final", "tip_mass_error")
 
@@ -46,10 +46,10 @@ class Summary:
     peak_deflection: float  #: max |theta - q| over the samples [rad]
     peak_elastic_torque: float  #: max |tau_s| over the samples [N·m]
     saturation_fraction: float  #: share of the samples whose command saturated
-    elastic_frequency: float  #: omega_e [rad/s]; a flexible link's: its first mode on the hub
+    elastic_frequency: float  #: omega_e [rad/s]; a flexible link's or an arm's: its first_mode_frequency
     warnings: tuple = ()  #: (key, message) of each advisory finding (a sample period too slow, ...)
     # plant.kind = "flexible_link" only (None otherwise; docs/flexible_link.md "The composite index"):
-    first_mode_frequency: float | None = None  #: lowest non-zero frequency of the simulated link on its hub (with plant.drive = elastic, of motor, joint and link) [rad/s]
+    first_mode_frequency: float | None = None  #: lowest non-zero frequency of the simulated link on its hub (with plant.drive = elastic, of motor, joint and link); an arm's lowest elastic mode at q0, links and motors free, without gravity's stiffness [rad/s]
     composite_index: float | None = None  #: J_c = cost_error + cost_modal + cost_modal_rate + cost_effort
     cost_error: float | None = None  #: int Q_q e^2 dt
     cost_modal: float | None = None  #: int eta^T Q_eta eta dt, Q_eta = link.cost_modal diag(omega_i^2)

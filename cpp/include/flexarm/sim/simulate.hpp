@@ -49,6 +49,9 @@ struct Summary {
         double tip_mass_error{0.0};       ///< m_hat at the end - plant.tip_mass [kg]
     };
     std::optional<Link> link;
+    /// plant.kind = "flexible_joint" only: the arm's lowest elastic mode at q0, links and motors free, without
+    /// gravity's stiffness (ArmLoopModel::elastic_modes) [rad/s].
+    std::optional<double> arm_first_frequency;
     bool ok() const { return status == "ok"; }
 };
 

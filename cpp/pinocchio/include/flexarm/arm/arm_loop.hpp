@@ -60,6 +60,10 @@ struct ArmLoopModel {
     bool sampled() const { return steps_per_sample > 0; }
     /// Largest elastic frequency sqrt(K_j (1/J_m,j + 1/M_jj(q0))) [rad/s].
     double elastic_frequency() const;
+    /// The arm's n elastic modes at q0, ascending [rad/s]: the non-zero roots of det(K_e - w^2 M_e) = 0 with
+    /// M_e = diag(M(q0), J_m) and K_e = [[K, -K], [-K, K]] over (q, theta), links and motors free (gravity's
+    /// stiffness and the damping left out).
+    Eigen::VectorXd elastic_modes() const;
 };
 
 /// Every signal of the controller at one instant (per joint unless said).
