@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include "common.hpp"
 #include "flexarm/flexarm.hpp"
 
 using namespace flexarm;
@@ -20,28 +21,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// The Quanser scenario of spec/scenarios/core/quanser_flexible_link.toml, set up in code.
-Scenario quanser() {
-    Scenario sc;
-    sc.name = "quanser_flexible_link";
-    sc.plant.kind = "flexible_link";
-    sc.controller.lambda = 6.0;
-    sc.controller.k_s = 0.05;
-    sc.adaptation.gamma_J = 0.05;
-    sc.adaptation.gamma_b = 0.05;
-    sc.adaptation.J_min = 1e-3;
-    sc.adaptation.J_max = 2e-2;
-    sc.adaptation.b_min = 0.0;
-    sc.adaptation.b_max = 0.1;
-    sc.initial.J_hat = 4e-3;
-    sc.initial.b_hat = 0.01;
-    sc.reference.amplitudes = {0.3, 0.1};
-    sc.reference.frequencies = {1.2, 0.4};
-    sc.sim.dt = 5e-4;
-    sc.sim.t_final = 12.0;
-    sc.validate();
-    return sc;
-}
+/// The Quanser scenario, spec/scenarios/core/quanser_flexible_link.toml.
+Scenario quanser() { return flexarm::test::load_core_scenario("quanser_flexible_link"); }
 
 }  // namespace
 

@@ -8,6 +8,7 @@
 #include <complex>
 #include <string>
 
+#include "common.hpp"
 #include "flexarm/flexarm.hpp"
 
 using namespace flexarm;
@@ -16,24 +17,14 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+/// The Quanser link (spec/scenarios/core/quanser_flexible_link.toml) given a step of 0.3 rad at t = 0 (the hub
+/// starts at 0) in place of its sines.
 Scenario quanser_step() {
-    Scenario sc;
-    sc.plant.kind = "flexible_link";
-    sc.controller.lambda = 6.0;
-    sc.controller.k_s = 0.05;
-    sc.adaptation.gamma_J = 0.05;
-    sc.adaptation.gamma_b = 0.05;
-    sc.adaptation.J_min = 1e-3;
-    sc.adaptation.J_max = 2e-2;
-    sc.adaptation.b_min = 0.0;
-    sc.adaptation.b_max = 0.1;
-    sc.initial.J_hat = 4e-3;
-    sc.initial.b_hat = 0.01;
+    Scenario sc = flexarm::test::load_core_scenario("quanser_flexible_link");
     sc.reference.amplitudes = {};
     sc.reference.frequencies = {};
     sc.reference.phases = {};
-    sc.reference.offset = 0.3;  // a step of 0.3 rad at t = 0 (the hub starts at 0)
-    sc.plant.modes = 3;
+    sc.reference.offset = 0.3;
     sc.sim.dt = 2.5e-4;
     sc.sim.t_final = 3.0;
     sc.validate();
