@@ -2,6 +2,8 @@
 #pragma once
 
 #include <fstream>
+
+#include <gtest/gtest.h>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -33,6 +35,17 @@ inline Scenario load_core_scenario(const std::string& name) {
     cli::apply_document(cli::parse_document(cli::read_file_capped(path, path), cli::FileKind::toml, path), sc);
     sc.validate();
     return sc;
+}
+
+/// Runs `sc` and expects it refused with a ValidationError naming `key` (and whose message holds `text`).
+inline void expect_rule(const Scenario& sc, const std::string& key, const std::string& text = "") {
+    try {
+        (void)simulate(sc);
+        ADD_FAILURE() << "ran; expected an error of " << key;
+    } catch (const ValidationError& e) {
+        EXPECT_EQ(e.key(), key);
+        if (!text.empty()) EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace flexarm::test

@@ -196,29 +196,14 @@ TEST(LinkElasticDrive, TheRulesNameTheirKeys) {
     Scenario sc = link_on_joint();
     sc.plant.drive = "rigid";
     sc.plant.modes = 0;
-    try {
-        simulate(sc);
-        ADD_FAILURE() << "modes = 0 with a rigid drive ran";
-    } catch (const ValidationError& e) {
-        EXPECT_EQ(e.key(), "plant.modes");
-    }
+    flexarm::test::expect_rule(sc, "plant.modes");
     sc = link_on_joint();
     sc.plant.modes = 0;
     sc.link.notch = "command";
-    try {
-        simulate(sc);
-        ADD_FAILURE() << "a notch with no mode to centre it ran";
-    } catch (const ValidationError& e) {
-        EXPECT_EQ(e.key(), "link.notch_frequency");
-    }
+    flexarm::test::expect_rule(sc, "link.notch_frequency");
     sc = link_on_joint();
     sc.initial.state = {0.0, 0.0, 0.1, 0.0};  // a wound joint is a valid start behind an elastic joint
     EXPECT_TRUE(simulate(sc).summary.ok());
     sc.plant.drive = "rigid";
-    try {
-        simulate(sc);
-        ADD_FAILURE() << "theta != q with a rigid drive ran";
-    } catch (const ValidationError& e) {
-        EXPECT_EQ(e.key(), "initial.state");
-    }
+    flexarm::test::expect_rule(sc, "initial.state");
 }

@@ -117,19 +117,8 @@ TEST(LinkStrain, SampledControlReadsTheGaugeAtTheSample) {
 TEST(LinkStrain, TheRulesNameTheKey) {
     Scenario sc = quanser();
     sc.link.strain_gain = -1.0;
-    try {
-        (void)simulate(sc);
-        FAIL() << "accepted strain_gain = -1";
-    } catch (const ValidationError& e) {
-        EXPECT_EQ(e.key(), "link.strain_gain");
-        EXPECT_NE(std::string(e.what()).find("must be > -1"), std::string::npos) << e.what();
-    }
+    flexarm::test::expect_rule(sc, "link.strain_gain", "must be > -1");
     Scenario el = flexarm::test::load_core_scenario("link_on_elastic_joint");
     el.link.strain_gain = 0.5;
-    try {
-        (void)simulate(el);
-        FAIL() << "accepted strain feedback on an elastic drive";
-    } catch (const ValidationError& e) {
-        EXPECT_EQ(e.key(), "link.strain_gain");
-    }
+    flexarm::test::expect_rule(el, "link.strain_gain");
 }
