@@ -15,7 +15,7 @@ stability of the linearised closed loop (``a.step``), the Lyapunov function and 
 (``a.excitation``) and the warnings (``a.warnings``). ``a.to_dict()`` is JSON-ready, ``a.report()``
 is the text report, ``a.plot(out_dir)`` writes the figures.
 
-Command line: ``python -m flexarm.analysis [SCENARIO] [--set KEY=VALUE ...] [--t0 S] [--window S]
+Command line: ``flexarm analyze [SCENARIO] [--set KEY=VALUE ...] [--t0 S] [--window S]
 [--out DIR] [--json]``.
 """
 
@@ -736,6 +736,15 @@ def _warnings(sc: Scenario, step: StepStability, result: Result) -> list[tuple[s
     return out
 
 
+def _supported(sc: Scenario) -> Scenario:
+    """The analyses are of the one-joint loop and of the flexible link: an arm is refused, naming its kind."""
+    if sc.plant.kind == "flexible_joint":
+        raise ScenarioError("plant.kind", "analyze reads one-joint runs (flexible_joint_1) and flexible links "
+                                          "(flexible_link); an n-joint arm (flexible_joint) is not supported: its "
+                                          "figures are in summary.json and its plots in the run folder")
+    return sc
+
+
 def _as_result(source: Any, overrides: Mapping[str, Any] | None, scenario: Any = None) -> Result:
     """The run to analyse. The analyses differentiate the trace, so they need every sample: a
     scenario is simulated with sim.record_every = 1, and a thinned Result is refused. A run folder
@@ -748,6 +757,7 @@ def _as_result(source: Any, overrides: Mapping[str, Any] | None, scenario: Any =
     if scenario is not None:
         raise ScenarioError("--scenario", "is for run folders; give the scenario itself as the source")
     if isinstance(source, Result):
+        _supported(source.scenario)
         if overrides:
             return simulate(source.scenario.with_overrides({**dict(overrides), **every}))
         if source.scenario.sim.record_every != 1:
@@ -755,28 +765,28 @@ def _as_result(source: Any, overrides: Mapping[str, Any] | None, scenario: Any =
                                 f"every {source.scenario.sim.record_every}th); simulate it with sim.record_every = 1")
         return source
     if isinstance(source, Scenario):
-        return simulate(source.with_overrides({**dict(overrides or {}), **every}))
-    return simulate(load_scenario(source, {**dict(overrides or {}), **every}))
+        return simulate(_supported(source.with_overrides({**dict(overrides or {}), **every})))
+    return simulate(_supported(load_scenario(source, {**dict(overrides or {}), **every})))
 
 
 def _from_run_folder(folder: pathlib.Path, scenario: Any) -> Result:
     from .rundir import RunFolderError, read_run
 
     result, _, source = read_run(folder, scenario)
-    sc = result.scenario
-    if sc.plant.kind != "flexible_joint_1":
-        raise RunFolderError(str(folder), f"holds a {sc.plant.kind} run: analyze reads one-joint runs")
+    sc = _supported(result.scenario)
     if sc.sim.record_every != 1:
         raise RunFolderError(str(folder), "its trace keeps every "
                              f"{sc.sim.record_every}th sample; analyze needs every sample (sim.record_every = 1)")
     need = ("t", "q", "q_dot", "theta", "theta_dot", "J_hat", "b_hat", "error", "elastic_torque", "desired_torque")
+    if sc.plant.kind == "flexible_link":  # the link's analyses read the hub's columns
+        need = ("t", "q", "J_hat", "b_hat", "error")
     missing = [c for c in need if c not in result.columns]
     if missing:
         raise RunFolderError(str(folder / "trace.csv"), f"lacks the columns {', '.join(missing)}")
     # The trace must be the scenario's run: the same samples, within the five implementations' agreement.
     ref = simulate(sc)
     n = min(len(ref), len(result))
-    for c in ("q", "theta", "J_hat", "b_hat"):
+    for c in [c for c in ("q", "theta", "J_hat", "b_hat") if c in ref.columns]:
         d = float(np.max(np.abs(result.columns[c][:n] - ref.columns[c][:n]))) if n else 0.0
         if not d <= 1e-9:
             raise RunFolderError(str(folder), f"its trace is not the run of the scenario ({source}): {c} differs by "
@@ -922,7 +932,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
-    ap = _Parser(prog="python -m flexarm.analysis",
+    ap = _Parser(prog="flexarm analyze",
                  description="Analyse a scenario: bandwidth separation, RK4 step-size stability, Lyapunov identity, "
                              "the ultimate bounds of Problem 3, excitation (docs/analysis.md).")
     ap.add_argument("scenario", nargs="?", default=None,
@@ -946,10 +956,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         a = analyze(args.scenario, overrides=overrides, t0=args.t0, window=args.window, points=args.points,
                     scenario=args.run_scenario)
     except ScenarioError as e:
-        print(f"python -m flexarm.analysis: error: {e}", file=sys.stderr)
+        print(f"flexarm analyze: error: {e}", file=sys.stderr)
         return 2
     except (FileNotFoundError, KeyError, ValueError) as e:
-        print(f"python -m flexarm.analysis: error: scenario: {e}", file=sys.stderr)
+        print(f"flexarm analyze: error: scenario: {e}", file=sys.stderr)
         return 2
     text = json.dumps(a.to_dict(), indent=2, allow_nan=False) + "\n" if args.json else a.report()
     if args.out is not None:

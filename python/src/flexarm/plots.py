@@ -23,13 +23,23 @@ def _series(r, base: str) -> list[tuple[str, "object"]]:
     return out
 
 
+def _sym(base: str, sfx: str, sub: str = "") -> str:
+    """A mathtext symbol with one subscript: ``_sym("q", "_2", "d")`` is ``$q_{d,2}$`` (never ``q_d_2``,
+    which mathtext refuses as a double subscript)."""
+    parts = [x for x in (sub, sfx.lstrip("_")) if x]
+    return f"${base}_{{{','.join(parts)}}}$" if parts else f"${base}$"
+
+
+_THETA = r"\theta"
+
+
 def _tracking(ax, r):
     for sfx, col in _series(r, "q_ref"):
-        ax.plot(r.t, col, "--", color="0.3", label=rf"$q_d{sfx}$")
+        ax.plot(r.t, col, "--", color="0.3", label=_sym("q", sfx, "d"))
     for sfx, col in _series(r, "q"):
-        ax.plot(r.t, col, label=rf"$q{sfx}$ (link)")
+        ax.plot(r.t, col, label=_sym("q", sfx) + " (link)")
     for sfx, col in _series(r, "theta"):
-        ax.plot(r.t, col, alpha=0.75, label=rf"$\theta{sfx}$ (motor)")
+        ax.plot(r.t, col, alpha=0.75, label=_sym(_THETA, sfx) + " (motor)")
     ax.set_ylabel("angle [rad]")
     ax.set_title("Tracking")
 
@@ -65,7 +75,7 @@ def _estimates(ax, r):
 
 def _error(ax, r):
     for sfx, col in _series(r, "error"):
-        ax.plot(r.t, col, label=rf"$e{sfx} = q{sfx} - q_d{sfx}$")
+        ax.plot(r.t, col, label=f"{_sym('e', sfx)} = {_sym('q', sfx)} − {_sym('q', sfx, 'd')}")
     ax.set_ylabel("error [rad]")
     ax.set_title(f"Tracking error (RMS {r.summary.rms_error:.6f} rad)")
 
@@ -77,7 +87,7 @@ def _deflection(ax, r):
         ax.set_title("Tip deflection")
         return
     for (sfx, q), (_, th) in zip(_series(r, "q"), _series(r, "theta")):
-        ax.plot(r.t, th - q, label=rf"$\theta{sfx} - q{sfx}$")
+        ax.plot(r.t, th - q, label=f"{_sym(_THETA, sfx)} − {_sym('q', sfx)}")
     limit = r.scenario.limits.max_deflection
     if limit > 0:
         for sign in (1, -1):
@@ -94,9 +104,9 @@ def _torque(ax, r):
         ax.set_title("Hub torque and root bending moment")
         return
     for sfx, col in _series(r, "motor_torque"):
-        ax.plot(r.t, col, label=rf"$u{sfx}$ (motor)")
+        ax.plot(r.t, col, label=_sym("u", sfx) + " (motor)")
     for sfx, col in _series(r, "elastic_torque"):
-        ax.plot(r.t, col, alpha=0.8, label=rf"$\tau_s{sfx}$ (elastic)")
+        ax.plot(r.t, col, alpha=0.8, label=_sym(r"\tau", sfx, "s") + " (elastic)")
     ax.set_ylabel("torque [N·m]")
     ax.set_title("Motor and elastic torque")
 
@@ -111,8 +121,168 @@ def _finish(ax):
     ax.set_xlabel("time [s]")
 
 
+# ------------------------------------------------------------------------------------------------
+# An n-joint arm: small multiples, one axis per joint and per unit
+# ------------------------------------------------------------------------------------------------
+
+def _is_arm(r) -> bool:
+    return r.scenario.plant.kind == "flexible_joint"
+
+
+_MAX_POINTS = 4000  # points drawn per line; more do not show at these sizes
+
+
+def _thin(t, y):
+    """(t, y) with at most about _MAX_POINTS points: each bucket of samples keeps its minimum and
+    maximum, in time order, so peaks and the envelope stay as they are."""
+    import numpy as np
+
+    n = len(t)
+    if n <= _MAX_POINTS:
+        return t, y
+    k = -(-n // (_MAX_POINTS // 2))
+    m = n // k * k
+    b = y[:m].reshape(-1, k)
+    base = np.arange(0, m, k)
+    idx = np.sort(np.concatenate([base + np.nanargmin(np.where(np.isnan(b), np.inf, b), axis=1),
+                                  base + np.nanargmax(np.where(np.isnan(b), -np.inf, b), axis=1),
+                                  np.arange(m, n)]))
+    return t[idx], y[idx]
+
+
+def _joint_labels(r) -> list[str]:
+    from . import arm
+
+    n = arm.joint_count(r)
+    try:
+        names = arm.joint_names(r.scenario.arm.urdf, r.scenario.arm.locked_joints)
+    except Exception:  # noqa: BLE001 - a folder read back without its URDF: number the joints
+        names = []
+    return [f"joint {j}" + (f" ({names[j - 1]})" if len(names) == n else "") for j in range(1, n + 1)]
+
+
+def _arm_tracking(ax, r, j):
+    c = r.columns
+    ax.plot(*_thin(r.t, c[f"q_ref_{j}"]), "--", color="0.3", label=_sym("q", f"_{j}", "d"))
+    ax.plot(*_thin(r.t, c[f"q_{j}"]), label=_sym("q", f"_{j}"))
+    ax.plot(*_thin(r.t, c[f"theta_{j}"]), alpha=0.75, label=_sym(_THETA, f"_{j}"))
+    ax.set_ylabel("angle [rad]")
+
+
+def _arm_error(ax, r, j):
+    ax.plot(*_thin(r.t, r.columns[f"error_{j}"]), label=_sym("e", f"_{j}"))
+    ax.set_ylabel("error [rad]")
+
+
+def _arm_deflection(ax, r, j):
+    ax.plot(*_thin(r.t, r.columns[f"theta_{j}"] - r.columns[f"q_{j}"]),
+            label=f"{_sym(_THETA, f'_{j}')} − {_sym('q', f'_{j}')}")
+    limit = r.scenario.limits.max_deflection
+    if limit > 0:
+        for sign in (1, -1):
+            ax.axhline(sign * limit, ls="--", color="tab:red", label="limit" if sign > 0 else None)
+    ax.set_ylabel("deflection [rad]")
+
+
+def _arm_torque(ax, r, j):
+    ax.plot(*_thin(r.t, r.columns[f"motor_torque_{j}"]), label=_sym("u", f"_{j}"))
+    ax.plot(*_thin(r.t, r.columns[f"elastic_torque_{j}"]), alpha=0.8, label=_sym(r"\tau", f"_{j}", "s"))
+    ax.set_ylabel("torque [N·m]")
+
+
+#: file stem -> (title, drawing function of one joint's axis)
+ARM_PANELS = {"tracking": ("Tracking", _arm_tracking), "error": ("Tracking error", _arm_error),
+              "deflection": ("Joint deflection", _arm_deflection), "torque": ("Motor and elastic torque", _arm_torque)}
+
+#: Estimates of an arm by unit: (row label, unit, the estimate names of one body/joint without _hat_j).
+_ARM_ESTIMATES = (("mass", "kg", ("m",)), ("first moment", "kg·m", ("mcx", "mcy", "mcz")),
+                  ("inertia", "kg·m²", ("Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")),
+                  ("damping", "N·m·s/rad", ("b",)))
+
+
+def _arm_grid(n: int) -> tuple[int, int]:
+    cols = min(n, 4)
+    return -(-n // cols), cols
+
+
+def _arm_finish(ax, bottom: bool):
+    ax.grid(True, alpha=0.4)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="best", fontsize="x-small")
+    if bottom:
+        ax.set_xlabel("time [s]")
+
+
+def _arm_panel_figure(r, stem: str) -> Figure:
+    """One axis per joint for one panel (a grid of at most 4 columns)."""
+    from . import arm
+
+    title, draw = ARM_PANELS[stem]
+    n, labels = arm.joint_count(r), _joint_labels(r)
+    rows, cols = _arm_grid(n)
+    fig = Figure(figsize=(3.4 * cols + 1, 2.6 * rows + 0.6), layout="constrained")
+    axes = fig.subplots(rows, cols, sharex=True, squeeze=False)
+    for k, ax in enumerate(axes.flat):
+        if k >= n:
+            ax.set_visible(False)
+            continue
+        draw(ax, r, k + 1)
+        ax.set_title(labels[k], fontsize="medium")
+        _arm_finish(ax, bottom=k + cols >= n)
+    fig.suptitle(f"{title}: {r.scenario.name}")
+    return fig
+
+
+def _arm_estimates_figure(r) -> Figure:
+    """One row per unit (mass, first moment, inertia, damping), one column per body and joint."""
+    from . import arm
+
+    n, labels = arm.joint_count(r), _joint_labels(r)
+    groups = [(name, unit, [e for e in stems if f"{e}_hat_1" in r.columns]) for name, unit, stems in _ARM_ESTIMATES]
+    groups = [g for g in groups if g[2]]
+    fig = Figure(figsize=(2.6 * n + 1.2, 2.2 * len(groups) + 0.8), layout="constrained")
+    axes = fig.subplots(len(groups), n, sharex=True, squeeze=False)
+    for i, (name, unit, stems) in enumerate(groups):
+        for j in range(1, n + 1):
+            ax = axes[i, j - 1]
+            for e in stems:
+                col = r.columns.get(f"{e}_hat_{j}")
+                if col is not None:
+                    ax.plot(*_thin(r.t, col), label=e if len(stems) > 1 else None)
+            ax.set_ylabel(f"{name} [{unit}]")
+            ax.ticklabel_format(axis="y", useOffset=False)
+            if i == 0:
+                ax.set_title(f"{labels[j - 1]}, link {j}", fontsize="small")
+            _arm_finish(ax, bottom=i == len(groups) - 1)
+            if j > 1 and ax.get_legend() is not None:
+                ax.get_legend().remove()  # one legend a row
+    fig.suptitle(f"Parameter estimates of each body and joint: {r.scenario.name}")
+    return fig
+
+
+def _arm_overview_figure(r) -> Figure:
+    """Tracking, error, deflection and torque (rows) of every joint (columns)."""
+    from . import arm
+
+    n, labels = arm.joint_count(r), _joint_labels(r)
+    fig = Figure(figsize=(2.6 * n + 1.2, 9), layout="constrained")
+    axes = fig.subplots(len(ARM_PANELS), n, sharex=True, squeeze=False)
+    for i, (title, draw) in enumerate(ARM_PANELS.values()):
+        for j in range(1, n + 1):
+            ax = axes[i, j - 1]
+            draw(ax, r, j)
+            if i == 0:
+                ax.set_title(labels[j - 1], fontsize="small")
+            _arm_finish(ax, bottom=i == len(ARM_PANELS) - 1)
+    status = "" if r.summary.ok else f" — stopped: {r.summary.status} at t = {r.summary.stop_time:g} s"
+    fig.suptitle(f"flexarm: {r.scenario.name}{status} (RMS tracking error {r.summary.rms_error:.6f} rad)")
+    return fig
+
+
 def overview_figure(result) -> Figure:
-    """All panels stacked in one figure."""
+    """All panels stacked in one figure (an arm: one column per joint)."""
+    if _is_arm(result):
+        return _arm_overview_figure(result)
     fig = Figure(figsize=(9, 13), layout="constrained")
     axes = fig.subplots(len(PANELS), 1, sharex=True)
     for ax, draw in zip(axes, PANELS.values()):
@@ -130,6 +300,10 @@ def _png(fig: Figure) -> Callable[[IO[bytes]], None]:
 def _figures(result) -> Iterator[tuple[str, Figure]]:
     """(file name, figure) of every plot: overview.png, then one PNG per panel."""
     yield "overview.png", overview_figure(result)
+    if _is_arm(result):
+        for stem in PANELS:
+            yield f"{stem}.png", _arm_estimates_figure(result) if stem == "estimates" else _arm_panel_figure(result, stem)
+        return
     for stem, draw in PANELS.items():
         fig = Figure(figsize=(8, 3.6), layout="constrained")
         ax = fig.subplots()

@@ -1,6 +1,6 @@
 """One self-contained HTML page for a run folder or a sweep folder (viewable offline: no network request).
 
-    python -m flexarm.report RUN_DIR|SWEEP_DIR [--out FILE] [--scenario S] [--x KEY --y KEY] [--worst N]
+    flexarm report RUN_DIR|SWEEP_DIR [--out FILE] [--scenario S] [--x KEY --y KEY] [--worst N]
 
 A run folder (``trace.csv`` and ``summary.json`` of ``flexarm run``) gives the plots, the summary
 table and the bandwidth-separation verdict of :mod:`flexarm.analysis`. The run's scenario is read

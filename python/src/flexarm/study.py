@@ -16,7 +16,7 @@ table's own numbers (``st.facts`` holds each number it quotes), not from what th
   simulated on five; a step and a smooth command, unshaped, ZV- and ZVD-shaped, notched on the hub
   torque or low-passed, and the hub held under encoder noise with and without the notch (Problem 5).
 
-Command line: ``python -m flexarm.study NAME [--out DIR] [--t-final S] [--set KEY=VALUE ...]``.
+Command line: ``flexarm study NAME [--out DIR] [--t-final S] [--set KEY=VALUE ...]``.
 """
 
 from __future__ import annotations
@@ -596,7 +596,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = _Parser(prog="python -m flexarm.study", description="Run a parameter study: a table, plots and a finding.")
+    ap = _Parser(prog="flexarm study", description="Run a parameter study: a table, plots and a finding.")
     ap.add_argument("name", help=f"one of: {', '.join(STUDIES)}")
     ap.add_argument("--out", type=pathlib.Path, default=None, help="folder for NAME.csv, NAME.png, finding.txt, study.json")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
@@ -611,7 +611,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise ScenarioError("--t-final", "applies to the excitation and spillover studies only")
         st = study(args.name, overrides=overrides, out_dir=args.out, **options)
     except ScenarioError as e:
-        print(f"python -m flexarm.study: error: {e}", file=sys.stderr)
+        print(f"flexarm study: error: {e}", file=sys.stderr)
         return 2
     sys.stdout.write(st.csv_text() + "\n" + st.finding + "\n")
     return 0

@@ -37,7 +37,7 @@ Sweep file (TOML)::
 
 Keys may also be nested (``[grid.plant] stiffness = [...]``). The command line::
 
-    python -m flexarm.sweep [SWEEP_FILE] [--scenario S] [--set K=V] [--grid K=VALUES] [--random K=DIST]
+    flexarm sweep [SWEEP_FILE] [--scenario S] [--set K=V] [--grid K=VALUES] [--random K=DIST]
                             [--samples N] [--seed S] [--name NAME] [--out DIR] [--fresh]
                             [--threads N] [--chunk N] [--scheduler ADDRESS] [--no-progress]
 
