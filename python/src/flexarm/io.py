@@ -179,9 +179,15 @@ class OutputFolderError(Exception):
         self.rule = rule
 
 
+#: The files flexarm writes into a run folder: ``flexarm run`` (the trace, the summary, the resolved
+#: scenario), ``flexarm report`` and ``flexarm analyze --out`` (spec/CLI.md "Publishing output").
+OUTPUT_FILES = ("trace.csv", "summary.json", "scenario.toml", "scenario.json", "report.html", "analysis.json",
+                "analysis.txt")
+
+
 def is_output_name(name: str) -> bool:
-    """The names a flexarm output folder may hold: trace.csv, summary.json, *.png."""
-    return name in ("trace.csv", "summary.json") or (name.endswith(".png") and len(name) > 4 and "/" not in name)
+    """The names a flexarm output folder may hold: :data:`OUTPUT_FILES` and ``*.png``."""
+    return name in OUTPUT_FILES or (name.endswith(".png") and len(name) > 4 and "/" not in name)
 
 
 def check_output_folder(path: str | pathlib.Path, shown: str | None = None) -> None:
