@@ -50,16 +50,18 @@ def test_the_command_line_reads_a_run_folder(tmp_path, capsys):
 def test_a_folder_whose_trace_is_not_its_scenarios_run_is_refused(tmp_path, capsys):
     out = tmp_path / "stiff"
     assert main(["run", "benchmark", "--set", "plant.stiffness=30", "--out", str(out), "--no-plots"]) == 0
+    for name in ("scenario.toml", "scenario.json"):  # a folder that does not keep its scenario
+        (out / name).unlink()
     with pytest.raises(RunFolderError) as e:
         flexarm.analyze(out)  # the summary names "benchmark", whose K is 40
-    assert e.value.key == str(out) and "not the run of the scenario" in e.value.rule
+    assert e.value.key == str(out) and "not the run of the built-in scenario" in e.value.rule
     sc = tmp_path / "stiff.json"
     sc.write_text(json.dumps(flexarm.load_scenario("benchmark", {"plant.stiffness": 30.0}).to_dict()))
     a = flexarm.analyze(out, scenario=str(sc))
     assert a.elastic_frequency == pytest.approx(math.sqrt(30.0 * (1 / 0.05 + 1 / 0.35)), rel=1e-12)
     capsys.readouterr()
     assert analysis.main([str(out)]) == 2
-    assert "not the run of the scenario" in capsys.readouterr().err
+    assert "not the run of the built-in scenario" in capsys.readouterr().err
 
 
 def test_a_folder_that_is_not_a_run_is_refused(tmp_path, capsys):

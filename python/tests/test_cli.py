@@ -16,8 +16,8 @@ def test_run_default_writes_everything(tmp_path):
     assert p.returncode == 0, p.stderr
     out = tmp_path / "out" / "benchmark"
     names = sorted(f.name for f in out.iterdir())
-    assert names == ["deflection.png", "error.png", "estimates.png", "overview.png", "summary.json", "torque.png",
-                     "trace.csv", "tracking.png"]
+    assert names == ["deflection.png", "error.png", "estimates.png", "overview.png", "scenario.json", "scenario.toml",
+                     "summary.json", "torque.png", "trace.csv", "tracking.png"]
     assert (out / "trace.csv").stat().st_mode & 0o044 == 0o044  # readable by others, like any output file
     for png in out.glob("*.png"):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
@@ -155,7 +155,8 @@ def test_scenario_show_writes_toml_that_reads_back_with_awkward_text(tmp_path):
 def test_no_plots_is_accepted_and_draws_none(tmp_path):
     p = run("run", "--set", "sim.t_final=0.1", "--out", "o", "--no-plots", cwd=tmp_path)
     assert p.returncode == 0
-    assert sorted(f.name for f in (tmp_path / "o").iterdir()) == ["summary.json", "trace.csv"]
+    assert sorted(f.name for f in (tmp_path / "o").iterdir()) == ["scenario.json", "scenario.toml", "summary.json",
+                                                                  "trace.csv"]
 
 
 def test_a_closed_stdout_is_no_traceback(tmp_path):

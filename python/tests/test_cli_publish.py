@@ -15,6 +15,8 @@ import time
 
 import pytest
 
+import flexarm
+
 
 def cmd(*args) -> list[str]:
     return [sys.executable, "-m", "flexarm", *args]
@@ -40,6 +42,9 @@ def consistent(folder: pathlib.Path) -> dict:
     header = rows[0].split(",")
     e = [float(r.split(",")[header.index("error")]) for r in rows[1:]]
     assert abs((sum(x * x for x in e) / len(e)) ** 0.5 - summary["rms_error"]) < 1e-12
+    if (folder / "scenario.toml").exists() and summary["status"] == "ok":  # the scenario beside them is that run's
+        sim = flexarm.load_scenario(folder / "scenario.toml").sim
+        assert sim.steps == summary["steps"]
     return summary
 
 
@@ -122,7 +127,7 @@ def test_concurrent_runs_into_one_folder_leave_one_whole_run(tmp_path, earlier_r
         if summary["steps"] == 600:
             assert "overview.png" in names
         else:
-            assert names == ["summary.json", "trace.csv"]
+            assert names == ["scenario.json", "scenario.toml", "summary.json", "trace.csv"]
         assert leftovers(tmp_path) == []
 
 
@@ -130,7 +135,7 @@ def test_no_plots_leaves_no_earlier_plot_beside_the_new_trace(tmp_path, earlier_
     assert (earlier_run / "overview.png").exists()
     p = run("run", "--set", "sim.t_final=0.1", "--out", "out", "--no-plots", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
-    assert sorted(x.name for x in earlier_run.iterdir()) == ["summary.json", "trace.csv"]
+    assert sorted(x.name for x in earlier_run.iterdir()) == ["scenario.json", "scenario.toml", "summary.json", "trace.csv"]
     assert consistent(earlier_run)["steps"] == 200 and leftovers(tmp_path) == []
 
 

@@ -43,3 +43,64 @@ def test_run_report_analyze_then_run_again_into_the_same_folder(tmp_path):
     assert p.returncode == 0, p.stderr
     # the folder is replaced whole: the report of the previous run does not outlive it
     assert not (tmp_path / "res" / "report.html").exists() and (tmp_path / "res" / "trace.csv").is_file()
+
+
+def test_a_run_keeps_its_scenario_overrides_version_and_command(tmp_path):
+    import flexarm
+
+    p = _cli("run", "--set", "plant.stiffness=10", "--set", " adaptation.gamma_J = 2", "--out", "k10", "--no-plots",
+             cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "overrides           plant.stiffness=10 adaptation.gamma_J = 2" in p.stdout
+    run = tmp_path / "k10"
+    want = flexarm.load_scenario("benchmark", {"plant.stiffness": 10, "adaptation.gamma_J": 2}).to_dict()
+    assert flexarm.load_scenario(run / "scenario.toml").to_dict() == want
+    assert json.loads((run / "scenario.json").read_text(encoding="utf-8")) == want
+    prov = json.loads((run / "summary.json").read_text(encoding="utf-8"))["provenance"]
+    assert prov == {"scenario": "benchmark", "overrides": ["plant.stiffness=10", " adaptation.gamma_J = 2"],
+                    "tool": "flexarm", "implementation": "python", "version": flexarm.__version__,
+                    "command": ["flexarm", "run", "--set", "plant.stiffness=10", "--set", " adaptation.gamma_J = 2",
+                                "--out", "k10", "--no-plots"]}
+
+
+def test_report_of_a_run_with_overrides_describes_that_run(tmp_path):
+    assert _cli("run", "--set", "plant.stiffness=10", "--out", "k10", "--no-plots", cwd=tmp_path).returncode == 0
+    assert _cli("report", "k10", cwd=tmp_path).returncode == 0
+    page = (tmp_path / "k10" / "report.html").read_text(encoding="utf-8")
+    assert "scenario.toml in the run folder" in page and "= 15.12 rad/s" in page and "30.24" not in page
+    assert "overrides plant.stiffness=10" in page
+
+
+def test_a_folder_without_its_scenario_is_not_read_as_the_built_in_of_its_name(tmp_path):
+    assert _cli("run", "--set", "plant.stiffness=10", "--out", "k10", "--no-plots", cwd=tmp_path).returncode == 0
+    for name in ("scenario.toml", "scenario.json"):  # as another CLI, or an older flexarm, leaves it
+        (tmp_path / "k10" / name).unlink()
+    for command in ("report", "analyze"):
+        p = _cli(command, "k10", cwd=tmp_path)
+        assert p.returncode == 2 and p.stderr.count("\n") == 1, p.stderr
+        assert "is not the run of the built-in scenario 'benchmark'" in p.stderr and "--scenario" in p.stderr
+    assert not (tmp_path / "k10" / "report.html").exists()
+    # the built-in's own run, without its scenario file, is still read (any CLI's folder)
+    assert _cli("run", "--out", "b", "--no-plots", cwd=tmp_path).returncode == 0
+    for name in ("scenario.toml", "scenario.json"):
+        (tmp_path / "b" / name).unlink()
+    assert _cli("report", "b", cwd=tmp_path).returncode == 0
+
+
+def test_the_scenario_files_of_every_built_in_read_back_as_written(tmp_path):
+    import flexarm
+    from flexarm.cli import _to_toml
+
+    for name in sorted(flexarm.builtin_scenarios()):
+        d = flexarm.load_scenario(name).to_dict()
+        (tmp_path / "s.toml").write_text(_to_toml(d), encoding="utf-8")
+        (tmp_path / "s.json").write_text(json.dumps(d), encoding="utf-8")
+        assert flexarm.load_scenario(tmp_path / "s.toml").to_dict() == d, name
+        assert flexarm.load_scenario(tmp_path / "s.json").to_dict() == d, name
+
+
+def test_report_and_analyze_of_a_short_run_need_no_scenario_option(tmp_path):
+    assert _cli("run", "--set", "sim.t_final=0.5", "--out", "short", "--no-plots", cwd=tmp_path).returncode == 0
+    assert _cli("report", "short", cwd=tmp_path).returncode == 0
+    p = _cli("analyze", "short", "--t0", "0.1", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr

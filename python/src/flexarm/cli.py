@@ -144,7 +144,7 @@ def _fixed(v: float) -> str:
     return f"{v:.6f}" if abs(v) < 1e6 else f"{v:.6g}"
 
 
-def _print_summary(result, out_dir: pathlib.Path) -> None:
+def _print_summary(result, out_dir: pathlib.Path, overrides: Sequence[str] = ()) -> None:
     s, p = result.summary, result.scenario.plant
     rows = [
         ("scenario", s.scenario),
@@ -191,6 +191,8 @@ def _print_summary(result, out_dir: pathlib.Path) -> None:
             ("final b_hat", f"{s.b_hat_final:.6f} N·m·s/rad (true b_l = {p.link_damping:g})"),
             ("elastic frequency", f"{s.elastic_frequency:.4f} rad/s"),
         ]
+    if overrides:  # what the run changed from its scenario, as given
+        rows.append(("overrides", " ".join(overrides)))
     rows += [
         ("output", str(out_dir)),
     ]
@@ -211,6 +213,16 @@ def _out_dir(args, scenario) -> tuple[pathlib.Path, str]:
     return path, args.out
 
 
+def _provenance(args) -> dict:
+    """What ran, for summary.json: the scenario and the overrides as given, the tool, its version and
+    the command line. The resolved scenario is beside it, in scenario.toml and scenario.json."""
+    from . import __version__
+
+    return {"scenario": args.scenario if args.scenario is not None else "benchmark",
+            "overrides": list(args.overrides), "tool": "flexarm", "implementation": "python",
+            "version": __version__, "command": ["flexarm", *getattr(args, "argv", [])]}
+
+
 def _run(args) -> int:
     from .io import OutputFolder, check_output_folder, deferred_signals, write_trace
 
@@ -221,10 +233,17 @@ def _run(args) -> int:
     from .simulation import simulate
 
     result = simulate(scenario)
-    summary_text = json.dumps(result.summary.to_dict(), indent=2, allow_nan=False) + "\n"
+    summary = result.summary.to_dict()
+    summary["provenance"] = _provenance(args)
+    summary_text = json.dumps(summary, indent=2, allow_nan=False) + "\n"
+    resolved = scenario.to_dict()
+    scenario_toml = _to_toml(resolved).encode("utf-8")
+    scenario_json = (json.dumps(resolved, indent=2, ensure_ascii=False, allow_nan=False) + "\n").encode("utf-8")
     with OutputFolder(out_dir) as folder:
         folder.write("trace.csv", lambda fh: write_trace(fh, result))
         folder.write("summary.json", lambda fh: fh.write(summary_text.encode("utf-8")))
+        folder.write("scenario.toml", lambda fh: fh.write(scenario_toml))
+        folder.write("scenario.json", lambda fh: fh.write(scenario_json))
         if not args.no_plots:
             from .plots import write_plots
 
@@ -234,7 +253,7 @@ def _run(args) -> int:
     with deferred_signals(raise_pending=False):
         for w in folder.warnings:
             _error(f"warning: {w}")
-        _print_summary(result, out_dir)
+        _print_summary(result, out_dir, [o.strip() for o in args.overrides])
         for key, message in result.summary.warnings:
             _error(f"warning: {key}: {message}")
         if not result.summary.ok:
@@ -292,6 +311,7 @@ def _validate_each(scenarios: Sequence[str], overrides: Sequence[str]) -> int:
 
 def _dispatch(argv: Sequence[str] | None) -> int:
     args, extra = _parser().parse_known_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)
     if extra and getattr(args, "action", None) == "validate" and not any(x.startswith("-") for x in extra):
         args.scenario += extra  # scenarios after a --set (argparse takes one run of positionals)
     elif extra:

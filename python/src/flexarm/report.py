@@ -134,7 +134,15 @@ def run_report(run_dir: str | pathlib.Path, scenario: Any = None) -> str:
     sc = result.scenario
     body = [f"<h1>flexarm run: {_e(sc.name)}</h1>",
             f'<p class="note">Folder {_e(run_dir.name)}; scenario from {_e(source)}.</p>', "<h2>Summary</h2>"]
-    body.append(_table(["figure", "value"], [[_e(k), _num(v)] for k, v in summary.items() if k != "warnings"]))
+    body.append(_table(["figure", "value"], [[_e(k), _num(v)] for k, v in summary.items()
+                                             if k not in ("warnings", "provenance")]))
+    prov = summary.get("provenance")
+    if isinstance(prov, dict):  # what ran (flexarm run writes it)
+        overrides = prov.get("overrides") or []
+        body.append(f'<p class="note">Run with {_e(prov.get("tool", "?"))} {_e(prov.get("version", "?"))} '
+                    f'({_e(prov.get("implementation", "?"))}): scenario {_e(prov.get("scenario"))}, '
+                    f'{"overrides " + _e(" ".join(map(str, overrides))) if overrides else "no overrides"}; '
+                    f'command <code>{_e(" ".join(map(str, prov.get("command") or [])))}</code>.</p>')
     for w in summary.get("warnings", []):
         body.append(f'<p class="marginal">warning: {_e(w.get("key"))}: {_e(w.get("message"))}</p>')
     body.append("<h2>Bandwidth separation</h2>")

@@ -1,7 +1,8 @@
 """A run folder read back: ``trace.csv`` and ``summary.json`` as a :class:`~flexarm.Result`.
 
-The scenario comes from ``scenario.toml``/``scenario.json`` in the folder, else the one given, else the
-built-in scenario the summary names. Any of the five command lines may have written the folder: they
+The scenario comes from ``scenario.toml``/``scenario.json`` in the folder (``flexarm run`` writes
+both), else the one given, else the built-in scenario the summary names, and then only when the trace
+is that scenario's run (a folder of a run with overrides is refused, never read as the built-in). Any of the five command lines may have written the folder: they
 share the trace columns and the summary figures (spec/CLI.md).
 """
 
@@ -104,4 +105,25 @@ def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
             or (summary.get("status") == "ok" and (steps != sc.sim.steps or rows != expect))):
         raise RunFolderError(str(run_dir), f"its trace ({rows} samples) does not fit the scenario ({source}: "
                                            f"{sc.sim.steps} steps): pass the run's scenario with --scenario")
-    return Result(scenario=sc, columns=columns, summary=summary_object(summary, sc)), summary, source
+    result = Result(scenario=sc, columns=columns, summary=summary_object(summary, sc))
+    if source.startswith("the built-in scenario"):
+        _check_same_run(run_dir, result, source)
+    return result, summary, source
+
+
+def _check_same_run(run_dir: pathlib.Path, result, source: str) -> None:
+    """A folder without its scenario (another CLI's, or an older flexarm's) is read with the built-in
+    scenario its summary names only when the trace is that scenario's run: a run with ``--set``
+    overrides is refused, never described as the built-in."""
+    from .simulation import simulate
+
+    ref = simulate(result.scenario)
+    n = min(len(ref), len(result))
+    for c in [c for c in ref.columns if c in ("q", "theta", "J_hat", "b_hat") or c.startswith(("q_", "theta_"))]:
+        if c not in result.columns:
+            raise RunFolderError(str(run_dir), f"its trace lacks the column {c} of {source}: pass the run's "
+                                               "scenario with --scenario")
+        d = float(np.max(np.abs(result.columns[c][:n] - ref.columns[c][:n]))) if n else 0.0
+        if not d <= 1e-9:
+            raise RunFolderError(str(run_dir), f"its trace is not the run of {source}: {c} differs by {d:.3g}; "
+                                               "pass the run's scenario with --scenario")
