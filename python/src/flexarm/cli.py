@@ -343,6 +343,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             return module.main(args[1:])
         except SystemExit as exc:  # argparse's --help and usage errors
             return int(exc.code or 0) if not isinstance(exc.code, str) else 2
+        except KeyboardInterrupt:
+            _error(f"{args[0]}: interrupted by SIGINT")
+            return 130
+        except Exception as exc:  # noqa: BLE001 - never a traceback (spec/CLI.md)
+            _error(f"{args[0]}: internal error: {type(exc).__name__}: {exc}")
+            return EXIT_FAILURE
 
     previous = install_signal_handlers()
     try:

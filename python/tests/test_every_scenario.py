@@ -1,0 +1,93 @@
+"""Every shipped scenario (spec/scenarios/**/*.toml: a new file is covered by itself) goes through
+``flexarm run`` with its plots, ``flexarm analyze`` on the run folder and ``flexarm report`` on it:
+exit 0 (3 for a run that stops), never a traceback, and no plot is blank.
+
+Each run is cut to a short horizon with ``--set sim.t_final=...`` so the whole file stays cheap."""
+
+from __future__ import annotations
+
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import flexarm
+from flexarm import arm
+
+SCENARIOS = pathlib.Path(__file__).resolve().parents[2] / "spec" / "scenarios"
+FILES = sorted(SCENARIOS.rglob("*.toml"))
+HORIZON = 0.3  # [s]: several periods of every elastic mode the scenarios have, and a second of none
+
+
+def _cli(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "flexarm", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=600)
+
+
+def _clean(p: subprocess.CompletedProcess, what: str) -> None:
+    for text in (p.stderr, p.stdout):
+        assert "Traceback" not in text and "internal error" not in text, f"{what}:\n{p.stderr}"
+
+
+def _not_blank(png: pathlib.Path) -> None:
+    from matplotlib.image import imread
+
+    img = imread(png)[..., :3]
+    ink = np.mean(np.any(img < 0.9, axis=-1))  # share of pixels that are not (nearly) white
+    assert img.shape[0] > 200 and img.shape[1] > 300, png
+    assert ink > 0.01, f"{png.name} is blank ({ink:.2%} ink)"
+    rows = np.any(img < 0.9, axis=(1, 2))
+    assert rows[: len(rows) // 2].any() and rows[len(rows) // 2:].any(), f"{png.name} is half empty"
+
+
+def test_every_scenario_file_is_collected():
+    assert len(FILES) >= 12 and SCENARIOS / "benchmark.toml" in FILES
+    assert SCENARIOS / "core" / "panda_elastic.toml" in FILES
+
+
+@pytest.mark.parametrize("path", FILES, ids=[str(p.relative_to(SCENARIOS)) for p in FILES])
+def test_run_with_plots_analyze_and_report(path, tmp_path):
+    sc = flexarm.load_scenario(path)
+    if sc.plant.kind == "flexible_joint" and not arm.available:
+        pytest.skip("flexarm built without Pinocchio")
+    horizon = min(HORIZON, sc.sim.t_final)
+    p = _cli("run", str(path), "--set", f"sim.t_final={horizon}", "--out", "run", cwd=tmp_path)
+    _clean(p, "run")
+    assert p.returncode in (0, 3), p.stderr
+    if p.returncode == 3:  # a run that stops says when, in one line of the documented form
+        assert "run stopped at t = " in p.stderr
+    run = tmp_path / "run"
+    pngs = sorted(run.glob("*.png"))
+    assert {"overview.png", "tracking.png", "error.png"} <= {x.name for x in pngs}
+    for png in pngs:
+        _not_blank(png)
+
+    p = _cli("analyze", "run", "--t0", str(horizon / 4), "--out", "run", cwd=tmp_path)
+    _clean(p, "analyze")
+    if sc.plant.kind == "flexible_joint":  # documented: an arm is not analysed, in one line naming its kind
+        assert p.returncode == 2 and p.stderr.count("\n") == 1 and "plant.kind" in p.stderr, p.stderr
+    else:
+        assert p.returncode == 0, p.stderr
+        assert (run / "analysis.txt").is_file() and p.stdout.startswith("analysis of ")
+        for png in run.glob("analysis_*.png"):
+            _not_blank(png)
+
+    p = _cli("report", "run", cwd=tmp_path)
+    _clean(p, "report")
+    assert p.returncode == 0 and not p.stderr, p.stderr
+    page = (run / "report.html").read_text(encoding="utf-8")
+    assert "scenario.toml in the run folder" in page and "<img" in page
+
+
+def test_a_failure_inside_a_module_command_is_one_line_not_a_traceback(monkeypatch, capsys):
+    from flexarm import analysis, cli
+
+    def broken(argv):
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(analysis, "main", broken)
+    assert cli.main(["analyze", "benchmark"]) == 1
+    err = capsys.readouterr().err
+    assert err == "flexarm: analyze: internal error: RuntimeError: boom\n"
