@@ -51,11 +51,14 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     common = dict(allow_abbrev=False)
+    from . import __version__
+
     p = _Parser(prog="flexarm", description="Adaptive control of flexible-joint robots: simulate the lesson's "
                                             "benchmark and its experiments.",
-                epilog="More commands, each with its own --help: analyze, study, sweep, report. "
+                epilog="Each command has its own --help (flexarm run --help). "
                        "Exit status: 0 ok, 1 environment failure, 2 invalid input or usage, 3 run stopped "
                        "(diverged or a safety limit), 130/143 interrupted. See spec/CLI.md.", **common)
+    p.add_argument("--version", action="version", version=f"flexarm {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     scenario_help = "scenario file (.toml or .json) or built-in name (default: benchmark)"
     set_help = "override one key, e.g. --set plant.stiffness=10 (repeatable; the last of a key wins)"
@@ -84,7 +87,29 @@ def _parser() -> argparse.ArgumentParser:
     ds = sub.add_parser("describe", help="every scenario key (from the core's description table), or the JSON schema",
                         **common)
     ds.add_argument("--schema", action="store_true", help="print spec/schema/scenario.schema.json as generated")
+    for name, text in _MODULE_HELP.items():  # listed here; main() hands them to their own modules
+        sub.add_parser(name, help=text, add_help=False, **common)
     return p
+
+
+#: The one-line help of the commands with a module of their own (each has its own --help).
+_MODULE_HELP = {
+    "analyze": "the lesson's analyses of a scenario or a run folder: bandwidth separation, RK4 step, Lyapunov, "
+               "bounds, excitation",
+    "study": "a parameter study (stiffness, adaptation_gain, motor_inertia, excitation, ...): table, plots, finding",
+    "sweep": "a grid or Monte Carlo sweep of a scenario, local or on Dask; results to Parquet",
+    "report": "one self-contained HTML page of a run folder or a sweep folder",
+}
+
+
+def _check_command(argv: Sequence[str]) -> None:
+    """A first word that is no command: a usage error naming the closest command."""
+    from .scenario import did_you_mean
+
+    commands = ["run", "scenario", "describe", *_MODULE_COMMANDS]
+    if argv and not argv[0].startswith("-") and argv[0] not in commands:
+        raise UsageError(f"unknown command {argv[0]!r}{did_you_mean(argv[0], commands)}; "
+                         f"commands: {', '.join(commands)}")
 
 
 def _one_line(text: str) -> str:
@@ -310,6 +335,7 @@ def _validate_each(scenarios: Sequence[str], overrides: Sequence[str]) -> int:
 
 
 def _dispatch(argv: Sequence[str] | None) -> int:
+    _check_command(list(sys.argv[1:] if argv is None else argv))
     args, extra = _parser().parse_known_args(argv)
     args.argv = list(sys.argv[1:] if argv is None else argv)
     if extra and getattr(args, "action", None) == "validate" and not any(x.startswith("-") for x in extra):

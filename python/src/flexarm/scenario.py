@@ -171,6 +171,30 @@ _ROWS = {(r["section"], r["key"]): r for r in TABLE}
 _SECTION_NAMES = [s[0] for s in SECTIONS]
 
 
+def closest(word: str, choices: Sequence[str]) -> str | None:
+    """The one of ``choices`` closest to a misspelt ``word`` (difflib), or None when none is close."""
+    import difflib
+
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6) if isinstance(word, str) else []
+    return close[0] if close else None
+
+
+def did_you_mean(word: str, choices: Sequence[str]) -> str:
+    """`` (did you mean X?)`` for the closest of ``choices`` to a misspelt ``word``, else ``""``."""
+    close = closest(word, choices)
+    return f" (did you mean {close}?)" if close else ""
+
+
+def _unknown_key(key: str) -> str:
+    """The rule of an unknown key, with the closest known key when there is one."""
+    section, dot, sub = key.partition(".") if isinstance(key, str) else ("", "", "")
+    if dot and section in _SECTION_NAMES:  # a known section: the closest of its keys
+        close = closest(sub, [k for sec, k in _ROWS if sec == section])
+        return "unknown key" + (f" (did you mean {section}.{close}?)" if close else "")
+    names = [f"{sec}.{k}" if sec else k for sec, k in _ROWS] + ([] if dot else _SECTION_NAMES)
+    return "unknown key" + did_you_mean(key, names)
+
+
 def _resolve(raw: Mapping[str, Any]) -> dict:
     """Check keys and types of a partial scenario against the table and fill in defaults."""
     if not isinstance(raw, Mapping):
@@ -181,13 +205,13 @@ def _resolve(raw: Mapping[str, Any]) -> dict:
             out[key] = _check_value(key, _ROWS[("", key)], value)
             continue
         if key not in _SECTION_NAMES:
-            raise ScenarioError(key, "unknown key")
+            raise ScenarioError(key, _unknown_key(key))
         if not isinstance(value, Mapping):
             raise ScenarioError(key, "must be a table of keys")
         for sub, v in value.items():
             dotted = f"{key}.{sub}"
             if (key, sub) not in _ROWS:
-                raise ScenarioError(dotted, "unknown key")
+                raise ScenarioError(dotted, _unknown_key(dotted))
             out[key][sub] = _check_value(dotted, _ROWS[(key, sub)], v)
     return out
 
@@ -602,7 +626,8 @@ def _resolve_source(source: str | pathlib.Path) -> tuple[pathlib.Path, str]:
     except (FileNotFoundError, NotADirectoryError):
         if shown in builtin:
             return builtin[shown], shown
-        raise ScenarioError("scenario", f"no file {shown!r} and no built-in scenario of that name "
+        raise ScenarioError("scenario", f"no file {shown!r} and no built-in scenario of that name"
+                                        f"{did_you_mean(shown, sorted(builtin))} "
                                         f"(built-in: {', '.join(sorted(builtin))})") from None
     except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the name
         raise ScenarioError("scenario", f"cannot read {shown!r}: {getattr(exc, 'strerror', None) or exc}") from None
@@ -736,7 +761,7 @@ def _apply_overrides(raw: Any, overrides: Mapping[str, Any] | Sequence[tuple[str
             raw[key] = value
         elif len(parts) == 2 and all(parts):
             if parts[0] not in _SECTION_NAMES:
-                raise ScenarioError(key, "unknown key")
+                raise ScenarioError(key, _unknown_key(key))
             section = raw.get(parts[0], {})
             if not isinstance(section, Mapping):
                 raise ScenarioError(parts[0], "must be a table of keys")

@@ -516,7 +516,9 @@ def study(name: str, *, base: Scenario | str | None = None, overrides: Mapping[s
     ``t_final`` (excitation, default 300 s; spillover, default 3 s, at least 2 s). With ``out_dir`` the table, plots and finding are written.
     """
     if name not in STUDIES:
-        raise ScenarioError("study", f"must be one of {', '.join(STUDIES)} (got {name!r})")
+        from .scenario import did_you_mean
+
+        raise ScenarioError("study", f"must be one of {', '.join(STUDIES)} (got {name!r}){did_you_mean(name, list(STUDIES))}")
     sc = base if isinstance(base, Scenario) else load_scenario(base, dict(overrides or {}))
     if isinstance(base, Scenario) and overrides:
         sc = base.with_overrides(dict(overrides))
