@@ -21,6 +21,22 @@ def analyze(*args, **kwargs):
 
     return _analyze(*args, **kwargs)
 
+#: Submodules reachable as attributes without importing them by hand (``flexarm.analysis``, ...).
+_SUBMODULES = ("analysis", "arm", "describe", "io", "link", "plots", "report", "rundir", "study", "sweep")
+
+
+def __getattr__(name: str):
+    if name in _SUBMODULES:
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'flexarm' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_SUBMODULES))
+
+
 __all__ = [
     "Actuator", "Adaptation", "Controller", "Disturbance", "Gains", "Initial", "Limits", "Plant", "Reference",
     "Scenario", "ScenarioError", "Sensing", "Sim", "builtin_scenarios", "load_scenario", "PROFILE_COLUMNS",

@@ -282,7 +282,7 @@ def _run(args) -> int:
         for key, message in result.summary.warnings:
             _error(f"warning: {key}: {message}")
         if not result.summary.ok:
-            _error(f"run stopped at t = {result.summary.stop_time:.17g} s: {result.summary.status} "
+            _error(f"run stopped at t = {result.summary.stop_time:.12g} s: {result.summary.status} "
                    f"({result.summary.reason}); trace kept up to the last valid sample")
             return EXIT_STOPPED
         return EXIT_OK

@@ -99,6 +99,9 @@ class Result:
         """theta - q [rad]."""
         return self.columns["theta"] - self.columns["q"]
 
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | set(self.__dict__.get("columns", {})))
+
     def __len__(self) -> int:
         return len(self.columns["t"])
 
@@ -139,6 +142,11 @@ def _run_own_controller(scenario: Scenario, controller: Callable) -> tuple:
     nan = math.nan
     while not run.done():
         out = controller(run.time(), run.measurement(), run.reference(), state)
+        if not (isinstance(out, (tuple, list)) and len(out) == 2):
+            shown = repr(out)
+            raise TypeError(f"controller must return a pair (u, state): the command u [N·m] and the state handed to "
+                            f"its next call (got {type(out).__name__} {shown[:60]}{'...' if len(shown) > 60 else ''}); "
+                            "for example: return u, state")
         u, state = out
         get = state.get if isinstance(state, Mapping) else (lambda k, d=nan: d)
         run.advance(float(u), float(get("J_hat", nan)), float(get("b_hat", nan)),

@@ -99,7 +99,11 @@ def _cell(v) -> str:
 
 
 def _rms(x: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(np.asarray(x) ** 2))) if len(x) else math.nan
+    """RMS of a signal; a diverged run's overflows to inf, which is its value (no warning)."""
+    if not len(x):
+        return math.nan
+    with np.errstate(over="ignore", invalid="ignore"):
+        return float(np.sqrt(np.mean(np.asarray(x) ** 2)))
 
 
 def _run_row(sc: Scenario, t0: float = 2.0, points: int = 21) -> tuple[dict, Any]:
