@@ -63,7 +63,7 @@ def _parser() -> argparse.ArgumentParser:
     scenario_help = "scenario file (.toml or .json) or built-in name (default: benchmark)"
     set_help = "override one key, e.g. --set plant.stiffness=10 (repeatable; the last of a key wins)"
 
-    run = sub.add_parser("run", help="simulate a scenario; publish trace.csv, summary.json and plots in DIR",
+    run = sub.add_parser("run", help="simulate a scenario; publish trace.csv, summary.json, scenario.toml and plots in DIR",
                          **common)
     run.add_argument("scenario", nargs="?", metavar="SCENARIO", help=scenario_help)
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE", help=set_help)
