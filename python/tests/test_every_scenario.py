@@ -2,28 +2,38 @@
 ``flexarm run`` with its plots, ``flexarm analyze`` on the run folder and ``flexarm report`` on it:
 exit 0 (3 for a run that stops), never a traceback, and no plot is blank.
 
-Each run is cut to a short horizon with ``--set sim.t_final=...`` so the whole file stays cheap."""
+Each run is cut to a short horizon with ``--set sim.t_final=...``, and the commands run in this process
+(``flexarm.cli.main``, output captured at the file descriptors), so the whole file stays cheap: about
+110 s on a loaded 2-core machine, a quarter of it the 7-joint Panda's plots."""
 
 from __future__ import annotations
 
 import pathlib
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 import flexarm
 from flexarm import arm
+from flexarm.cli import main
 
 SCENARIOS = pathlib.Path(__file__).resolve().parents[2] / "spec" / "scenarios"
 FILES = sorted(SCENARIOS.rglob("*.toml"))
-HORIZON = 0.3  # [s]: several periods of every elastic mode the scenarios have, and a second of none
+HORIZON = 0.3  # [s]: hundreds of steps of every scenario; what is checked is the commands, not the long run
 
 
-def _cli(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "flexarm", *args], capture_output=True, text=True, cwd=cwd,
-                          timeout=600)
+def _cli(capfd, *args) -> subprocess.CompletedProcess:
+    """``flexarm ARGS`` in this process (as the command runs it: ``flexarm.cli.main``), its output
+    captured at the file descriptors; in-process saves three interpreter and matplotlib starts a
+    scenario."""
+    capfd.readouterr()
+    try:
+        code = main(list(args))
+    except SystemExit as exc:  # pragma: no cover - main returns its status
+        code = exc.code
+    out, err = capfd.readouterr()
+    return subprocess.CompletedProcess(args, code, out, err)
 
 
 def _clean(p: subprocess.CompletedProcess, what: str) -> None:
@@ -48,12 +58,13 @@ def test_every_scenario_file_is_collected():
 
 
 @pytest.mark.parametrize("path", FILES, ids=[str(p.relative_to(SCENARIOS)) for p in FILES])
-def test_run_with_plots_analyze_and_report(path, tmp_path):
+def test_run_with_plots_analyze_and_report(path, tmp_path, capfd, monkeypatch):
     sc = flexarm.load_scenario(path)
     if sc.plant.kind == "flexible_joint" and not arm.available:
         pytest.skip("flexarm built without Pinocchio")
     horizon = min(HORIZON, sc.sim.t_final)
-    p = _cli("run", str(path), "--set", f"sim.t_final={horizon}", "--out", "run", cwd=tmp_path)
+    monkeypatch.chdir(tmp_path)
+    p = _cli(capfd, "run", str(path), "--set", f"sim.t_final={horizon}", "--out", "run")
     _clean(p, "run")
     assert p.returncode in (0, 3), p.stderr
     if p.returncode == 3:  # a run that stops says when, in one line of the documented form
@@ -64,7 +75,7 @@ def test_run_with_plots_analyze_and_report(path, tmp_path):
     for png in pngs:
         _not_blank(png)
 
-    p = _cli("analyze", "run", "--t0", str(horizon / 4), "--out", "run", cwd=tmp_path)
+    p = _cli(capfd, "analyze", "run", "--t0", str(horizon / 4), "--out", "run")
     _clean(p, "analyze")
     if sc.plant.kind == "flexible_joint":  # documented: an arm is not analysed, in one line naming its kind
         assert p.returncode == 2 and p.stderr.count("\n") == 1 and "plant.kind" in p.stderr, p.stderr
@@ -74,7 +85,7 @@ def test_run_with_plots_analyze_and_report(path, tmp_path):
         for png in run.glob("analysis_*.png"):
             _not_blank(png)
 
-    p = _cli("report", "run", cwd=tmp_path)
+    p = _cli(capfd, "report", "run")
     _clean(p, "report")
     assert p.returncode == 0 and not p.stderr, p.stderr
     page = (run / "report.html").read_text(encoding="utf-8")
