@@ -28,7 +28,6 @@ import secrets
 import shutil
 import signal
 import stat
-import tempfile
 from typing import IO, Callable, Iterator
 
 import numpy as np
@@ -114,31 +113,16 @@ def _discard_pending() -> None:
 # single files (library use)
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 def atomic_write(path: str | pathlib.Path, write: Callable[[IO[bytes]], None]) -> pathlib.Path:
     """Call ``write(file)`` on a temporary file beside ``path``, then rename it to ``path``.
 
-    A killed or failed run leaves either the old file or none, never half a file.
+    A killed or failed run leaves either the old file or none, never half a file. ``path`` must be
+    absent or a regular file: a link, folder, FIFO or device there is refused and left as it is
+    (:class:`flexarm.paths.PathError`; spec/CLI.md "Paths and names").
     """
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        os.fchmod(fd, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        pathlib.Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    from .paths import write_file
+
+    return write_file(path, write)
 
 
 def atomic_write_text(path: str | pathlib.Path, text: str) -> pathlib.Path:

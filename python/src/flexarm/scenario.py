@@ -237,6 +237,9 @@ class Scenario:
         broken = _core.check(self.to_dict())
         if broken is not None:
             raise ScenarioError(*broken)
+        from .paths import check_name
+
+        check_name("name", self.name)  # the core checks the letters; this adds the length (spec/CLI.md)
 
     def to_dict(self, profile_only: bool = False) -> dict:
         """The fully resolved nested dict (every key). With ``profile_only``, core-profile keys
