@@ -58,9 +58,12 @@ import json
 import math
 import os
 import pathlib
+import re
 import signal
+import stat
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Sequence
 
@@ -74,7 +77,7 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
-__all__ = ["Sweep", "SweepError", "run_sweep", "read_results", "load_sweep", "OUTPUT_COLUMNS", "main"]
+__all__ = ["Sweep", "SweepError", "SweepBusy", "SweepWarning", "run_sweep", "read_results", "load_sweep", "OUTPUT_COLUMNS", "main"]
 
 EXIT_OK, EXIT_FAILURE, EXIT_INVALID, EXIT_STOPPED = 0, 1, 2, 3
 
@@ -241,6 +244,12 @@ class Sweep:
         object.__setattr__(self, "random", rand)
         if self.name is None:
             object.__setattr__(self, "name", f"{base.name}_sweep")
+        from .paths import PathError, check_name
+
+        try:
+            check_name("name", self.name)
+        except PathError as exc:
+            raise SweepError("name", exc.rule + " (the sweep's folder is out/<name>)") from None
 
     @property
     def keys(self) -> list[str]:
@@ -328,98 +337,288 @@ def _schema(sweep: Sweep):
     return pa.schema(fields)
 
 
+def _column(f, values: list) -> list:
+    """One column's values in the stored form of its field (a number-or-"plant" key as text)."""
+    import pyarrow as pa
+
+    if f.type == pa.string() and f.name not in ("status", "reason", "warnings"):
+        return [x if isinstance(x, str) else repr(float(x)) for x in values]
+    return [list(x) if isinstance(x, tuple) else x for x in values]
+
+
 def _to_table(cols: Mapping[str, list], schema):
     import pyarrow as pa
 
-    data = {}
-    for f in schema:
-        v = cols[f.name]
-        if f.type == pa.string() and f.name not in ("status", "reason", "warnings"):
-            v = [x if isinstance(x, str) else repr(float(x)) for x in v]
-        data[f.name] = v
-    return pa.Table.from_pydict(data, schema=schema)
+    return pa.Table.from_pydict({f.name: _column(f, cols[f.name]) for f in schema}, schema=schema)
+
+
+#: sweep.json is refused above this size.
+MAX_SPEC_BYTES = 64 << 20
+#: The lock file of a sweep folder: a sweep holds an exclusive flock on it while it runs.
+LOCK_FILE = ".sweep.lock"
+_CHUNK_NAME = re.compile(r"part-([0-9]{9})\.parquet")
+_CHUNK_TEMP = re.compile(r"\.part-[0-9]{9}\.parquet\.[a-z0-9_]{8}\.tmp")
+_OWN_FILES = (SPEC_FILE, RESULTS_FILE, "report.html")
+
+
+class SweepBusy(SweepError):
+    """Another sweep holds the folder's lock."""
+
+    def __str__(self) -> str:
+        return f"sweep folder {self.key} is in use by another sweep ({self.rule})"
+
+
+def _chunk_digest(spec_digest: str, table) -> str:
+    """sha256 over the sweep's digest and every value of the chunk, column by column."""
+    h = hashlib.sha256(spec_digest.encode())
+    for name in table.column_names:
+        h.update(name.encode() + b"\0")
+        h.update(json.dumps(table.column(name).to_pylist(), allow_nan=True, separators=(",", ":")).encode() + b"\0")
+    return h.hexdigest()
 
 
 class _Store:
     """The sweep folder: sweep.json (the spec), parts/part-<first index>.parquet (one per chunk,
-    each written atomically), results.parquet (every row, by index, once the sweep is complete)."""
+    each written atomically), results.parquet (every row, by index, once the sweep is complete),
+    .sweep.lock (held by the sweep that runs there).
 
-    def __init__(self, path: pathlib.Path, spec: dict, fresh: bool):
-        self.path = path
-        self.parts = path / PARTS_DIR
+    The folder and parts/ are opened without following a link; files are written only as regular
+    files (:mod:`flexarm.paths`); only files of the names above that are regular files are ever
+    deleted. On resume every chunk is checked (the sweep's digest, its columns, its index range,
+    its swept values and a digest of its contents): a chunk that fails is discarded and rerun."""
+
+    def __init__(self, path: pathlib.Path, spec: dict, fresh: bool, sweep: "Sweep", schema):
+        from .paths import PathError, open_folder
+
+        self.path, self.shown = path, str(path)
+        self.schema, self.sweep = schema, sweep
         text = json.dumps(spec, indent=1, sort_keys=True, allow_nan=False)
         self.digest = hashlib.sha256(text.encode()).hexdigest()
-        if path.exists() and not path.is_dir():
-            raise SweepError(str(path), "exists and is not a folder")
-        if path.exists() and any(path.iterdir()):
-            known = {SPEC_FILE, PARTS_DIR, RESULTS_FILE, "report.html"}
-            other = sorted(p.name for p in path.iterdir() if p.name not in known and not p.name.startswith("."))
-            if other or not (path / SPEC_FILE).is_file():
-                raise SweepError(str(path), f"holds files that are not a sweep's ({', '.join(other) or 'no sweep.json'}): "
-                                            "choose another --out")
-            old = json.loads((path / SPEC_FILE).read_text(encoding="utf-8"))
-            if old.get("digest") != self.digest:
-                if not fresh:
-                    raise SweepError(str(path), "holds a different sweep: choose another --out, or --fresh to replace it")
-            if fresh:
-                self._clear()
-        self.parts.mkdir(parents=True, exist_ok=True)
-        for tmp in self.parts.glob(".*"):  # a chunk cut short by a kill
-            tmp.unlink(missing_ok=True)
-        from .io import atomic_write_text
+        self.fd = self.parts_fd = self.lock_fd = -1
+        self.tables: list = []  # the chunks kept from before, then the new ones
+        self.discarded: list[str] = []
+        try:
+            st = os.lstat(path)
+        except FileNotFoundError:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            try:
+                os.mkdir(path)
+            except FileExistsError:
+                pass
+            st = os.lstat(path)
+        if stat.S_ISLNK(st.st_mode):
+            raise SweepError(self.shown, "is a symbolic link: give the sweep folder itself")
+        if not stat.S_ISDIR(st.st_mode):
+            raise SweepError(self.shown, "exists and is not a folder")
+        try:
+            self.fd = open_folder(path)
+            self._lock()
+            self._check(fresh)
+            try:
+                os.mkdir(PARTS_DIR, dir_fd=self.fd)
+            except FileExistsError:
+                pass  # a folder (checked above) or a link, which open_folder refuses
+            self.parts_fd = open_folder(PARTS_DIR, dir_fd=self.fd, shown=str(path / PARTS_DIR))
+            self._check_parts(fresh)
+            from .paths import write_in
 
-        atomic_write_text(path / SPEC_FILE, json.dumps({"digest": self.digest, "spec": spec}, indent=1, allow_nan=False) + "\n")
+            body = json.dumps({"digest": self.digest, "spec": spec}, indent=1, allow_nan=False) + "\n"
+            write_in(self.fd, SPEC_FILE, lambda fh: fh.write(body.encode("utf-8")), str(path / SPEC_FILE))
+        except PathError as exc:
+            self.close()
+            raise SweepError(exc.key, exc.rule) from None
+        except BaseException:
+            self.close()
+            raise
 
-    def _clear(self) -> None:
-        for p in self.parts.glob("*") if self.parts.exists() else []:
-            p.unlink()
-        (self.path / RESULTS_FILE).unlink(missing_ok=True)
-        (self.path / "report.html").unlink(missing_ok=True)
+    def _lock(self) -> None:
+        import fcntl
 
-    def done(self) -> set[int]:
+        try:
+            self.lock_fd = os.open(LOCK_FILE, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666, dir_fd=self.fd)
+        except OSError as exc:
+            raise SweepError(str(self.path / LOCK_FILE), f"cannot be opened as the sweep's lock file ({exc.strerror})") from None
+        if not stat.S_ISREG(os.fstat(self.lock_fd).st_mode):
+            raise SweepError(str(self.path / LOCK_FILE), "must be a regular file (the sweep's lock file)")
+        try:
+            fcntl.flock(self.lock_fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise SweepBusy(self.shown, "wait for it to end, or choose another --out") from None
+
+    def close(self) -> None:
+        """Release the lock and the folders (the lock file stays)."""
+        for attr in ("parts_fd", "fd", "lock_fd"):  # closing the lock file releases the lock
+            fd = getattr(self, attr)
+            if fd >= 0:
+                os.close(fd)
+                setattr(self, attr, -1)
+
+    def _check(self, fresh: bool) -> None:
+        """The top of the folder: empty (dotfiles aside), or a sweep's own files of the right kinds."""
+        from .paths import entry_kind, kind_of, read_inside, remove_own
+
+        names = [n for n in os.listdir(self.fd) if not n.startswith(".")]
+        if not names:
+            return
+        known = {*_OWN_FILES, PARTS_DIR}
+        other = sorted(n for n in names if n not in known)
+        if other or SPEC_FILE not in names:
+            raise SweepError(self.shown, f"holds files that are not a sweep's ({', '.join(other) or 'no sweep.json'}): "
+                                         "choose another --out")
+        for n in names:
+            mode = entry_kind(self.fd, n)
+            want = stat.S_ISDIR if n == PARTS_DIR else stat.S_ISREG
+            if mode is not None and not want(mode):
+                raise SweepError(str(self.path / n), f"is {kind_of(mode)}; a sweep folder holds only the regular files "
+                                                     f"and the parts folder flexarm writes: choose another --out")
+        try:
+            old = json.loads(read_inside(self.fd, SPEC_FILE, MAX_SPEC_BYTES, str(self.path / SPEC_FILE)).decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError):
+            old = None
+        same = isinstance(old, dict) and old.get("digest") == self.digest
+        if not same and not fresh:
+            raise SweepError(self.shown, "holds a different sweep: choose another --out, or --fresh to replace it")
+        if fresh:
+            remove_own(self.fd, [RESULTS_FILE, "report.html"])
+
+    def _check_parts(self, fresh: bool) -> None:
+        """parts/: chunk files, and the temporary files of chunks cut short (removed). Any other
+        entry (a link or folder of a chunk's name, a file of another name) is not a sweep's, and the
+        folder is refused before anything is deleted; other dotfiles are left alone."""
+        from .paths import entry_kind, remove_own
+
+        chunks, temps, other = [], [], []
+        for n in os.listdir(self.parts_fd):
+            mode = entry_kind(self.parts_fd, n)
+            regular = mode is not None and stat.S_ISREG(mode)
+            if _CHUNK_NAME.fullmatch(n) and regular:
+                chunks.append(n)
+            elif _CHUNK_TEMP.fullmatch(n) and regular:
+                temps.append(n)
+            elif not n.startswith("."):
+                other.append(n)
+        if other:
+            raise SweepError(str(self.path / PARTS_DIR), f"holds files that are not a sweep's chunks "
+                                                         f"({', '.join(sorted(other)[:5])}): choose another --out")
+        remove_own(self.parts_fd, temps)  # the lock is held: no sweep is writing them
+        if fresh:
+            remove_own(self.parts_fd, chunks)
+            chunks = []
+        self._chunks = sorted(chunks)
+
+    def _chunk_fault(self, name: str, table, variants: Sequence[Mapping[str, Any]], taken: set[int]) -> str | None:
+        """Why a chunk read back cannot be kept (None: it is this sweep's, whole and unaltered)."""
+        meta = table.schema.metadata or {}
+        if meta.get(b"flexarm.sweep") != self.digest.encode():
+            return "it belongs to another sweep (or was written by an older flexarm)"
+        if not table.schema.remove_metadata().equals(self.schema):
+            return "its columns are not this sweep's"
+        idx = table.column("index").to_pylist()
+        first = int(_CHUNK_NAME.fullmatch(name).group(1))
+        if (not idx or idx[0] != first or any(b <= a for a, b in zip(idx, idx[1:])) or idx[-1] >= len(variants)
+                or idx[0] < 0):
+            return f"its index range does not fit its name and the sweep's {len(variants)} variants"
+        if taken.intersection(idx):
+            return "its rows are in another chunk already"
+        if meta.get(b"flexarm.digest") != _chunk_digest(self.digest, table.replace_schema_metadata(None)).encode():
+            return "its contents were altered"
+        for f in self.schema:
+            if f.name in self.sweep.keys:
+                want = _column(f, [variants[i][f.name] for i in idx])
+                if table.column(f.name).to_pylist() != want:
+                    return f"its values of {f.name} are not the sweep's"
+        return None
+
+    def done(self, variants: Sequence[Mapping[str, Any]]) -> set[int]:
+        """The indices of the chunks kept; a chunk that fails a check is discarded (and rerun)."""
+        import warnings
+
         import pyarrow.parquet as pq
 
-        out: set[int] = set()
-        for p in sorted(self.parts.glob("part-*.parquet")):
-            out.update(pq.read_table(p, columns=["index"]).column("index").to_pylist())
-        return out
+        from .paths import PathError, open_inside, remove_own
+
+        taken: set[int] = set()
+        for name in self._chunks:
+            try:
+                with open_inside(self.parts_fd, name, shown=str(self.path / PARTS_DIR / name)) as fh:
+                    table = pq.read_table(fh)
+                fault = self._chunk_fault(name, table, variants, taken)
+            except PathError as exc:
+                fault = exc.rule
+            except Exception as exc:  # noqa: BLE001 - a chunk Parquet cannot read is not kept
+                fault = f"it cannot be read ({type(exc).__name__})"
+            if fault is None:
+                table = table.replace_schema_metadata(None)
+                self.tables.append(table)
+                taken.update(table.column("index").to_pylist())
+            else:
+                remove_own(self.parts_fd, [name])
+                self.discarded.append(name)
+                warnings.warn(f"{self.path / PARTS_DIR / name}: discarded, {fault}; its variants run again",
+                              SweepWarning, stacklevel=3)
+        return taken
 
     def write(self, table) -> None:
         import pyarrow.parquet as pq
 
-        from .io import atomic_write
+        from .paths import write_in
 
         first = table.column("index")[0].as_py()
-        atomic_write(self.parts / f"part-{first:09d}.parquet", lambda fh: pq.write_table(table, fh))
+        meta = {b"flexarm.sweep": self.digest.encode(), b"flexarm.digest": _chunk_digest(self.digest, table).encode()}
+        name = f"part-{first:09d}.parquet"
+        write_in(self.parts_fd, name, lambda fh: pq.write_table(table.replace_schema_metadata(meta), fh),
+                 str(self.path / PARTS_DIR / name))
+        self.tables.append(table)
 
     def finish(self):
+        import pyarrow as pa
+        import pyarrow.compute as pc
         import pyarrow.parquet as pq
 
-        from .io import atomic_write
+        from .paths import write_in
 
-        table = read_results(self.path, parts_only=True)
-        atomic_write(self.path / RESULTS_FILE, lambda fh: pq.write_table(table, fh))
+        table = pa.concat_tables(self.tables) if self.tables else self.schema.empty_table()
+        table = table.take(pc.sort_indices(table, sort_keys=[("index", "ascending")]))
+        if table.column("index").to_pylist() != list(range(len(self.sweep))):
+            raise SweepError(self.shown, "its chunks do not hold every variant once")  # cannot happen: checked
+        write_in(self.fd, RESULTS_FILE, lambda fh: pq.write_table(table, fh), str(self.path / RESULTS_FILE))
         return table
 
 
-def read_results(path: str | pathlib.Path, parts_only: bool = False):
+class SweepWarning(UserWarning):
+    """A chunk of a sweep folder discarded on resume (altered, foreign or overlapping)."""
+
+
+def read_results(path: str | pathlib.Path):
     """Every row of a sweep folder as one pyarrow.Table sorted by index (results.parquet when the
     sweep is complete, else the chunks written so far)."""
     import pyarrow as pa
     import pyarrow.compute as pc
     import pyarrow.parquet as pq
 
+    from .paths import PathError, open_inside
+
     path = pathlib.Path(path)
-    if not parts_only and (path / RESULTS_FILE).is_file():
-        return pq.read_table(path / RESULTS_FILE)
-    parts = sorted((path / PARTS_DIR).glob("part-*.parquet"))
+
+    def read(folder: pathlib.Path, name: str):
+        try:
+            with open_inside(folder, name) as fh:
+                return pq.read_table(fh).replace_schema_metadata(None)
+        except PathError as exc:
+            raise SweepError(exc.key, exc.rule) from None
+        except pa.ArrowException as exc:
+            raise SweepError(str(folder / name), f"is not a Parquet file flexarm can read ({type(exc).__name__})") from None
+
+    if os.path.lexists(path / RESULTS_FILE):
+        return read(path, RESULTS_FILE)
+    parts = sorted(p.name for p in (path / PARTS_DIR).glob("part-*.parquet")) if (path / PARTS_DIR).is_dir() else []
     if not parts:
         raise SweepError(str(path), "holds no sweep results")
-    table = pa.concat_tables([pq.read_table(p) for p in parts])
+    table = pa.concat_tables([read(path / PARTS_DIR, p) for p in parts])
     table = table.take(pc.sort_indices(table, sort_keys=[("index", "ascending")]))
     idx = table.column("index").to_numpy()
     if len(idx) > 1 and np.any(idx[1:] == idx[:-1]):
-        raise SweepError(str(path), "holds a row twice")  # cannot happen: chunks are disjoint
+        raise SweepError(str(path), "holds a row twice (chunks of two sweeps: rerun the sweep to check its chunks)")
     return table
 
 
@@ -444,12 +643,46 @@ def run_sweep(sweep: Sweep, out: str | pathlib.Path | None = None, *, threads: i
     concurrent.futures executor); ``scheduler``: the address of a Dask scheduler to connect to.
     ``progress``: a bar with rate and time left (None: when stderr is a terminal).
     """
-    import pyarrow as pa
-
+    _check_arguments(sweep, out, threads, chunk_size, executor, scheduler, progress, fresh)
     schema = _schema(sweep)
     variants = sweep.variants()
-    store = _Store(pathlib.Path(out), sweep.spec(), fresh) if out is not None else None
-    done = store.done() if store else set()
+    store = _Store(pathlib.Path(out), sweep.spec(), fresh, sweep, schema) if out is not None else None
+    try:
+        return _run(sweep, store, schema, variants, threads, chunk_size, executor, scheduler, progress)
+    finally:
+        if store is not None:
+            store.close()
+
+
+def _check_arguments(sweep, out, threads, chunk_size, executor, scheduler, progress, fresh) -> None:
+    """run_sweep's arguments, each checked before anything runs or is written."""
+    def whole(v) -> bool:
+        return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+
+    if not isinstance(sweep, Sweep):
+        raise SweepError("sweep", f"must be a Sweep (got {type(sweep).__name__})")
+    if out is not None and not isinstance(out, (str, os.PathLike)):
+        raise SweepError("out", f"must be a folder path or None (got {type(out).__name__})")
+    if out is not None and (not str(out).strip() or "\0" in str(out)):
+        raise SweepError("out", f"must name a folder (got {str(out)!r})")
+    if not whole(threads) or threads < 0:
+        raise SweepError("threads", f"must be a whole number >= 0, 0 for all cores (got {threads!r})")
+    if chunk_size is not None and (not whole(chunk_size) or chunk_size < 1):
+        raise SweepError("chunk_size", f"must be a whole number >= 1 or None (got {chunk_size!r})")
+    if executor is not None and not isinstance(executor, cf.Executor):
+        raise SweepError("executor", f"must be a concurrent.futures.Executor (got {type(executor).__name__})")
+    if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip()):
+        raise SweepError("scheduler", f"must be the address of a Dask scheduler (got {scheduler!r})")
+    if progress is not None and not isinstance(progress, bool):
+        raise SweepError("progress", f"must be True, False or None (got {progress!r})")
+    if not isinstance(fresh, bool):
+        raise SweepError("fresh", f"must be True or False (got {fresh!r})")
+
+
+def _run(sweep, store, schema, variants, threads, chunk_size, executor, scheduler, progress):
+    import pyarrow as pa
+
+    done = store.done(variants) if store else set()
     todo = [i for i in range(len(variants)) if i not in done]
     base = sweep.scenario.to_dict()
     client = None
@@ -620,8 +853,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                            samples=args.samples, seed=args.seed, name=args.name)
         out_dir = pathlib.Path(args.out) if args.out else pathlib.Path("out") / sweep.name
         t0 = time.perf_counter()
-        table = run_sweep(sweep, out_dir, threads=args.threads, chunk_size=args.chunk, scheduler=args.scheduler,
-                          progress=False if args.no_progress else None, fresh=args.fresh)
+        with warnings.catch_warnings():  # a chunk discarded on resume: one line on stderr
+            warnings.simplefilter("always", SweepWarning)
+            warnings.showwarning = lambda message, *_a, **_k: print(f"flexarm sweep: warning: {message}",
+                                                                     file=sys.stderr)
+            table = run_sweep(sweep, out_dir, threads=args.threads, chunk_size=args.chunk, scheduler=args.scheduler,
+                              progress=False if args.no_progress else None, fresh=args.fresh)
         _print_table_summary(table, time.perf_counter() - t0, out_dir)
         bad = [s for s in table.column("status").to_pylist() if s != "ok"]
         if bad:
@@ -629,6 +866,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                   "(see the status and reason columns)", file=sys.stderr)
             return EXIT_STOPPED
         return EXIT_OK
+    except SweepBusy as exc:
+        print(f"flexarm sweep: {exc}", file=sys.stderr)
+        return EXIT_INVALID
     except ScenarioError as exc:
         print(f"flexarm sweep: invalid sweep: {exc}", file=sys.stderr)
         return EXIT_INVALID
