@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import base64
-import html
 import io
 import json
 import math
@@ -29,6 +28,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from .report_html import render
 from .rundir import RunFolderError, read_run
 from .scenario import Scenario, ScenarioError, builtin_scenarios, load_scenario
 
@@ -37,25 +37,8 @@ __all__ = ["run_report", "sweep_report", "write_report", "main"]
 EXIT_OK, EXIT_FAILURE, EXIT_INVALID = 0, 1, 2
 REPORT_FILE = "report.html"
 
-_CSS = """
-body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:2rem auto;max-width:72rem;padding:0 1rem;color:#222}
-h1{font-size:1.6rem}h2{font-size:1.25rem;margin-top:2rem;border-bottom:1px solid #ddd}
-table{border-collapse:collapse;font-size:.85rem;margin:.5rem 0}
-td,th{border:1px solid #ccc;padding:.2rem .5rem;text-align:right}th{background:#f3f3f3}
-td.l,th.l{text-align:left}
-.ok{color:#176b2c;font-weight:600}.marginal{color:#9a6700;font-weight:600}.fail{color:#b3261e;font-weight:600}
-.na{color:#666}img{max-width:100%;height:auto;border:1px solid #eee}
-pre{background:#f7f7f7;padding:.6rem;overflow:auto;font-size:.8rem}.note{color:#555;font-size:.9rem}
-"""
-_CSP = "default-src 'none'; img-src data:; style-src 'unsafe-inline'"
-
-
 class ReportError(ScenarioError):
     """Invalid input: ``key`` names the folder, file or option."""
-
-
-def _e(x: Any) -> str:
-    return html.escape(str(x), quote=True)
 
 
 def _num(v: Any) -> str:
@@ -69,7 +52,7 @@ def _num(v: Any) -> str:
         return "nan" if math.isnan(v) else f"{v:.6g}"
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_num(x) for x in v) + "]"
-    return _e(v)
+    return str(v)
 
 
 def _png(fig: Figure) -> str:
@@ -78,24 +61,9 @@ def _png(fig: Figure) -> str:
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
-def _img(fig: Figure, alt: str) -> str:
-    return f'<p><img alt="{_e(alt)}" src="{_png(fig)}"></p>'
-
-
-def _page(title: str, body: list[str]) -> str:
-    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            f"<meta http-equiv=\"Content-Security-Policy\" content=\"{_CSP}\">"
-            "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
-            f"<title>{_e(title)}</title><style>{_CSS}</style></head><body>\n"
-            + "\n".join(body) + "\n</body></html>\n")
-
-
-def _table(header: Sequence[str], rows: Sequence[Sequence[str]], left: int = 1) -> str:
-    """Cells are HTML already; the first ``left`` columns are left-aligned."""
-    head = "".join(f'<th class="l">{_e(h)}</th>' if i < left else f"<th>{_e(h)}</th>" for i, h in enumerate(header))
-    body = "".join("<tr>" + "".join(f'<td class="l">{c}</td>' if i < left else f"<td>{c}</td>" for i, c in enumerate(r))
-                   + "</tr>" for r in rows)
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+def _img(fig: Figure, alt: str) -> dict:
+    """An image of the page: its alt text and its PNG data URI (the template escapes both)."""
+    return {"alt": alt, "src": _png(fig)}
 
 
 def _toml_value(v: Any) -> str:
@@ -132,29 +100,26 @@ def run_report(run_dir: str | pathlib.Path, scenario: Any = None) -> str:
     except RunFolderError as exc:
         raise ReportError(exc.key, exc.rule) from None
     sc = result.scenario
-    body = [f"<h1>flexarm run: {_e(sc.name)}</h1>",
-            f'<p class="note">Folder {_e(run_dir.name)}; scenario from {_e(source)}.</p>', "<h2>Summary</h2>"]
-    body.append(_table(["figure", "value"], [[_e(k), _num(v)] for k, v in summary.items() if k != "warnings"]))
-    for w in summary.get("warnings", []):
-        body.append(f'<p class="marginal">warning: {_e(w.get("key"))}: {_e(w.get("message"))}</p>')
-    body.append("<h2>Bandwidth separation</h2>")
+    ctx: dict[str, Any] = {
+        "title": f"flexarm run {sc.name}", "name": sc.name, "folder": run_dir.name, "source": source,
+        "summary": [[k, _num(v)] for k, v in summary.items() if k != "warnings"],
+        "warnings": [(w.get("key"), w.get("message")) for w in summary.get("warnings") or []
+                     if isinstance(w, Mapping)] if isinstance(summary.get("warnings"), list) else [],
+        "not_checked": None,
+    }
     try:
         a = analysis.analyze(result, t0=min(2.0, 0.25 * sc.sim.t_final))  # a short run has a short transient
     except Exception as exc:  # noqa: BLE001 - an analysis that cannot run is reported, not fatal
-        body.append(f'<p class="fail">not checked: {_e(exc)}</p>')
+        ctx["not_checked"] = str(exc)
     else:
         verdicts = [c.verdict for c in a.bandwidth if c.verdict != "n/a"]
-        overall = "fail" if "fail" in verdicts else "marginal" if "marginal" in verdicts else "ok"
-        body.append(f'<p>Verdict: <span class="{overall}" id="verdict">{overall}</span> '
-                    f"(elastic frequency &omega;<sub>e</sub> = {a.elastic_frequency:.4g} rad/s)</p>")
-        body.append(_table(["check", "verdict", "measured", "requirement", "change"],
-                           [[_e(c.name), f'<span class="{"na" if c.verdict == "n/a" else c.verdict}">{_e(c.verdict)}</span>',
-                             _e(c.detail), _e(c.requirement), _e(c.change)] for c in a.bandwidth], left=5))
-    body.append("<h2>Plots</h2>")
-    body.append(_img(plots.overview_figure(result), f"overview of {sc.name}"))
-    body.append("<h2>Scenario</h2>")
-    body.append(f"<pre>{_e(_toml(sc.to_dict()))}</pre>")
-    return _page(f"flexarm run {sc.name}", body)
+        ctx["overall"] = "fail" if "fail" in verdicts else "marginal" if "marginal" in verdicts else "ok"
+        ctx["elastic_frequency"] = f"{a.elastic_frequency:.4g}"
+        ctx["checks"] = [[c.name, {"text": c.verdict, "cls": "na" if c.verdict == "n/a" else c.verdict},
+                          c.detail, c.requirement, c.change] for c in a.bandwidth]
+    ctx["images"] = [_img(plots.overview_figure(result), f"overview of {sc.name}")]
+    ctx["scenario_toml"] = _toml(sc.to_dict())
+    return render("run", **ctx)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -174,8 +139,9 @@ def _is_number_column(values: list) -> bool:
     return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
 
 
-def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> list[str]:
-    """Heat maps (grid keys) or scatter maps (random keys) of RMS error and of stability."""
+def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> tuple[list[dict], str]:
+    """Heat maps (grid keys) or scatter maps (random keys) of RMS error and of stability, and a
+    note when there is none."""
     status = np.array(table.column("status").to_pylist())
     rms = np.array(table.column("rms_error").to_pylist(), dtype=float)
     ok = status == "ok"
@@ -183,7 +149,7 @@ def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> list[str]:
     out = []
     if y is None:
         if not _is_number_column(xs):
-            return ['<p class="note">No map: the swept key is not a number.</p>']
+            return [], "No map: the swept key is not a number."
         xv = np.array(xs, dtype=float)
         fig = Figure(figsize=(8, 3.8), layout="constrained")
         ax = fig.subplots()
@@ -196,10 +162,10 @@ def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> list[str]:
         ax.grid(True, alpha=0.4)
         ax.legend(fontsize="small")
         ax.set_title(f"RMS error over {x}")
-        return [_img(fig, f"RMS error over {x}")]
+        return [_img(fig, f"RMS error over {x}")], ""
     ys = table.column(y).to_pylist()
     if not (_is_number_column(xs) and _is_number_column(ys)):
-        return ['<p class="note">No map: a swept key is not a number.</p>']
+        return [], "No map: a swept key is not a number."
     xv, yv = np.array(xs, dtype=float), np.array(ys, dtype=float)
     if x in grid_keys and y in grid_keys:
         ux, uy = np.unique(xv), np.unique(yv)
@@ -238,7 +204,7 @@ def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> list[str]:
                                     if cmap == "viridis" else "k")
             ax.set_title(title)
             out.append(_img(fig, title))
-        return out
+        return out, ""
     for title, colour in (("RMS error", "rms"), ("Stability", "status")):
         fig = Figure(figsize=(8, 5.2), layout="constrained")
         ax = fig.subplots()
@@ -255,7 +221,7 @@ def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> list[str]:
         ax.set_ylabel(y)
         ax.set_title(f"{title} over {x} and {y}")
         out.append(_img(fig, f"{title} over {x} and {y}"))
-    return out
+    return out, ""
 
 
 def _kind(key: str) -> str:
@@ -278,18 +244,53 @@ def _case_scenario(base: Mapping[str, Any], values: Mapping[str, Any], name: str
     return d
 
 
+def read_spec(sweep_dir: pathlib.Path) -> dict:
+    """The spec of a sweep folder's sweep.json (a regular file of the folder, not a link), its
+    fields checked for the types the page needs."""
+    from .paths import read_inside
+    from .sweep import MAX_SPEC_BYTES, SPEC_FILE
+
+    shown = str(sweep_dir / SPEC_FILE)
+    try:
+        meta = json.loads(read_inside(sweep_dir, SPEC_FILE, MAX_SPEC_BYTES).decode("utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        raise ReportError(str(sweep_dir), f"is not a sweep folder (needs a readable {SPEC_FILE})") from None
+    spec = meta.get("spec") if isinstance(meta, dict) else None
+    types = {"name": str, "scenario": dict, "grid": dict, "random": dict, "samples": int, "seed": int, "variants": int}
+    if not isinstance(spec, dict) or not all(isinstance(spec.get(k), t) for k, t in types.items()):
+        raise ReportError(shown, "is not the sweep.json of a flexarm sweep (a field is missing or of the wrong type)")
+    if not isinstance(spec["scenario"].get("name"), str) or not all(isinstance(v, list) for v in spec["grid"].values()):
+        raise ReportError(shown, "is not the sweep.json of a flexarm sweep (a field is missing or of the wrong type)")
+    return spec
+
+
+def _check_columns(table, keys: Sequence[str], sweep_dir: pathlib.Path) -> None:
+    """The results have the columns the page shows, of the types it needs."""
+    import pyarrow as pa
+
+    text = ("status", "reason")
+    numbers = ("index", "stop_time", "rms_error", "max_abs_error", "peak_deflection", "peak_elastic_torque",
+               "saturation_fraction")
+    for name in (*text, *numbers, *keys):
+        if name not in table.column_names:
+            raise ReportError(str(sweep_dir), f"its results have no column {name!r}: not the results of its sweep.json")
+        t = table.schema.field(name).type
+        if (name in text and not pa.types.is_string(t)) or (name in numbers and not (pa.types.is_floating(t)
+                                                                                    or pa.types.is_integer(t))):
+            raise ReportError(str(sweep_dir), f"its results column {name!r} has the wrong type ({t})")
+    if not pa.types.is_integer(table.schema.field("index").type):
+        raise ReportError(str(sweep_dir), "its results column 'index' has the wrong type")
+
+
 def sweep_report(sweep_dir: str | pathlib.Path, x: str | None = None, y: str | None = None, worst: int = 10) -> str:
     """The HTML page of a sweep folder."""
-    from .sweep import SPEC_FILE, read_results
+    from .sweep import read_results
 
     sweep_dir = pathlib.Path(sweep_dir)
-    try:
-        meta = json.loads((sweep_dir / SPEC_FILE).read_text(encoding="utf-8"))
-        spec = meta["spec"]
-    except (OSError, json.JSONDecodeError, KeyError):
-        raise ReportError(str(sweep_dir), f"is not a sweep folder (needs a readable {SPEC_FILE})") from None
+    spec = read_spec(sweep_dir)
     table = read_results(sweep_dir)
     keys = list(spec["grid"]) + list(spec["random"])
+    _check_columns(table, keys, sweep_dir)
     for opt, k in (("--x", x), ("--y", y)):
         if k is not None and k not in keys:
             raise ReportError(opt, f"{k!r} is not a swept key (swept: {', '.join(keys)})")
@@ -302,26 +303,19 @@ def sweep_report(sweep_dir: str | pathlib.Path, x: str | None = None, y: str | N
     status = table.column("status").to_pylist()
     counts = {s: status.count(s) for s in sorted(set(status))}
     name = spec["name"]
-    body = [f"<h1>flexarm sweep: {_e(name)}</h1>",
-            f'<p class="note">{n} of {total} variants of the scenario {_e(spec["scenario"]["name"])}'
-            f'{"" if n == total else " (the sweep is not complete: rerun it to resume)"}; '
-            f'{spec["samples"]} random draw(s) per grid point, seed {spec["seed"]}.</p>',
-            "<h2>Outcome</h2>",
-            _table(["status", "runs"], [[_e(k), str(v)] for k, v in counts.items()])]
+    ctx: dict[str, Any] = {"title": f"flexarm sweep {name}", "name": name, "rows": n, "total": total,
+                           "scenario": spec["scenario"]["name"], "samples": spec["samples"], "seed": spec["seed"],
+                           "counts": [[k, v] for k, v in counts.items()], "rms": None}
     rms = np.array(table.column("rms_error").to_pylist(), dtype=float)
     fin = rms[np.isfinite(rms) & (np.array(status) == "ok")]
     if fin.size:
-        body.append(f"<p>RMS error over the runs that ended ok: min {fin.min():.6g}, median {np.median(fin):.6g}, "
-                    f"max {fin.max():.6g} rad.</p>")
-    body.append("<h2>Swept keys</h2>")
-    rows = [[_e(k), "grid", _e(_num(v))] for k, v in spec["grid"].items()]
-    rows += [[_e(k), "random", _e(json.dumps(v))] for k, v in spec["random"].items()]
-    body.append(_table(["key", "kind", "values"], rows, left=3))
-    body.append("<h2>Maps</h2>")
+        ctx["rms"] = [f"{fin.min():.6g}", f"{np.median(fin):.6g}", f"{fin.max():.6g}"]
+    ctx["swept"] = ([[k, "grid", _num(v)] for k, v in spec["grid"].items()]
+                    + [[k, "random", json.dumps(v)] for k, v in spec["random"].items()])
     if x is None:
-        body.append('<p class="note">No map: no swept key varies.</p>')
+        ctx["images"], ctx["map_note"] = [], "No map: no swept key varies."
     else:
-        body += _maps(table, x, y, list(spec["grid"]))
+        ctx["images"], ctx["map_note"] = _maps(table, x, y, list(spec["grid"]))
     # worst cases: runs that did not end ok first (earliest stop first), then the largest RMS error
     records = table.to_pylist()
     order = sorted(range(n), key=lambda i: (records[i]["status"] == "ok",
@@ -329,38 +323,35 @@ def sweep_report(sweep_dir: str | pathlib.Path, x: str | None = None, y: str | N
                                             -(records[i]["rms_error"] if math.isfinite(records[i]["rms_error"]) else math.inf)))
     shown = order[:max(0, worst)]
     figs = ["rms_error", "max_abs_error", "peak_deflection", "peak_elastic_torque", "saturation_fraction"]
-    body.append(f"<h2>Worst {len(shown)} cases</h2>")
-    body.append(_table(["index", "status", *keys, "stop time", *figs],
-                       [[f'<a href="#case-{records[i]["index"]}">{records[i]["index"]}</a>', _e(records[i]["status"]),
-                         *[_num(records[i][k]) for k in keys], _num(records[i]["stop_time"]),
-                         *[_num(records[i][f]) for f in figs]] for i in shown], left=2))
+    ctx["worst_header"] = ["index", "status", *keys, "stop time", *figs]
+    ctx["worst_rows"] = [[{"text": records[i]["index"], "href": f"#case-{records[i]['index']}"}, records[i]["status"],
+                          *[_num(records[i][k]) for k in keys], _num(records[i]["stop_time"]),
+                          *[_num(records[i][f]) for f in figs]] for i in shown]
     base = spec["scenario"]
+    ctx["cases"] = []
     for i in shown:
         r = records[i]
         case = _case_scenario(base, {k: r[k] for k in keys}, f"{name}_case{r['index']}")
         text = _toml(case)
-        href = "data:application/toml;base64," + base64.b64encode(text.encode()).decode("ascii")
-        body.append(f'<h3 id="case-{r["index"]}">Case {r["index"]}: {_e(r["status"])}</h3>')
-        if r["reason"]:
-            body.append(f"<p>{_e(r['reason'])}</p>")
-        body.append(f'<p><a download="{_e(case["name"])}.toml" href="{href}">{_e(case["name"])}.toml</a> — '
-                    f"run it with <code>flexarm run {_e(case['name'])}.toml</code></p>")
-        body.append(f"<details><summary>scenario</summary><pre>{_e(text)}</pre></details>")
+        ctx["cases"].append({"index": r["index"], "status": r["status"], "reason": r["reason"], "name": case["name"],
+                             "toml": text,
+                             "href": "data:application/toml;base64," + base64.b64encode(text.encode()).decode("ascii")})
     limit = 2000
-    body.append(f"<h2>All runs{'' if n <= limit else f' (the first {limit})'}</h2>")
+    ctx["limit"], ctx["limited"] = limit, n > limit
     cols = ["index", *keys, *[c for c in table.column_names if c not in ("index", *keys, "warnings")]]
-    body.append("<details><summary>table</summary>")
-    body.append(_table(cols, [[_num(rec[c]) for c in cols] for rec in records[:limit]], left=1))
-    body.append("</details>")
-    return _page(f"flexarm sweep {name}", body)
+    ctx["all_header"] = cols
+    ctx["all_rows"] = [[_num(rec[c]) for c in cols] for rec in records[:limit]]
+    return render("sweep", **ctx)
 
 
 def write_report(folder: str | pathlib.Path, out: str | pathlib.Path | None = None, **kwargs) -> pathlib.Path:
     """Writes the report of a run or sweep folder (default ``FOLDER/report.html``); returns its path."""
     from .io import atomic_write_text
+    from .paths import check_output_file
     from .sweep import SPEC_FILE
 
     folder = pathlib.Path(folder)
+    check_output_file(pathlib.Path(out) if out else folder / REPORT_FILE)  # before any work
     if not folder.is_dir():
         raise ReportError(str(folder), "is not a folder")
     if (folder / SPEC_FILE).is_file():

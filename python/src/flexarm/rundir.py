@@ -19,19 +19,30 @@ from .scenario import Scenario, ScenarioError, builtin_scenarios, load_scenario
 
 __all__ = ["RunFolderError", "read_run", "read_trace"]
 
+#: summary.json is refused above this size (a real one is a few kB).
+MAX_SUMMARY_BYTES = 1 << 20
+
 
 class RunFolderError(ScenarioError):
     """A run folder that cannot be read: ``key`` names the folder or the file."""
 
 
 def read_trace(path: pathlib.Path) -> dict[str, np.ndarray]:
-    """The columns of a trace CSV (header, then one row per sample; nan/inf spelled as CLI.md says)."""
+    """The columns of a trace CSV (header, then one row per sample; nan/inf spelled as CLI.md says).
+    It must be a regular file of its folder, not a link (spec/CLI.md "Paths and names")."""
+    import io
+
+    from .paths import PathError, open_inside
+
     try:
-        with path.open(newline="", encoding="utf-8") as fh:
+        with open_inside(path.parent, path.name, shown=str(path)) as raw, \
+                io.TextIOWrapper(raw, encoding="utf-8", newline="") as fh:
             header = next(csv.reader(fh), None)
             if not header:
                 raise RunFolderError(str(path), "has no header row")
             data = np.loadtxt(fh, delimiter=",", ndmin=2)
+    except PathError as exc:
+        raise RunFolderError(exc.key, exc.rule) from None
     except (UnicodeDecodeError, ValueError) as exc:
         raise RunFolderError(str(path), f"is not a trace CSV of numbers ({exc})") from None
     if data.size == 0:
@@ -44,6 +55,9 @@ def read_trace(path: pathlib.Path) -> dict[str, np.ndarray]:
 def run_scenario(run_dir: pathlib.Path, summary: Mapping[str, Any], scenario: Any) -> tuple[Scenario, str]:
     """(folder, its summary, a scenario given or None) => the run's scenario and where it came from."""
     for name in ("scenario.toml", "scenario.json"):
+        if scenario is None and (run_dir / name).is_symlink():
+            raise RunFolderError(str(run_dir / name), "is a symbolic link; flexarm reads only the regular files "
+                                                      "inside the folder, never a link that may lead out of it")
         if scenario is None and (run_dir / name).is_file():
             return load_scenario(run_dir / name), f"{name} in the run folder"
     if scenario is not None:
@@ -88,8 +102,12 @@ def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
     trace_path, summary_path = run_dir / "trace.csv", run_dir / "summary.json"
     if not trace_path.is_file() or not summary_path.is_file():
         raise RunFolderError(str(run_dir), "is not a run folder (needs trace.csv and summary.json)")
+    from .paths import PathError, read_inside
+
     try:
-        summary = json.loads(summary_path.read_text(encoding="utf-8"))
+        summary = json.loads(read_inside(run_dir, summary_path.name, MAX_SUMMARY_BYTES, str(summary_path)).decode("utf-8"))
+    except PathError as exc:
+        raise RunFolderError(exc.key, exc.rule) from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise RunFolderError(str(summary_path), f"is not valid JSON: {exc}") from None
     if not isinstance(summary, dict):
