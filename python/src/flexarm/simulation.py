@@ -132,17 +132,40 @@ def _result(scenario: Scenario, out: tuple) -> Result:
     return Result(scenario=scenario, columns={n: columns[n] for n in names}, summary=summary)
 
 
+#: The plant kinds a controller of your own runs with (the sampled loop of the one-joint plant).
+OWN_CONTROLLER_KINDS = ("flexible_joint_1",)
+
+_CALL = "controller(t, measurement, reference, state)"
+
+
+def _real(value: Any, what: str, t: float) -> float:
+    """``value`` as a float when it is a real number (int, float, a numpy number or 0-d array); a
+    string, bool, None or anything else is a TypeError naming ``what``."""
+    v = value
+    if isinstance(v, np.ndarray) and v.shape == ():
+        v = v[()]
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{_CALL}: {what} must be a real number (got {value!r} of type {type(value).__name__} "
+                        f"at t = {t:.17g} s)")
+    return float(v)
+
+
 def _run_own_controller(scenario: Scenario, controller: Callable) -> tuple:
     """The sampled loop with a Python controller: the plant integrates in C++ between samples."""
     run = _core.SampledRun(scenario.to_dict())
     state: Any = None
     nan = math.nan
     while not run.done():
-        out = controller(run.time(), run.measurement(), run.reference(), state)
+        t = run.time()
+        out = controller(t, run.measurement(), run.reference(), state)
+        if not isinstance(out, (tuple, list)) or len(out) != 2:
+            raise TypeError(f"{_CALL} must return (u, state) (got {type(out).__name__} at t = {t:.17g} s)")
         u, state = out
-        get = state.get if isinstance(state, Mapping) else (lambda k, d=nan: d)
-        run.advance(float(u), float(get("J_hat", nan)), float(get("b_hat", nan)),
-                    float(get("filtered_error", nan)), float(get("desired_torque", nan)))
+        recorded = [nan] * 4
+        if isinstance(state, Mapping):
+            recorded = [_real(state[k], f"state[{k!r}]", t) if k in state else nan
+                        for k in ("J_hat", "b_hat", "filtered_error", "desired_torque")]
+        run.advance(_real(u, "u", t), *recorded)
     return run.finish()
 
 
@@ -163,6 +186,12 @@ def simulate(scenario: Scenario | str | pathlib.Path | None = None, *, controlle
         base = scenario.to_dict() if isinstance(scenario, Scenario) else scenario
         scenario = load_scenario(base, {k.replace("__", "."): v for k, v in overrides.items()})
     if controller is not None:
+        if not callable(controller):
+            raise TypeError(f"controller must be a function {_CALL} -> (u, state) (got {type(controller).__name__})")
+        if scenario.plant.kind not in OWN_CONTROLLER_KINDS:
+            raise ScenarioError("plant.kind", f"a controller of your own runs only with plant.kind = "
+                                              f"{' or '.join(OWN_CONTROLLER_KINDS)} so far (this scenario's plant is "
+                                              f"{scenario.plant.kind})")
         if not scenario.sampled:
             raise ScenarioError("controller.sample_period", "must be > 0 for a controller of your own (it runs sampled)")
         return _result(scenario, _run_own_controller(scenario, controller))
