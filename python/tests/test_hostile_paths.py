@@ -187,6 +187,16 @@ def test_report_out_and_write_csv_refuse_fifos_and_devices(tmp_path, capsys):
     assert not [n for n in os.listdir(tmp_path) if n.endswith(".tmp")]
 
 
+def test_analyze_out_refuses_a_fifo_in_its_folder(tmp_path, capsys):
+    out = tmp_path / "an"
+    out.mkdir()
+    os.mkfifo(out / "analysis.json")
+    st = os.lstat(out / "analysis.json")
+    assert cli.main(["analyze", "--set", "sim.t_final=3", "--t0", "1", "--points", "5", "--out", str(out)]) == 2
+    _one_line_error(capsys.readouterr().err, "analysis.json", "is a FIFO")
+    assert _same_special(out / "analysis.json", st) and os.listdir(out) == ["analysis.json"]
+
+
 def test_write_csv_never_writes_through_or_replaces_a_link(tmp_path):
     r = _run_folder(tmp_path / "run")
     target = tmp_path / "elsewhere.csv"

@@ -954,11 +954,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     text = json.dumps(a.to_dict(), indent=2, allow_nan=False) + "\n" if args.json else a.report()
     if args.out is not None:
         from .io import atomic_write_text
+        from .paths import PathError, check_output_file
 
-        args.out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(args.out / "analysis.json", json.dumps(a.to_dict(), indent=2, allow_nan=False) + "\n")
-        atomic_write_text(args.out / "analysis.txt", a.report())
-        a.plot(args.out)
+        try:  # an output that is a link, FIFO or device is refused (spec/CLI.md "Paths and names")
+            for name in ("analysis.json", "analysis.txt"):
+                check_output_file(args.out / name)
+            args.out.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(args.out / "analysis.json", json.dumps(a.to_dict(), indent=2, allow_nan=False) + "\n")
+            atomic_write_text(args.out / "analysis.txt", a.report())
+            a.plot(args.out)
+        except PathError as e:
+            print(f"python -m flexarm.analysis: error: {e}", file=sys.stderr)
+            return 2
     sys.stdout.write(text)
     return 0
 

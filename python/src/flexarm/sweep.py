@@ -15,7 +15,9 @@ A sweep is a base scenario, a grid (every combination of the listed values) and 
 
 With ``out=DIR`` the rows are written to Parquet chunk by chunk (``DIR/parts/``), each chunk
 atomically, so a sweep killed part way resumes where it stopped when run again with the same
-arguments: no row is lost or repeated. ``executor=client.get_executor()`` (or ``scheduler=ADDRESS``)
+arguments: no row is lost or repeated. A sweep holds a lock on its folder (a second sweep into it
+meanwhile is refused), and a resumed sweep checks every chunk it finds (its sweep, index range,
+swept values and a digest of its values) and reruns the variants of any chunk that fails. ``executor=client.get_executor()`` (or ``scheduler=ADDRESS``)
 runs the chunks on a Dask cluster; a worker that dies loses no scenario, as the scheduler gives
 its chunks to another. A variant that breaks a scenario rule gets the status ``invalid`` and its
 reason; it does not stop the sweep.
