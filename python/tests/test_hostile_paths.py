@@ -262,12 +262,30 @@ def test_run_report_escapes_summary_fields(tmp_path):
     s = json.loads((run / "summary.json").read_text())
     s["reason"] = PAYLOADS[0]
     s[PAYLOADS[2]] = PAYLOADS[1]
-    s["warnings"] = [{"key": PAYLOADS[3], "message": PAYLOADS[0]}, "not a mapping"]
+    s["warnings"] = [{"key": PAYLOADS[3], "message": PAYLOADS[0]}]
     (run / "summary.json").write_text(json.dumps(s))
     assert report.main([str(run)]) == 0
     page = (run / "report.html").read_text(encoding="utf-8")
     _no_raw_markup(page)
     assert "&lt;form action=x&gt;" in page
+
+
+@pytest.mark.parametrize("key, value", [("rms_error", "<x>"), ("rms_error", [1]), ("steps", True),
+                                        ("warnings", None), ("warnings", ["text"]), ("status", 3)])
+def test_run_report_refuses_wrongly_typed_summary_fields(tmp_path, capsys, key, value):
+    run = tmp_path / "run"
+    _run_folder(run)
+    s = json.loads((run / "summary.json").read_text())
+    s[key] = value
+    (run / "summary.json").write_text(json.dumps(s))
+    code = report.main([str(run)])
+    err = capsys.readouterr().err
+    if key == "warnings" and value is None:  # no warnings: the page is written
+        assert code == 0
+        return
+    assert code == 2
+    _one_line_error(err, "summary.json", key)
+    assert not (run / "report.html").exists()
 
 
 @pytest.mark.parametrize("name", ["summary.json", "trace.csv", "scenario.json"])

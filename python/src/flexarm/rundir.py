@@ -84,11 +84,32 @@ def summary_object(d: Mapping[str, Any], sc: Scenario):
     for k in LINK_FIGURES:
         kw[k] = d.get(k)
     kw["scenario"] = sc.name
-    kw["warnings"] = tuple((w["key"], w["message"]) for w in d.get("warnings", []) if isinstance(w, Mapping))
+    kw["warnings"] = tuple((w["key"], w["message"]) for w in d.get("warnings") or [] if isinstance(w, Mapping))
     for k in ("peak_deflection", "peak_elastic_torque", "saturation_fraction"):
         if kw.get(k) is None:
             kw[k] = math.nan
     return Summary(**kw)
+
+
+def _check_summary_types(d: Mapping[str, Any], shown: str) -> None:
+    """Each figure of summary.json a number or null, the texts strings, warnings a list of
+    {key, message} objects: anything else is an error naming the field."""
+    from .simulation import Summary
+
+    for k in Summary.__dataclass_fields__:
+        v = d.get(k)
+        if k in ("scenario", "status", "reason"):
+            ok = v is None or isinstance(v, str)
+            want = "a string"
+        elif k == "warnings":
+            ok = v is None or (isinstance(v, list) and all(isinstance(w, Mapping) and isinstance(w.get("key"), str)
+                                                            and isinstance(w.get("message"), str) for w in v))
+            want = "a list of {key, message} objects"
+        else:
+            ok = v is None or (isinstance(v, (int, float)) and not isinstance(v, bool))
+            want = "a number or null"
+        if not ok:
+            raise RunFolderError(shown, f"{k}: must be {want} (got {type(v).__name__})")
 
 
 def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
@@ -112,6 +133,7 @@ def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
         raise RunFolderError(str(summary_path), f"is not valid JSON: {exc}") from None
     if not isinstance(summary, dict):
         raise RunFolderError(str(summary_path), "is not a JSON object")
+    _check_summary_types(summary, str(summary_path))
     columns = read_trace(trace_path)
     sc, source = run_scenario(run_dir, summary, scenario)
     rows = len(columns.get("t", ()))
