@@ -28,7 +28,7 @@ def test_submodules_are_attributes_without_importing_them():
 @pytest.mark.parametrize("returned", [1.0, (1.0,), None, [1.0, None, 2]])
 def test_a_controller_that_returns_no_pair_is_told_what_to_return(returned):
     sc = flexarm.load_scenario(None, {"controller.sample_period": 1e-3, "sim.t_final": 0.01})
-    with pytest.raises(TypeError, match=r"controller must return a pair \(u, state\)"):
+    with pytest.raises(TypeError, match=r"must return \(u, state\)"):
         flexarm.simulate(sc, controller=lambda t, m, r, s: returned)
     assert flexarm.simulate(sc, controller=lambda t, m, r, s: (0.0, s)).summary.status == "ok"  # a pair runs
 

@@ -20,19 +20,30 @@ from .scenario import Scenario, ScenarioError, builtin_scenarios, load_scenario
 
 __all__ = ["RunFolderError", "read_run", "read_trace"]
 
+#: summary.json is refused above this size (a real one is a few kB).
+MAX_SUMMARY_BYTES = 1 << 20
+
 
 class RunFolderError(ScenarioError):
     """A run folder that cannot be read: ``key`` names the folder or the file."""
 
 
 def read_trace(path: pathlib.Path) -> dict[str, np.ndarray]:
-    """The columns of a trace CSV (header, then one row per sample; nan/inf spelled as CLI.md says)."""
+    """The columns of a trace CSV (header, then one row per sample; nan/inf spelled as CLI.md says).
+    It must be a regular file of its folder, not a link (spec/CLI.md "Paths and names")."""
+    import io
+
+    from .paths import PathError, open_inside
+
     try:
-        with path.open(newline="", encoding="utf-8") as fh:
+        with open_inside(path.parent, path.name, shown=str(path)) as raw, \
+                io.TextIOWrapper(raw, encoding="utf-8", newline="") as fh:
             header = next(csv.reader(fh), None)
             if not header:
                 raise RunFolderError(str(path), "has no header row")
             data = np.loadtxt(fh, delimiter=",", ndmin=2)
+    except PathError as exc:
+        raise RunFolderError(exc.key, exc.rule) from None
     except (UnicodeDecodeError, ValueError) as exc:
         raise RunFolderError(str(path), f"is not a trace CSV of numbers ({exc})") from None
     if data.size == 0:
@@ -45,6 +56,9 @@ def read_trace(path: pathlib.Path) -> dict[str, np.ndarray]:
 def run_scenario(run_dir: pathlib.Path, summary: Mapping[str, Any], scenario: Any) -> tuple[Scenario, str]:
     """(folder, its summary, a scenario given or None) => the run's scenario and where it came from."""
     for name in ("scenario.toml", "scenario.json"):
+        if scenario is None and (run_dir / name).is_symlink():
+            raise RunFolderError(str(run_dir / name), "is a symbolic link; flexarm reads only the regular files "
+                                                      "inside the folder, never a link that may lead out of it")
         if scenario is None and (run_dir / name).is_file():
             return load_scenario(run_dir / name), f"{name} in the run folder"
     if scenario is not None:
@@ -71,11 +85,32 @@ def summary_object(d: Mapping[str, Any], sc: Scenario):
     for k in LINK_FIGURES:
         kw[k] = d.get(k)
     kw["scenario"] = sc.name
-    kw["warnings"] = tuple((w["key"], w["message"]) for w in d.get("warnings", []) if isinstance(w, Mapping))
+    kw["warnings"] = tuple((w["key"], w["message"]) for w in d.get("warnings") or [] if isinstance(w, Mapping))
     for k in ("peak_deflection", "peak_elastic_torque", "saturation_fraction"):
         if kw.get(k) is None:
             kw[k] = math.nan
     return Summary(**kw)
+
+
+def _check_summary_types(d: Mapping[str, Any], shown: str) -> None:
+    """Each figure of summary.json a number or null, the texts strings, warnings a list of
+    {key, message} objects: anything else is an error naming the field."""
+    from .simulation import Summary
+
+    for k in Summary.__dataclass_fields__:
+        v = d.get(k)
+        if k in ("scenario", "status", "reason"):
+            ok = v is None or isinstance(v, str)
+            want = "a string"
+        elif k == "warnings":
+            ok = v is None or (isinstance(v, list) and all(isinstance(w, Mapping) and isinstance(w.get("key"), str)
+                                                            and isinstance(w.get("message"), str) for w in v))
+            want = "a list of {key, message} objects"
+        else:
+            ok = v is None or (isinstance(v, (int, float)) and not isinstance(v, bool))
+            want = "a number or null"
+        if not ok:
+            raise RunFolderError(shown, f"{k}: must be {want} (got {type(v).__name__})")
 
 
 def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
@@ -89,12 +124,17 @@ def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
     trace_path, summary_path = run_dir / "trace.csv", run_dir / "summary.json"
     if not trace_path.is_file() or not summary_path.is_file():
         raise RunFolderError(str(run_dir), "is not a run folder (needs trace.csv and summary.json)")
+    from .paths import PathError, read_inside
+
     try:
-        summary = json.loads(summary_path.read_text(encoding="utf-8"))
+        summary = json.loads(read_inside(run_dir, summary_path.name, MAX_SUMMARY_BYTES, str(summary_path)).decode("utf-8"))
+    except PathError as exc:
+        raise RunFolderError(exc.key, exc.rule) from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise RunFolderError(str(summary_path), f"is not valid JSON: {exc}") from None
     if not isinstance(summary, dict):
         raise RunFolderError(str(summary_path), "is not a JSON object")
+    _check_summary_types(summary, str(summary_path))
     columns = read_trace(trace_path)
     sc, source = run_scenario(run_dir, summary, scenario)
     rows = len(columns.get("t", ()))
