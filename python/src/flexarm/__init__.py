@@ -21,8 +21,15 @@ def analyze(*args, **kwargs):
 
     return _analyze(*args, **kwargs)
 
+
+def linearize(*args, **kwargs):
+    """A python-control StateSpace of the plant, controller or frozen loop: see :func:`flexarm.linear.linearize`."""
+    from .linear import linearize as _linearize
+
+    return _linearize(*args, **kwargs)
+
 __all__ = [
     "Actuator", "Adaptation", "Controller", "Disturbance", "Gains", "Initial", "Limits", "Plant", "Reference",
     "Scenario", "ScenarioError", "Sensing", "Sim", "builtin_scenarios", "load_scenario", "PROFILE_COLUMNS",
-    "SEED_COLUMNS", "Result", "Summary", "simulate", "analyze", "__version__",
+    "SEED_COLUMNS", "Result", "Summary", "simulate", "analyze", "linearize", "__version__",
 ]

@@ -1,0 +1,508 @@
+"""Linear models of a scenario as python-control state-space systems (docs/analysis.md, "Linear analysis").
+
+    >>> import flexarm
+    >>> P = flexarm.linearize("benchmark")                    # the one-joint plant: u, d_l, d_m -> q, theta, tau_s
+    >>> P.input_labels, P.output_labels
+    (['u', 'd_l', 'd_m'], ['q', 'theta', 'tau_s'])
+    >>> P.units["tau_s"]
+    'N·m'
+    >>> T = flexarm.linearize("benchmark", what="loop")       # frozen closed loop: q_d, d_l -> q, e
+    >>> m = flexarm.linear.margins("benchmark")               # gain, phase and delay margin of the loop gain
+
+``what`` is
+
+- ``"plant"``: the plant alone about the operating point ``x`` (default: the scenario's initial state),
+  inputs u (motor torque), d_l and d_m (link- and motor-side disturbance torques);
+- ``"controller"``: the two-loop law with its estimates frozen (at ``x``'s J_hat, b_hat, default the
+  initial estimates): a static gain from the measurement [q, q_dot, theta, theta_dot] and the reference
+  [q_d, q_d_dot, q_d_ddot] to u, tau_s_d and e;
+- ``"loop"``: plant and controller closed, estimates frozen; inputs q_d, q_d_dot, q_d_ddot (the
+  reference's value and the derivatives the controller reads, independent signals: q_d alone is a change
+  of reference.offset), d_l, d_m.
+
+With sampled control (controller.sample_period = T > 0) the plant and the loop are discrete at T: the
+plant integrated exactly between samples with the command held (zero-order hold), the disturbances held
+too, and the delay_samples commands in flight as states (``u_delay_1`` the newest); ``dt`` is T. The
+controller is then a static gain at T.
+
+Every state, input and output has its unit in ``sys.units``; ``sys.operating_point`` holds the state,
+estimates and time it was taken at. Flexible links (plant.kind = "flexible_link"): the modal plant with
+the hub angle, the tip angle q + w(L)/L and the tip deflection w(L) as outputs, and the frozen loop
+(continuous control) from a hub disturbance torque. The n-joint arm (plant.kind = "flexible_joint") is
+refused: it has no Python-side linearisation yet.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from .scenario import Scenario, ScenarioError, load_scenario
+
+__all__ = ["linearize", "loop_gain", "margins", "Margins", "frequency_response", "WHAT"]
+
+WHAT = ("plant", "controller", "loop")
+
+#: Units of every signal name linearize uses.
+UNITS = {
+    "q": "rad", "q_dot": "rad/s", "theta": "rad", "theta_dot": "rad/s", "tau_s": "N·m", "deflection": "rad",
+    "u": "N·m", "d_l": "N·m", "d_m": "N·m", "e": "rad", "tau_s_d": "N·m", "s": "rad/s",
+    "q_d": "rad", "q_d_dot": "rad/s", "q_d_ddot": "rad/s²",
+    "tip_angle": "rad", "tip_deflection": "m", "d_hub": "N·m",
+}
+
+_PLANT_STATES = ("q", "q_dot", "theta", "theta_dot")
+_MEASURED = ("q", "q_dot", "theta", "theta_dot")
+_REFERENCE = ("q_d", "q_d_dot", "q_d_ddot")
+
+
+def _control():
+    try:
+        import control
+    except ImportError:  # pragma: no cover - a dependency
+        raise ImportError("flexarm.linearize needs python-control (pip install control)") from None
+    return control
+
+
+def _scenario(scenario: Any, overrides: Mapping[str, Any] | None) -> Scenario:
+    if isinstance(scenario, Scenario):
+        return scenario.with_overrides(overrides) if overrides else scenario
+    return load_scenario(scenario, dict(overrides or {}))
+
+
+def _pick(kind: str, given: Sequence[str] | None, default: Sequence[str], available: Sequence[str]) -> list[str]:
+    names = list(default if given is None else ([given] if isinstance(given, str) else given))
+    if not names:
+        raise ScenarioError(kind, "must name at least one signal")
+    for n in names:
+        if n not in available:
+            raise ScenarioError(kind, f"{n!r} is not one of {', '.join(available)}")
+    if len(set(names)) != len(names):
+        raise ScenarioError(kind, "names a signal twice")
+    return names
+
+
+def _state_sys(A, B, C, D, dt, states, inputs, outputs, name, units, point):
+    ct = _control()
+    sys = ct.ss(np.atleast_2d(A) if np.size(A) else np.zeros((0, 0)), B, C, D, dt, states=list(states),
+                inputs=list(inputs), outputs=list(outputs), name=name)
+    sys.units = {n: units[n] for n in (*states, *inputs, *outputs)}
+    sys.operating_point = point
+    return sys
+
+
+# --------------------------------------------------------------------------------------------
+# The one-joint plant and the two-loop controller
+# --------------------------------------------------------------------------------------------
+
+def _joint_point(sc: Scenario, x: Sequence[float] | None) -> tuple[np.ndarray, float, float]:
+    if x is None:
+        return np.array(sc.initial.state, dtype=float), float(sc.initial.J_hat), float(sc.initial.b_hat)
+    v = np.asarray(x, dtype=float).ravel()
+    if v.shape not in ((4,), (6,)) or not np.all(np.isfinite(v)):
+        raise ScenarioError("x", "must be 4 finite numbers [q, q_dot, theta, theta_dot] or 6 with J_hat, b_hat "
+                                 f"(got {list(np.asarray(x).ravel())})")
+    if len(v) == 6:
+        return v[:4], float(v[4]), float(v[5])
+    return v, float(sc.initial.J_hat), float(sc.initial.b_hat)
+
+
+def _joint_plant(sc: Scenario, x4: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """(A, B over [u, d_l, d_m], output rows by name) of the one-joint plant about x4."""
+    from .analysis import plant_jacobian
+
+    p = sc.plant
+    A = plant_jacobian(sc, x4)
+    B = np.zeros((4, 3))
+    B[3, 0] = B[3, 2] = 1.0 / p.motor_inertia
+    B[1, 1] = 1.0 / p.link_inertia
+    K, D = p.stiffness, p.joint_damping
+    rows = {"q": np.eye(4)[0], "q_dot": np.eye(4)[1], "theta": np.eye(4)[2], "theta_dot": np.eye(4)[3],
+            "tau_s": np.array([-K, -D, K, D]), "deflection": np.array([-1.0, 0.0, 1.0, 0.0])}
+    return A, B, rows
+
+
+def _own(v: Any, plant: float) -> float:
+    return plant if v is None or v == "plant" else float(v)
+
+
+def _controller_rows(sc: Scenario, J_hat: float, b_hat: float) -> dict[str, np.ndarray]:
+    """The two-loop law with frozen estimates as rows over [q, q_dot, theta, theta_dot, q_d, q_d_dot, q_d_ddot]
+    (control/two_loop_adaptive.hpp): e, s, tau_s_d, u."""
+    c, p = sc.controller, sc.plant
+    lam = c.lambda_
+    K, J_m, b_m = _own(c.stiffness, p.stiffness), _own(c.motor_inertia, p.motor_inertia), _own(c.motor_damping, p.motor_damping)
+    unit = np.eye(7)
+    q, qd, th, thd, r, rd, rdd = unit
+    e = q - r
+    e_dot = qd - rd
+    q_dot_r = rd - lam * e
+    q_ddot_r = rdd - lam * e_dot
+    s = qd - q_dot_r
+    tau_d = J_hat * q_ddot_r + b_hat * q_dot_r - c.k_s * s
+    theta_d = q + tau_d / K
+    u = K * (th - q) - c.k_pm * (th - theta_d) - c.k_dm * (thd - q_dot_r)
+    if c.inner_loop == "servo_feedforward":
+        u = u + J_m * q_ddot_r + b_m * q_dot_r
+    return {"u": u, "tau_s_d": tau_d, "e": e, "s": s}
+
+
+def _reference_now(sc: Scenario, t: float) -> np.ndarray:
+    from .analysis import reference_derivatives
+
+    a, b, c = reference_derivatives(sc, np.array([t]))
+    return np.array([a[0], b[0], c[0]])
+
+
+def _check_joint(sc: Scenario, what: str) -> None:
+    c, g = sc.controller, sc.adaptation
+    if what == "plant":
+        return
+    if c.inner_loop == "backstepping":
+        raise ScenarioError("controller.inner_loop", "backstepping is a dynamic law with its own states; "
+                                                     f"linearize(what={what!r}) reads the servo and servo_feedforward loops")
+    if g.stiffness == "estimate":
+        raise ScenarioError("adaptation.stiffness", "estimate adds the stiffness estimator's states; "
+                                                    f"linearize(what={what!r}) reads a known stiffness")
+    if sc.sensing.velocity != "exact":
+        raise ScenarioError("sensing.velocity", f"{sc.sensing.velocity} adds the velocity filters' states; "
+                                                f"linearize(what={what!r}) reads exact velocities")
+
+
+def _sample(sc: Scenario) -> tuple[float, int]:
+    """(T, delay samples) with T = m dt as the core runs it."""
+    m = max(1, int(round(sc.controller.sample_period / sc.sim.dt)))
+    return m * sc.sim.dt, int(sc.controller.delay_samples)
+
+
+def _zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact discretisation with the input held over T: [[Ad, Bd], [0, I]] = expm([[A, B], [0, 0]] T)."""
+    from scipy.linalg import expm
+
+    n, m = B.shape
+    M = np.zeros((n + m, n + m))
+    M[:n, :n], M[:n, n:] = A, B
+    E = expm(M * T)
+    return E[:n, :n], E[:n, n:]
+
+
+def _with_delay(Ad: np.ndarray, Bd: np.ndarray, d: int, delayed: int = 0):
+    """Append d delay states for input column ``delayed``: x+ = Ad x + Bd_u z_d + Bd_rest w, z_1+ = u, z_i+ = z_(i-1)."""
+    if d == 0:
+        return Ad, Bd
+    n, m = Bd.shape
+    A = np.zeros((n + d, n + d))
+    B = np.zeros((n + d, m))
+    A[:n, :n] = Ad
+    A[:n, n + d - 1] = Bd[:, delayed]
+    B[:n] = Bd
+    B[:n, delayed] = 0.0
+    B[n, delayed] = 1.0
+    for i in range(1, d):
+        A[n + i, n + i - 1] = 1.0
+    return A, B
+
+
+def _saturation_slope(sc: Scenario, u0: float) -> float:
+    lim = sc.actuator.max_torque
+    return 0.0 if lim > 0 and abs(u0) > lim else 1.0
+
+
+def _joint(sc: Scenario, what: str, t: float, x, inputs, outputs):
+    _check_joint(sc, what)
+    x4, J_hat, b_hat = _joint_point(sc, x)
+    point = {"t": float(t), "x": [float(v) for v in x4], "J_hat": J_hat, "b_hat": b_hat}
+    sampled = sc.sampled
+    T, d = _sample(sc) if sampled else (0.0, 0)
+    A, B, rows = _joint_plant(sc, x4)
+    name = f"{sc.name} {what}"
+    if what == "controller":
+        cr = _controller_rows(sc, J_hat, b_hat)
+        ins = _pick("inputs", inputs, (*_MEASURED, *_REFERENCE), (*_MEASURED, *_REFERENCE))
+        outs = _pick("outputs", outputs, ("u", "tau_s_d", "e"), tuple(cr))
+        idx = [(*_MEASURED, *_REFERENCE).index(n) for n in ins]
+        D = np.array([cr[o][idx] for o in outs])
+        return _state_sys(np.zeros((0, 0)), np.zeros((0, len(ins))), np.zeros((len(outs), 0)), D, T if sampled else 0,
+                          (), ins, outs, name, UNITS, point)
+    if what == "plant":
+        ins = _pick("inputs", inputs, ("u", "d_l", "d_m"), ("u", "d_l", "d_m"))
+        outs = _pick("outputs", outputs, ("q", "theta", "tau_s"), tuple(rows))
+        Bs = B[:, [("u", "d_l", "d_m").index(n) for n in ins]]
+        C = np.array([rows[o] for o in outs])
+        states = list(_PLANT_STATES)
+        if sampled:
+            Ad, Bd = _zoh(A, B, T)
+            Ad, Bd = _with_delay(Ad, Bd, d, 0)
+            Bs = Bd[:, [("u", "d_l", "d_m").index(n) for n in ins]]
+            C = np.hstack([C, np.zeros((len(outs), d))])
+            states += [f"u_delay_{i + 1}" for i in range(d)]
+            A = Ad
+        units = {**UNITS, **{f"u_delay_{i + 1}": "N·m" for i in range(d)}}
+        return _state_sys(A, Bs, C, np.zeros((len(outs), len(ins))), T if sampled else 0, states, ins, outs, name,
+                          units, point)
+    # the frozen closed loop: u = sat'(u0) (Km x + Kr r)
+    cr = _controller_rows(sc, J_hat, b_hat)
+    r0 = _reference_now(sc, t)
+    u0 = float(cr["u"] @ np.concatenate([x4, r0]))
+    g = _saturation_slope(sc, u0)
+    point["u"] = u0
+    all_in = (*_REFERENCE, "d_l", "d_m")
+    out_rows = {**rows, **{k: v for k, v in cr.items()}}
+    ins = _pick("inputs", inputs, ("q_d", "d_l"), all_in)
+    outs = _pick("outputs", outputs, ("q", "e"), tuple(out_rows))
+    Km, Kr = g * cr["u"][:4], g * cr["u"][4:]
+    # signals [x (4), r (3), d_l, d_m]: the plant's input column u carries Km x + Kr r
+    Bu, Bdist = B[:, [0]], B[:, 1:]
+    if not sampled:
+        Acl = A + Bu @ Km[None, :]
+        Bfull = np.hstack([Bu @ Kr[None, :], Bdist])
+        C_rows, D_rows = [], []
+        for o in outs:
+            row = out_rows[o]
+            if o in rows:
+                C_rows.append(row)
+                D_rows.append(np.zeros(5))
+            else:  # a controller signal: its measurement part on x, its reference part direct
+                C_rows.append(row[:4])
+                D_rows.append(np.concatenate([row[4:], [0.0, 0.0]]))
+        sel = [all_in.index(n) for n in ins]
+        return _state_sys(Acl, Bfull[:, sel], np.array(C_rows), np.array(D_rows)[:, sel], 0, _PLANT_STATES, ins,
+                          outs, name, UNITS, point)
+    Ad, Bd = _zoh(A, B, T)  # over [u, d_l, d_m]
+    n = 4
+    N = n + d
+    Acl = np.zeros((N, N))
+    Bcl = np.zeros((N, 5))
+    # u_k = Km x_k + Kr r_k enters x directly (d = 0) or the delay line's first state
+    if d == 0:
+        Acl[:n, :n] = Ad + Bd[:, [0]] @ Km[None, :]
+        Bcl[:n, :3] = Bd[:, [0]] @ Kr[None, :]
+    else:
+        Acl[:n, :n] = Ad
+        Acl[:n, N - 1] = Bd[:, 0]
+        Acl[n, :n] = Km
+        Bcl[n, :3] = Kr
+        for i in range(1, d):
+            Acl[n + i, n + i - 1] = 1.0
+    Bcl[:n, 3:] = Bd[:, 1:]
+    C_rows, D_rows = [], []
+    for o in outs:
+        row = out_rows[o]
+        if o in rows:
+            C_rows.append(np.concatenate([row, np.zeros(d)]))
+            D_rows.append(np.zeros(5))
+        else:
+            C_rows.append(np.concatenate([row[:4], np.zeros(d)]))
+            D_rows.append(np.concatenate([row[4:], [0.0, 0.0]]))
+    sel = [all_in.index(nm) for nm in ins]
+    states = [*_PLANT_STATES, *[f"u_delay_{i + 1}" for i in range(d)]]
+    units = {**UNITS, **{f"u_delay_{i + 1}": "N·m" for i in range(d)}}
+    return _state_sys(Acl, Bcl[:, sel], np.array(C_rows), np.array(D_rows)[:, sel], T, states, ins, outs, name,
+                      units, point)
+
+
+# --------------------------------------------------------------------------------------------
+# The flexible link
+# --------------------------------------------------------------------------------------------
+
+def _link(sc: Scenario, what: str, t: float, x, inputs, outputs):
+    from . import link as fl
+
+    m = fl.link_model(sc, exact_modes=1, points=2)
+    r = m.r
+    n = r + 1 + (1 if m.elastic else 0)
+    A, B, C_hub = fl.input_output(m, sc, "hub")
+    _, _, C_tip = fl.input_output(m, sc, "tip")
+    defl = np.zeros(2 * n)
+    defl[1:r + 1] = m.phi_tip
+    rows = {"q": C_hub, "tip_angle": C_tip, "tip_deflection": defl}
+    names = ["q", *[f"eta_{i + 1}" for i in range(r)]] + (["theta"] if m.elastic else [])
+    states = names + [("q_dot" if s == "q" else "theta_dot" if s == "theta" else s.replace("eta", "eta_dot")) for s in names]
+    units = {**UNITS, **{s: ("rad" if s in ("q", "theta") else "rad/s" if s in ("q_dot", "theta_dot") else
+                             "√kg·m" if s.startswith("eta_") and "dot" not in s else "√kg·m/s") for s in states}}
+    if m.elastic:
+        rows["theta"] = np.eye(2 * n)[n - 1]
+    point = {"t": float(t), "J_hat": float(sc.initial.J_hat), "b_hat": float(sc.initial.b_hat)}
+    if x is not None:
+        raise ScenarioError("x", "the flexible link's model is linear: it has no operating point to choose")
+    name = f"{sc.name} {what}"
+    if what == "controller":
+        raise ScenarioError("plant.kind", "flexible_link: linearize(what='controller') reads the one-joint law "
+                                          "(flexible_joint_1); the link's law is in its frozen loop (what='loop')")
+    if what == "plant":
+        ins = _pick("inputs", inputs, ("u",), ("u",))
+        outs = _pick("outputs", outputs, ("q", "tip_angle", "tip_deflection"), tuple(rows))
+        C = np.array([rows[o] for o in outs])
+        Bm = B[:, None]
+        if sc.sampled:
+            T, d = _sample(sc)
+            A, Bm = _with_delay(*_zoh(A, Bm, T), d, 0)
+            C = np.hstack([C, np.zeros((len(outs), d))])
+            states = states + [f"u_delay_{i + 1}" for i in range(d)]
+            units.update({f"u_delay_{i + 1}": "N·m" for i in range(d)})
+            return _state_sys(A, Bm, C, np.zeros((len(outs), 1)), T, states, ins, outs, name, units, point)
+        return _state_sys(A, Bm, C, np.zeros((len(outs), 1)), 0, states, ins, outs, name, units, point)
+    if sc.sampled:
+        raise ScenarioError("controller.sample_period", "the flexible link's frozen loop is linearised for continuous "
+                                                        "control (sample_period = 0) only")
+    notch = None
+    if sc.link.notch != "none":
+        notch = (sc.link.notch_frequency or float(fl.link_model(sc.with_overrides({"plant.modes": sc.link.design_modes or r}),
+                                                                exact_modes=1, points=2).first_frequency),
+                 sc.link.notch_zero_damping, sc.link.notch_pole_damping)
+    Acl = fl.frozen_loop_matrix(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement, notch)
+    N = Acl.shape[0]
+    M, _, _ = fl._mass_stiffness_damping(m, sc)
+    Bd = np.zeros(N)
+    Bd[n:2 * n] = np.linalg.inv(M)[:, 0]  # a torque on the hub
+    if N > 2 * n:
+        states = states + ["notch_1", "notch_2"]
+        units.update({"notch_1": "N·m·s²", "notch_2": "N·m·s"})
+    ins = _pick("inputs", inputs, ("d_hub",), ("d_hub",))
+    outs = _pick("outputs", outputs, ("q", "tip_angle"), tuple(rows))
+    C = np.array([np.concatenate([rows[o], np.zeros(N - 2 * n)]) for o in outs])
+    return _state_sys(Acl, Bd[:, None], C, np.zeros((len(outs), 1)), 0, states, ins, outs, name, units, point)
+
+
+# --------------------------------------------------------------------------------------------
+# The entry point
+# --------------------------------------------------------------------------------------------
+
+def linearize(scenario: Scenario | str | Mapping[str, Any] | None = None, *, what: str = "plant", t: float = 0.0,
+              x: Sequence[float] | None = None, inputs: Sequence[str] | str | None = None,
+              outputs: Sequence[str] | str | None = None, overrides: Mapping[str, Any] | None = None):
+    """A python-control ``StateSpace`` of the scenario's plant, controller or frozen closed loop (module docstring).
+
+    ``t``: the time of the operating point (the reference's value there sets the loop's command, which
+    matters only under saturation); ``x``: [q, q_dot, theta, theta_dot] or with [J_hat, b_hat] appended
+    (default: the scenario's initial state and estimates); ``inputs``/``outputs``: signal names, a subset
+    in any order (the defaults are listed in the module docstring). Raises :class:`ScenarioError` naming
+    the argument or scenario key that cannot be linearised.
+    """
+    sc = _scenario(scenario, overrides)
+    if what not in WHAT:
+        raise ScenarioError("what", f"must be one of {', '.join(WHAT)} (got {what!r})")
+    if not (isinstance(t, (int, float)) and math.isfinite(t) and t >= 0):
+        raise ScenarioError("t", f"must be a finite time >= 0 (got {t!r})")
+    kind = sc.plant.kind
+    if kind == "flexible_joint_1":
+        return _joint(sc, what, float(t), x, inputs, outputs)
+    if kind == "flexible_link":
+        return _link(sc, what, float(t), x, inputs, outputs)
+    raise ScenarioError("plant.kind", f"{kind}: linearize reads flexible_joint_1 and flexible_link; the n-joint arm "
+                                      "has no Python-side linearisation yet")
+
+
+# --------------------------------------------------------------------------------------------
+# Loop gain and margins
+# --------------------------------------------------------------------------------------------
+
+def loop_gain(scenario: Scenario | str | Mapping[str, Any] | None = None, *, t: float = 0.0,
+              x: Sequence[float] | None = None, overrides: Mapping[str, Any] | None = None):
+    """The loop gain L broken at the plant's input (one-joint plant): L = -C P, with P the plant from u to the
+    measurement and C the frozen controller's measurement gain, so that the loop is 1/(1 + L) in
+    python-control's negative-feedback convention. Discrete at T (hold and delay included) when sampled."""
+    sc = _scenario(scenario, overrides)
+    if sc.plant.kind != "flexible_joint_1":
+        raise ScenarioError("plant.kind", f"{sc.plant.kind}: loop_gain reads the one-joint loop (flexible_joint_1)")
+    _check_joint(sc, "loop")
+    P = linearize(sc, what="plant", t=t, x=x, inputs=["u"], outputs=list(_MEASURED))
+    x4, J_hat, b_hat = _joint_point(sc, x)
+    Km = _controller_rows(sc, J_hat, b_hat)["u"][:4]
+    ct = _control()
+    L = ct.ss(P.A, P.B, -Km[None, :] @ P.C, np.zeros((1, 1)), P.dt, states=P.state_labels, inputs=["u"],
+              outputs=["-u"], name=f"{sc.name} loop gain")
+    L.units = {**P.units, "-u": "N·m"}
+    L.operating_point = P.operating_point
+    return L
+
+
+def frequency_response(sys, omega: np.ndarray) -> np.ndarray:
+    """G(jω) (continuous) or G(e^(jωT)) (discrete) of a SISO StateSpace at the frequencies ω [rad/s], by solving
+    (sI - A) v = B at each one (no transfer-function polynomials)."""
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C, sys.D))
+    dt = sys.dt if sys.dt else 0.0
+    s = np.exp(1j * omega * dt) if dt else 1j * omega
+    n = A.shape[0]
+    out = np.empty(len(omega), dtype=complex)
+    eye = np.eye(n)
+    for i, si in enumerate(s):
+        out[i] = (C @ np.linalg.solve(si * eye - A, B))[0, 0] + D[0, 0] if n else D[0, 0]
+    return out
+
+
+class Margins(dict):
+    """Gain margin (ratio and dB), phase margin [deg], delay margin [s], their crossover frequencies [rad/s],
+    the least distance of L from -1 (stability margin) and whether the closed loop is stable. Keys:
+    gain_margin, gain_margin_db, phase_crossover, phase_margin, gain_crossover, delay_margin, stability_margin,
+    stable, dt. Missing crossovers are inf (margins) or nan (frequencies)."""
+
+    def report(self) -> str:
+        def f(v, unit=""):
+            return "inf" if v == math.inf else ("-" if not math.isfinite(v) else f"{v:.4g}{unit}")
+
+        return (f"gain margin {f(self['gain_margin_db'], ' dB')} (x{f(self['gain_margin'])}) at {f(self['phase_crossover'])} rad/s; "
+                f"phase margin {f(self['phase_margin'], ' deg')} at {f(self['gain_crossover'])} rad/s; "
+                f"delay margin {f(self['delay_margin'], ' s')}; closed loop {'stable' if self['stable'] else 'UNSTABLE'}")
+
+
+def _grid(L) -> np.ndarray:
+    poles = np.abs(np.linalg.eigvals(L.A)) if L.nstates else np.array([1.0])
+    if L.dt:
+        wn = math.pi / L.dt
+        return np.concatenate([np.logspace(-4, math.log10(wn) - 1e-9, 4000)])
+    if L.dt == 0:
+        pass
+    p = poles[poles > 0]
+    lo = (p.min() if len(p) else 1.0) * 1e-4
+    hi = (p.max() if len(p) else 1.0) * 1e3
+    return np.logspace(math.log10(lo), math.log10(hi), 4000)
+
+
+def margins(source: Any = None, *, t: float = 0.0, x: Sequence[float] | None = None,
+            overrides: Mapping[str, Any] | None = None) -> Margins:
+    """The margins of the loop gain (``source``: a scenario, name or file, or a SISO StateSpace L), from its
+    frequency response on a log grid of ω, each crossing refined by bisection (Brent): the gain crossovers
+    |L| = 1 and the phase crossovers Im L = 0 with Re L < 0. As python-control's ``stability_margins``
+    reports them: of several crossovers, the phase margin with the least |PM| and the gain margin with the
+    least |log GM|. Delay margin PM/ω_c (the extra delay that takes the phase margin away)."""
+    from scipy.optimize import brentq
+
+    ct = _control()
+    L = source if isinstance(source, ct.StateSpace) else loop_gain(source, t=t, x=x, overrides=overrides)
+    w = _grid(L)
+    G = frequency_response(L, w)
+
+    def Lw(v):
+        return frequency_response(L, np.array([v]))[0]
+
+    mag = np.abs(G) - 1.0
+    wc = [brentq(lambda v: abs(Lw(v)) - 1.0, w[i], w[i + 1], xtol=1e-14, rtol=1e-13)
+          for i in np.nonzero(np.diff(np.sign(mag)))[0]]
+    im = G.imag
+    w180 = []
+    for i in np.nonzero(np.diff(np.sign(im)))[0]:
+        if G[i].real < 0 or G[i + 1].real < 0:
+            v = brentq(lambda v: Lw(v).imag, w[i], w[i + 1], xtol=1e-14, rtol=1e-13)
+            if Lw(v).real <= 0:
+                w180.append(v)
+    pm = [float(np.remainder(np.angle(Lw(v), deg=True), 360.0) - 180.0) for v in wc]
+    gm = [1.0 / abs(Lw(v)) for v in w180]
+    if pm:
+        j = int(np.argmin(np.abs(pm)))
+        PM, WC = pm[j], wc[j]
+    else:
+        PM, WC = math.inf, math.nan
+    if gm:
+        j = int(np.argmin(np.abs(np.log(gm))))
+        GM, WPC = gm[j], w180[j]
+    else:
+        GM, WPC = math.inf, math.nan
+    cl = np.linalg.eigvals(L.A - L.B @ L.C) if L.nstates else np.array([])
+    stable = bool(np.all(np.abs(cl) < 1.0)) if L.dt else bool(np.all(cl.real < 0))
+    delay = PM * math.pi / 180.0 / WC if pm and PM > 0 else (0.0 if pm else math.inf)
+    return Margins(gain_margin=GM, gain_margin_db=20 * math.log10(GM) if math.isfinite(GM) else math.inf,
+                   phase_crossover=WPC, phase_margin=PM, gain_crossover=WC, delay_margin=delay,
+                   stability_margin=float(np.min(np.abs(G + 1.0))), stable=stable, dt=float(L.dt or 0.0))
