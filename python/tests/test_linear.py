@@ -212,3 +212,32 @@ def test_the_arm_is_refused_naming_its_kind():
     with pytest.raises(flexarm.ScenarioError) as e:
         flexarm.linearize("two_link_planar")
     assert str(e.value).startswith("plant.kind: flexible_joint:")
+
+
+def test_the_linear_figures_have_units_and_are_drawn(tmp_path, capsys):
+    from matplotlib.image import imread
+
+    from flexarm import analysis
+
+    fig = linear.linear_figure(overrides={"controller.sample_period": 1e-2, "controller.delay_samples": 1})
+    labels = [(ax.get_xlabel(), ax.get_ylabel()) for ax in fig.axes]
+    assert labels[0][1] == "magnitude [dB]" and labels[1][1] == "phase [deg]" and "[rad/s]" in labels[1][0]
+    assert labels[2] == ("Re z [-]", "Im z [-]")  # sampled: the z-plane, with the unit circle
+    assert any(line.get_label() == "unit circle" for line in fig.axes[2].lines)
+    assert linear.linear_figure().axes[2].get_xlabel() == "Re s [1/s]"
+    out = tmp_path / "a"
+    assert analysis.main(["benchmark", "--set", "sim.t_final=0.5", "--t0", "0.1", "--out", str(out), "--locus", "controller.k_pm"]) == 0
+    for name in ("analysis_linear.png", "analysis_locus.png"):
+        img = imread(out / name)
+        assert img.shape[0] > 300 and float(np.std(img[..., :3])) > 0.02  # drawn, not blank
+    capsys.readouterr()
+    bad = tmp_path / "b"
+    assert analysis.main(["benchmark", "--out", str(bad), "--locus", "controller.gain"]) == 2
+    assert analysis.main(["benchmark", "--locus", "controller.k_s"]) == 2
+    assert analysis.main(["spec/scenarios/core/quanser_flexible_link.toml", "--set", "sim.t_final=0.2",
+                          "--out", str(bad), "--locus", "controller.k_s"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 3 and err[0].endswith("--locus: must be one of controller.k_s, controller.k_pm, controller.k_dm, "
+                                             "controller.lambda (got 'controller.gain')")
+    assert "needs --out" in err[1] and "plant.kind: flexible_link" in err[2]
+    assert not bad.exists()  # refused before anything is written

@@ -895,6 +895,12 @@ def _figures(a: Analysis) -> dict[str, Any]:
             if ax.get_legend_handles_labels()[0] and ax.get_legend() is None:
                 ax.legend(loc="best", fontsize="small")
         f.axes[-1].set_xlabel("time [s]" if f is not figs["analysis_step"] else "Re z")
+    from .linear import linear_figure
+
+    try:  # Bode, margins, poles and zeros (flexarm.linear); a loop linearize cannot read gets no figure
+        figs["analysis_linear"] = linear_figure(r.scenario)
+    except ScenarioError:
+        pass
     return figs
 
 
@@ -936,15 +942,36 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--points", type=int, default=41, help="samples linearised for the step-size check")
     ap.add_argument("--out", type=pathlib.Path, default=None, help="write analysis.json, analysis.txt and plots here")
     ap.add_argument("--json", action="store_true", help="print the JSON instead of the text report")
+    ap.add_argument("--locus", default=None, metavar="KEY",
+                    help="with --out: also write analysis_locus.png, the frozen loop's root locus over KEY "
+                         "(controller.k_s, k_pm, k_dm or lambda, 0.1 to 10 times its value)")
     return ap
+
+
+def _locus(a: Any, key: str) -> Any:
+    """The root-locus figure over ``key`` of the analysed run's frozen loop (flexarm.linear.locus_figure)."""
+    from .linear import locus_figure
+
+    return locus_figure(a.result.scenario, key)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    if args.locus is not None:  # checked before anything runs or is written
+        from .linear import LOCUS_KEYS
+
+        if args.locus not in LOCUS_KEYS:
+            print(f"python -m flexarm.analysis: error: --locus: must be one of {', '.join(LOCUS_KEYS)} "
+                  f"(got {args.locus!r})", file=sys.stderr)
+            return 2
+        if args.out is None:
+            print("python -m flexarm.analysis: error: --locus: needs --out DIR (the figure is written there)", file=sys.stderr)
+            return 2
     try:
         overrides = dict(parse_override(o) for o in args.overrides)
         a = analyze(args.scenario, overrides=overrides, t0=args.t0, window=args.window, points=args.points,
                     scenario=args.run_scenario)
+        locus = None if args.locus is None else _locus(a, args.locus)  # refused (exit 2) before anything is written
     except ScenarioError as e:
         print(f"python -m flexarm.analysis: error: {e}", file=sys.stderr)
         return 2
@@ -953,7 +980,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     text = json.dumps(a.to_dict(), indent=2, allow_nan=False) + "\n" if args.json else a.report()
     if args.out is not None:
-        from .io import atomic_write_text
+        from .io import atomic_write, atomic_write_text
         from .paths import PathError, check_output_file
 
         try:  # an output that is a link, FIFO or device is refused (spec/CLI.md "Paths and names")
@@ -963,6 +990,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             atomic_write_text(args.out / "analysis.json", json.dumps(a.to_dict(), indent=2, allow_nan=False) + "\n")
             atomic_write_text(args.out / "analysis.txt", a.report())
             a.plot(args.out)
+            if locus is not None:
+                atomic_write(args.out / "analysis_locus.png", lambda fh: locus.savefig(fh, format="png", dpi=100))
         except PathError as e:
             print(f"python -m flexarm.analysis: error: {e}", file=sys.stderr)
             return 2

@@ -426,11 +426,11 @@ def frequency_response(sys, omega: np.ndarray) -> np.ndarray:
     dt = sys.dt if sys.dt else 0.0
     s = np.exp(1j * omega * dt) if dt else 1j * omega
     n = A.shape[0]
-    out = np.empty(len(omega), dtype=complex)
-    eye = np.eye(n)
-    for i, si in enumerate(s):
-        out[i] = (C @ np.linalg.solve(si * eye - A, B))[0, 0] + D[0, 0] if n else D[0, 0]
-    return out
+    if n == 0:
+        return np.full(len(omega), D[0, 0], dtype=complex)
+    M = s[:, None, None] * np.eye(n)[None] - A[None]  # one batched solve over the frequencies
+    v = np.linalg.solve(M, np.broadcast_to(B.astype(complex), (len(s), n, B.shape[1])))
+    return (C[None] @ v)[:, 0, 0] + D[0, 0]
 
 
 class Margins(dict):
@@ -506,3 +506,134 @@ def margins(source: Any = None, *, t: float = 0.0, x: Sequence[float] | None = N
     return Margins(gain_margin=GM, gain_margin_db=20 * math.log10(GM) if math.isfinite(GM) else math.inf,
                    phase_crossover=WPC, phase_margin=PM, gain_crossover=WC, delay_margin=delay,
                    stability_margin=float(np.min(np.abs(G + 1.0))), stable=stable, dt=float(L.dt or 0.0))
+
+
+# --------------------------------------------------------------------------------------------
+# Figures
+# --------------------------------------------------------------------------------------------
+
+#: The gains a root locus can sweep (``flexarm analyze --locus KEY``).
+LOCUS_KEYS = ("controller.k_s", "controller.k_pm", "controller.k_dm", "controller.lambda")
+
+
+def _omega(P, L) -> np.ndarray:
+    if P.dt:
+        return np.logspace(-1, math.log10(math.pi / P.dt) - 1e-6, 600)
+    return np.logspace(-1, 3.5, 600)
+
+
+def _phase_deg(G: np.ndarray) -> np.ndarray:
+    return np.degrees(np.unwrap(np.angle(G)))
+
+
+def linear_figure(scenario: Any = None, *, x: Sequence[float] | None = None, overrides: Mapping[str, Any] | None = None):
+    """Bode of u -> q, u -> theta and of the loop gain L with its margins, and the frozen closed loop's poles and
+    zeros (q_d -> q) on one map: the s-plane, or the z-plane with the unit circle when sampled (one-joint plant)."""
+    from matplotlib.figure import Figure
+
+    sc = _scenario(scenario, overrides)
+    P = linearize(sc, x=x, inputs=["u"], outputs=["q", "theta"])
+    L = loop_gain(sc, x=x)
+    T = linearize(sc, what="loop", x=x, inputs=["q_d"], outputs=["q"])
+    m = margins(L)
+    w = _omega(P, L)
+    fig = Figure(figsize=(11, 7), layout="constrained")
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.35, 1])
+    ax_m, ax_p, ax_z = fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[1, 0]), fig.add_subplot(gs[:, 1])
+    curves = [("u -> q [rad/(N·m)]", frequency_response(P["q", "u"], w)),
+              ("u -> theta [rad/(N·m)]", frequency_response(P["theta", "u"], w)),
+              ("loop gain L (broken at u)", frequency_response(L, w))]
+    for label, G in curves:
+        ax_m.semilogx(w, 20 * np.log10(np.abs(G)), label=label)
+        ax_p.semilogx(w, _phase_deg(G), label=label)
+    ax_m.axhline(0.0, color="0.5", lw=0.7)
+    ax_p.axhline(-180.0, color="0.5", lw=0.7)
+    if math.isfinite(m["gain_crossover"]):
+        for ax in (ax_m, ax_p):
+            ax.axvline(m["gain_crossover"], color="tab:green", ls="--", lw=0.8,
+                       label=f"PM {m['phase_margin']:.3g} deg at {m['gain_crossover']:.4g} rad/s" if ax is ax_p else None)
+    if math.isfinite(m["phase_crossover"]):
+        for ax in (ax_m, ax_p):
+            ax.axvline(m["phase_crossover"], color="tab:red", ls=":", lw=0.8,
+                       label=f"GM {m['gain_margin_db']:.3g} dB at {m['phase_crossover']:.4g} rad/s" if ax is ax_m else None)
+    ax_m.set_ylabel("magnitude [dB]")
+    ax_p.set_ylabel("phase [deg]")
+    ax_p.set_xlabel("frequency ω [rad/s]" + (f" (up to the Nyquist frequency π/T = {math.pi / P.dt:.4g})" if P.dt else ""))
+    gm = "GM inf" if math.isinf(m["gain_margin"]) else f"GM {m['gain_margin_db']:.3g} dB"
+    dm = f"delay margin {1e3 * m['delay_margin']:.3g} ms" if math.isfinite(m["delay_margin"]) else "delay margin inf"
+    fig.suptitle(f"{sc.name}: linear analysis ({'discrete, T = ' + format(P.dt, 'g') + ' s' if P.dt else 'continuous'}), "
+                 f"loop gain PM {m['phase_margin']:.3g} deg, {gm}, {dm}")
+    ax_m.set_title("Bode: plant and loop gain")
+    poles, zeros = np.linalg.eigvals(T.A), T.zeros()
+    zeros = zeros[np.isfinite(zeros) & (np.abs(zeros) < 1e9)]
+    if T.dt:
+        th = np.linspace(0, 2 * np.pi, 400)
+        ax_z.plot(np.cos(th), np.sin(th), color="0.5", lw=0.8, label="unit circle")
+        ax_z.set_xlabel("Re z [-]")
+        ax_z.set_ylabel("Im z [-]")
+        ax_z.set_title("Closed loop q_d -> q, estimates frozen (z)")
+    else:
+        ax_z.axvline(0.0, color="0.5", lw=0.8)
+        ax_z.set_xlabel("Re s [1/s]")
+        ax_z.set_ylabel("Im s [rad/s]")
+        ax_z.set_title("Closed loop q_d -> q, estimates frozen (s)")
+    ax_z.plot(poles.real, poles.imag, "x", color="tab:red", ms=9, mew=2, label=f"poles ({len(poles)})")
+    if len(zeros):
+        ax_z.plot(zeros.real, zeros.imag, "o", mfc="none", color="tab:blue", ms=9, mew=1.5, label=f"zeros ({len(zeros)})")
+    ax_z.axhline(0.0, color="0.5", lw=0.8)
+    if T.dt:  # the unit disc and a margin; a zero far outside is counted, not drawn to scale
+        ax_z.set_xlim(-1.6, 1.6)
+        ax_z.set_ylim(-1.3, 1.3)
+        ax_z.set_aspect("equal")
+        far = int(np.sum(np.abs(zeros) > 1.5))
+        if far:
+            ax_z.text(0.02, 0.02, f"{far} zero(s) outside the view: " + ", ".join(f"{v.real:.3g}" if abs(v.imag) < 1e-9 else
+                                                                           f"{v:.3g}" for v in zeros[np.abs(zeros) > 1.5]),
+                      transform=ax_z.transAxes, fontsize="small")
+    for ax in (ax_m, ax_p, ax_z):
+        ax.grid(True, alpha=0.4, which="both" if ax is not ax_z else "major")
+        ax.legend(loc="best", fontsize="small")
+    return fig
+
+
+def locus_figure(scenario: Any = None, key: str = "controller.k_s", *, factors: Sequence[float] | None = None,
+                 x: Sequence[float] | None = None, overrides: Mapping[str, Any] | None = None):
+    """Root locus of the frozen closed loop over one gain (``key``, one of LOCUS_KEYS): its poles as the gain runs
+    from 0.1 to 10 times the scenario's value (``factors``), the scenario's own marked."""
+    from matplotlib.figure import Figure
+
+    if key not in LOCUS_KEYS:
+        raise ScenarioError("--locus", f"must be one of {', '.join(LOCUS_KEYS)} (got {key!r})")
+    sc = _scenario(scenario, overrides)
+    if sc.plant.kind != "flexible_joint_1":
+        raise ScenarioError("plant.kind", f"{sc.plant.kind}: the root locus reads the one-joint loop (flexible_joint_1)")
+    section, name = key.split(".")
+    k0 = float(getattr(getattr(sc, section), "lambda_" if name == "lambda" else name))
+    f = np.logspace(-1, 1, 61) if factors is None else np.asarray(factors, dtype=float)
+    import dataclasses
+
+    field = "lambda_" if name == "lambda" else name
+    rows = []
+    for fk in f:  # the gain replaced in place: a positive multiple of a validated gain stays valid
+        v = dataclasses.replace(sc, controller=dataclasses.replace(sc.controller, **{field: k0 * float(fk)}))
+        T = linearize(v, what="loop", x=x)
+        rows.append(np.sort_complex(np.linalg.eigvals(T.A)))
+    ev = np.array([r[:min(len(r) for r in rows)] for r in rows])
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    ax = fig.subplots()
+    sampled = bool(linearize(sc, what="loop", x=x).dt)
+    if sampled:
+        th = np.linspace(0, 2 * np.pi, 400)
+        ax.plot(np.cos(th), np.sin(th), color="0.5", lw=0.8, label="unit circle")
+    else:
+        ax.axvline(0.0, color="0.5", lw=0.8)
+    sc_ = ax.scatter(ev.real.ravel(), ev.imag.ravel(), c=np.repeat(np.log10(f * k0), ev.shape[1]), s=8, cmap="viridis")
+    T0 = np.linalg.eigvals(linearize(sc, what="loop", x=x).A)
+    ax.plot(T0.real, T0.imag, "x", color="tab:red", ms=10, mew=2, label=f"{key} = {k0:g} (the scenario)")
+    fig.colorbar(sc_, ax=ax, label=f"log10 {key}")
+    ax.set_xlabel("Re z [-]" if sampled else "Re s [1/s]")
+    ax.set_ylabel("Im z [-]" if sampled else "Im s [rad/s]")
+    ax.set_title(f"Root locus of the frozen closed loop over {key} ({f[0] * k0:.3g} to {f[-1] * k0:.3g})")
+    ax.grid(True, alpha=0.4)
+    ax.legend(loc="best", fontsize="small")
+    return fig
