@@ -443,7 +443,9 @@ class Margins(dict):
         def f(v, unit=""):
             return "inf" if v == math.inf else ("-" if not math.isfinite(v) else f"{v:.4g}{unit}")
 
-        return (f"gain margin {f(self['gain_margin_db'], ' dB')} (x{f(self['gain_margin'])}) at {f(self['phase_crossover'])} rad/s; "
+        gm = ("gain margin inf (no phase crossover)" if self["gain_margin"] == math.inf else
+              f"gain margin {f(self['gain_margin_db'], ' dB')} (x{f(self['gain_margin'])}) at {f(self['phase_crossover'])} rad/s")
+        return (f"{gm}; "
                 f"phase margin {f(self['phase_margin'], ' deg')} at {f(self['gain_crossover'])} rad/s; "
                 f"delay margin {f(self['delay_margin'], ' s')}; closed loop {'stable' if self['stable'] else 'UNSTABLE'}")
 
