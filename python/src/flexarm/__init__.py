@@ -21,8 +21,16 @@ def analyze(*args, **kwargs):
 
     return _analyze(*args, **kwargs)
 
+
+def linearize(*args, **kwargs):
+    """A python-control StateSpace of the plant, controller or frozen loop: see :func:`flexarm.linear.linearize`."""
+    from .linear import linearize as _linearize
+
+    return _linearize(*args, **kwargs)
+
+
 #: Submodules reachable as attributes without importing them by hand (``flexarm.analysis``, ...).
-_SUBMODULES = ("analysis", "arm", "describe", "io", "link", "plots", "report", "rundir", "study", "sweep")
+_SUBMODULES = ("analysis", "arm", "describe", "io", "linear", "link", "plots", "report", "rundir", "study", "sweep")
 
 
 def __getattr__(name: str):
@@ -40,5 +48,5 @@ def __dir__():
 __all__ = [
     "Actuator", "Adaptation", "Controller", "Disturbance", "Gains", "Initial", "Limits", "Plant", "Reference",
     "Scenario", "ScenarioError", "Sensing", "Sim", "builtin_scenarios", "load_scenario", "PROFILE_COLUMNS",
-    "SEED_COLUMNS", "Result", "Summary", "simulate", "analyze", "__version__",
+    "SEED_COLUMNS", "Result", "Summary", "simulate", "analyze", "linearize", "__version__",
 ]
