@@ -35,6 +35,14 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/flexarmConfigVersio
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/flexarmConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/flexarmConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/flexarm)
 
+# The core's heavy parts (simulate with every loop, Eigen's decompositions: core/linalg.hpp) compiled
+# once for the programs built here: with FLEXARM_COMPILED_CORE a translation unit that includes the
+# core compiles only its own code (about 8 s of g++ instead of 40). The installed core stays
+# header-only; flexarm_compiled is not installed.
+add_library(flexarm_compiled STATIC src/compiled_core.cpp)
+target_link_libraries(flexarm_compiled PUBLIC flexarm::flexarm)
+target_compile_definitions(flexarm_compiled PUBLIC FLEXARM_COMPILED_CORE=1)
+
 set(FLEXARM_SPEC_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../spec)
 
 if(FLEXARM_BUILD_CLI OR FLEXARM_BUILD_TESTS)
@@ -52,7 +60,7 @@ if(FLEXARM_BUILD_CLI)
     "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/flexarm/scenarios")
   get_filename_component(FLEXARM_SOURCE_SCENARIOS "${FLEXARM_SPEC_DIR}/scenarios" ABSOLUTE)
   add_executable(flexarm-cpp cli/main.cpp)
-  target_link_libraries(flexarm-cpp PRIVATE flexarm::flexarm nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+  target_link_libraries(flexarm-cpp PRIVATE flexarm_compiled nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
   target_compile_definitions(flexarm-cpp PRIVATE FLEXARM_SCENARIO_DIR="${FLEXARM_SOURCE_SCENARIOS}"
     FLEXARM_INSTALLED_SCENARIOS="${FLEXARM_INSTALLED_SCENARIOS}")
   target_compile_options(flexarm-cpp PRIVATE -Wall -Wextra)
@@ -63,12 +71,14 @@ endif()
 
 if(FLEXARM_BUILD_BENCH)
   add_executable(flexarm-bench bench/bench_core.cpp)
-  target_link_libraries(flexarm-bench PRIVATE flexarm::flexarm)
+  target_link_libraries(flexarm-bench PRIVATE flexarm_compiled)
 endif()
 
 if(FLEXARM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
+  # One precompiled header of gtest, the core and the CLI readers for the test files.
+  set(FLEXARM_TEST_PCH <gtest/gtest.h> <nlohmann/json.hpp> <flexarm/flexarm.hpp>)
   add_executable(flexarm-tests
     tests/test_golden.cpp tests/test_rk4_order.cpp tests/test_energy.cpp tests/test_lyapunov.cpp
     tests/test_no_alloc.cpp tests/test_validation.cpp tests/test_cli.cpp tests/test_options.cpp
@@ -76,7 +86,8 @@ if(FLEXARM_BUILD_TESTS)
     tests/test_backstepping.cpp
     tests/test_cli_input.cpp tests/test_cli_publish.cpp)
   target_include_directories(flexarm-tests PRIVATE cli)
-  target_link_libraries(flexarm-tests PRIVATE flexarm::flexarm nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus GTest::gtest_main)
+  target_link_libraries(flexarm-tests PRIVATE flexarm_compiled nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus GTest::gtest_main)
+  target_precompile_headers(flexarm-tests PRIVATE ${FLEXARM_TEST_PCH} ${CMAKE_CURRENT_SOURCE_DIR}/cli/scenario_input.hpp)
   target_compile_definitions(flexarm-tests PRIVATE FLEXARM_SPEC_DIR="${FLEXARM_SPEC_DIR}"
     FLEXARM_CLI="$<TARGET_FILE:flexarm-cpp>" FLEXARM_FUZZ_READER="$<TARGET_FILE:fuzz_reader>"
     FLEXARM_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}" FLEXARM_CMAKE="${CMAKE_COMMAND}")
@@ -84,7 +95,7 @@ if(FLEXARM_BUILD_TESTS)
   # The reader's fuzz harness: fuzz_reader DIR prints "<file>\t<outcome>" for each scenario file.
   add_executable(fuzz_reader tests/fuzz_reader.cpp)
   target_include_directories(fuzz_reader PRIVATE cli)
-  target_link_libraries(fuzz_reader PRIVATE flexarm::flexarm nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+  target_link_libraries(fuzz_reader PRIVATE flexarm_compiled nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
   target_compile_options(fuzz_reader PRIVATE -Wall -Wextra)
   add_dependencies(flexarm-tests fuzz_reader)
   if(FLEXARM_BUILD_CLI)
@@ -104,6 +115,7 @@ if(FLEXARM_PINOCCHIO_FOUND)
       target_compile_definitions(flexarm-arm-tests PRIVATE FLEXARM_ROBOTS_DIR="${FLEXARM_ROBOTS_DIR}")
     endif()
     target_compile_options(flexarm-arm-tests PRIVATE -Wall -Wextra)
+    target_precompile_headers(flexarm-arm-tests PRIVATE ${FLEXARM_TEST_PCH})
     gtest_discover_tests(flexarm-arm-tests)
   endif()
 endif()

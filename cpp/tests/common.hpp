@@ -44,7 +44,9 @@ inline void expect_rule(const Scenario& sc, const std::string& key, const std::s
         ADD_FAILURE() << "ran; expected an error of " << key;
     } catch (const ValidationError& e) {
         EXPECT_EQ(e.key(), key);
-        if (!text.empty()) EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+        if (!text.empty()) {
+            EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+        }
     }
 }
 

@@ -23,6 +23,8 @@
 
 #include <Eigen/Dense>
 
+#include "../core/linalg.hpp"
+
 namespace flexarm::beam {
 
 /// How the beam is held at xi = 0.
@@ -114,7 +116,7 @@ inline Eigen::Matrix4d member_stiffness(double beta) {
         F(3, k) = b2 * m1[K];
     }
     // K = F D^-1, i.e. K^T = D^-T F^T.
-    Eigen::Matrix4d K = D.transpose().fullPivLu().solve(F.transpose()).transpose();
+    Eigen::Matrix4d K = linalg::solve(D.transpose(), F.transpose()).transpose();
     return 0.5 * (K + K.transpose());
 }
 
@@ -132,10 +134,10 @@ inline int count_below(const Problem& p, double beta) {
     const int first = root == Root::clamped ? 2 : 1;  // W(0) = 0 always; W'(0) = 0 when clamped
     const int n = 4 - first;
     const Eigen::MatrixXd Ks = K.bottomRightCorner(n, n);
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Ks, Eigen::EigenvaluesOnly);
+    const Eigen::VectorXd ev = linalg::symmetric_eigenvalues(Ks);
     int negative = 0;
     for (int i = 0; i < n; ++i)
-        if (es.eigenvalues()[i] < 0.0) ++negative;
+        if (ev[i] < 0.0) ++negative;
     return detail::clamped_clamped_count(beta) + negative;
 }
 
@@ -264,8 +266,7 @@ double inner(const Problem& p, const U& u, const V& v, double beta_max) {
 /// The mode of root beta: the null vector of A(beta), scaled to <W, W> = 1 and W'''(0)... sign fixed
 /// so that the tip deflection W(1) is positive (or W'(1), should W(1) vanish).
 inline Mode mode(const Problem& p, double beta) {
-    const Eigen::JacobiSVD<Eigen::Matrix4d> svd(detail::condition_matrix(p, beta), Eigen::ComputeFullV);
-    const Eigen::Vector4d v = svd.matrixV().col(3);
+    const Eigen::Vector4d v = linalg::null_vector(detail::condition_matrix(p, beta));
     Mode m;
     m.beta = beta;
     for (int k = 0; k < 4; ++k) m.a[static_cast<std::size_t>(k)] = v[k];
@@ -305,11 +306,10 @@ inline std::vector<double> finite_element_roots(const Problem& p, int elements, 
     if (root == Root::hub) M(1, 1) += p.hub_ratio;
     const int first = root == Root::clamped ? 2 : 1;
     const int m = dofs - first;
-    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K.bottomRightCorner(m, m), M.bottomRightCorner(m, m),
-                                                                        Eigen::EigenvaluesOnly);
+    const Eigen::VectorXd ev = linalg::generalized_eigenvalues(K.bottomRightCorner(m, m), M.bottomRightCorner(m, m));
     std::vector<double> out;
     const int skip = p.zero_modes();
-    for (int i = skip; i < m && static_cast<int>(out.size()) < r; ++i) out.push_back(std::pow(std::max(es.eigenvalues()[i], 0.0), 0.25));
+    for (int i = skip; i < m && static_cast<int>(out.size()) < r; ++i) out.push_back(std::pow(std::max(ev[i], 0.0), 0.25));
     return out;
 }
 

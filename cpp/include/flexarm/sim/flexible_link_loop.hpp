@@ -26,6 +26,7 @@
 #include "../actuator/saturation.hpp"
 #include "../control/two_loop_adaptive.hpp"
 #include "../core/error.hpp"
+#include "../core/linalg.hpp"
 #include "../core/validate.hpp"
 #include "../plant/disturbance.hpp"
 #include "../plant/flexible_link.hpp"
@@ -39,15 +40,13 @@ namespace flexarm {
 /// Highest natural frequency of the simulated link on its hub (with an elastic drive: of motor, joint
 /// and link, the motor free): sqrt of the largest eigenvalue of (K, M) [rad/s].
 inline double highest_link_frequency(const FlexibleLink& m) {
-    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(m.stiffness_matrix(), m.mass_matrix(), Eigen::EigenvaluesOnly);
-    return std::sqrt(es.eigenvalues()[m.dofs() - 1]);
+    return std::sqrt(linalg::generalized_eigenvalues(m.stiffness_matrix(), m.mass_matrix())[m.dofs() - 1]);
 }
 
 /// Lowest non-zero natural frequency of the simulated link on its hub (with an elastic drive: of motor,
 /// joint and link, the motor free; with no mode, the joint's sqrt(K (1/M_qq + 1/J_m))) [rad/s].
 inline double first_link_frequency(const FlexibleLink& m) {
-    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(m.stiffness_matrix(), m.mass_matrix(), Eigen::EigenvaluesOnly);
-    return std::sqrt(std::max(es.eigenvalues()[1], 0.0));
+    return std::sqrt(std::max(linalg::generalized_eigenvalues(m.stiffness_matrix(), m.mass_matrix())[1], 0.0));
 }
 
 /// plant.modes for a flexible link: 1 to 30, or 0 (a rigid link) behind an elastic joint.

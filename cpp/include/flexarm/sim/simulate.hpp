@@ -350,8 +350,9 @@ Result simulate_arm(const Scenario& sc);
 /// The flexible link (plant.kind = "flexible_link"): sim/flexible_link_loop.hpp.
 inline Result simulate_flexible_link(const Scenario& sc);
 
-/// Runs a validated scenario (continuous or sampled, as the scenario says).
-inline Result simulate(const Scenario& sc) {
+namespace detail {
+/// The body of simulate(); header-only programs inline it, FLEXARM_COMPILED_CORE ones call the one copy.
+inline Result simulate_scenario(const Scenario& sc) {
     if (sc.plant.kind == "flexible_link") return simulate_flexible_link(sc);
     if (sc.plant.kind == "flexible_joint") {
 #ifdef FLEXARM_WITH_PINOCCHIO
@@ -367,6 +368,17 @@ inline Result simulate(const Scenario& sc) {
         for (auto& w : step_stability_warnings(L)) res.warnings.push_back(std::move(w));
     return res;
 }
+}  // namespace detail
+
+#ifdef FLEXARM_COMPILED_CORE
+/// Runs a validated scenario (continuous or sampled, as the scenario says). With FLEXARM_COMPILED_CORE
+/// defined it is compiled once, in the library flexarm::compiled (cpp/src/compiled_core.cpp), so a
+/// program of many translation units (the test suite) does not compile every loop in each of them.
+Result simulate(const Scenario& sc);
+#else
+/// Runs a validated scenario (continuous or sampled, as the scenario says).
+inline Result simulate(const Scenario& sc) { return detail::simulate_scenario(sc); }
+#endif
 
 }  // namespace flexarm
 

@@ -14,6 +14,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "../core/error.hpp"
+#include "../core/linalg.hpp"
 #include "closed_loop.hpp"
 
 namespace flexarm {
@@ -37,7 +38,7 @@ inline Eigen::Vector4cd linearised_eigenvalues(const LoopModel& L) {
         loop_derivative(L, S, 0.0, r, xm, fm);
         A.col(j) = (fp.head<4>() - fm.head<4>()) / (2.0 * h);
     }
-    return Eigen::EigenSolver<Eigen::Matrix4d>(A, false).eigenvalues();
+    return linalg::eigenvalues(A);
 }
 
 /// Largest dt whose every lambda dt lies in the RK4 region (bisection on each eigenvalue) [s].
