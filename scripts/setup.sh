@@ -28,7 +28,7 @@ setup_pinocchio() {
     pin==4.1.0 libpinocchio==4.1.0 cmeel-eigen==3.4.1 cmeel-urdfdom-headers==3.0.0 example-robot-data==6.0.0
 }
 
-setup_cpp() { apt_install g++ make cmake ninja-build libgtest-dev libeigen3-dev nlohmann-json3-dev libtomlplusplus-dev; setup_pinocchio; }
+setup_cpp() { apt_install g++ make cmake ninja-build ccache libgtest-dev libeigen3-dev nlohmann-json3-dev libtomlplusplus-dev; setup_pinocchio; }
 
 ensure_venv() {
   [ "$PYTHON" = "$VENV/bin/python" ] || return 0   # the caller chose an interpreter

@@ -7,6 +7,14 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 PYTHON=${PYTHON:-$PWD/.venv/bin/python}   # scripts/setup.sh creates it
 export PYTHON
 JOBS=${JOBS:-2}
+# Every C++ build of the run (the Python package, the C++ tests, the FMUs, the sdist) goes through
+# ccache with a cache inside the clone: a translation unit that two builds share (the arm's
+# Pinocchio units are in both the Python package and the C++ tests) is compiled once per run, and a
+# fresh clone starts with an empty cache. CMake reads CMAKE_CXX_COMPILER_LAUNCHER from the environment.
+if command -v ccache >/dev/null 2>&1 || { scripts/setup.sh cpp >/dev/null && command -v ccache >/dev/null 2>&1; }; then
+  export CMAKE_CXX_COMPILER_LAUNCHER=ccache CCACHE_DIR="$PWD/.ccache" CCACHE_MAXSIZE=4G CCACHE_SLOPPINESS=pch_defines,time_macros
+  ccache --zero-stats >/dev/null 2>&1 || true
+fi
 
 suites=("$@")
 if [ ${#suites[@]} -eq 0 ]; then
@@ -62,5 +70,6 @@ for s in "${suites[@]}"; do
   result[$s]="${result[$s]} ($(( $(date +%s) - start )) s)"
 done
 echo "=== summary"
+[ -n "${CCACHE_DIR:-}" ] && ccache --show-stats 2>/dev/null | grep -iE "hits|misses" | head -4
 for s in "${suites[@]}"; do printf '%-8s %s\n' "$s" "${result[$s]}"; done
 exit $failed

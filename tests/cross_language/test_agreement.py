@@ -2,8 +2,9 @@
 spec/golden within the stated tolerances, and all reject the same bad input naming the same key.
 
 Needs every implementation built (scripts/test.sh runs this suite last). The Wolfram Language
-package runs under Mathics3, which takes about 0.1 s per step, so it runs the first 200 steps
-(golden `head`) of each scenario instead of the whole horizon.
+package runs under Mathics3, which takes about a second a step here, so it runs the first 20 steps
+(of the golden `head`) of each scenario instead of the whole horizon; its 200-step heads are held to the
+goldens in process by wolfram/tests/test_golden.wl.
 """
 
 from __future__ import annotations
@@ -23,7 +24,14 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 SPEC = ROOT / "spec"
 SEED = ["t", "q", "q_ref", "theta", "J_hat", "b_hat", "error"]
 SCENARIOS = ["benchmark", "soft_joint", "heavy_motor"]
-SHORT = ["--set", "sim.t_final=0.1"]  # 200 steps at dt = 5e-4
+# Mathics3 takes about a second a step here, and wolfram/tests/test_golden.wl already holds its own
+# 200-step heads to the goldens in process: through its command line it runs the first 20 steps.
+SHORT_STEPS = {"wolfram": 20}
+
+
+def short_args(impl: str) -> list[str]:
+    steps = SHORT_STEPS.get(impl, 200)
+    return ["--set", f"sim.t_final={steps * 5e-4:g}"]
 
 
 def _cli(name: str) -> list[str]:
@@ -84,7 +92,7 @@ def runs(tmp_path_factory):
         key = (impl, name, short)
         if key not in cache:
             out = tmp_path_factory.mktemp(f"{impl}-{name}-{'short' if short else 'full'}") / "out"
-            p = run(impl, [_scenario_arg(impl, name)] + (SHORT if short else []), out)
+            p = run(impl, [_scenario_arg(impl, name)] + (short_args(impl) if short else []), out)
             assert p.returncode == 0, f"{impl} {name}: exit {p.returncode}\n{p.stdout}\n{p.stderr}"
             cache[key] = (read_trace(out / "trace.csv"), json.loads((out / "summary.json").read_text()))
         return cache[key]
@@ -118,8 +126,9 @@ def test_full_horizon_matches_golden(runs, impl, name):
 def test_first_200_steps_match_golden(runs, impl, name):
     g = golden(name)
     trace, summary = runs(impl, name, True)
-    assert summary["steps"] == 200 and len(trace["t"]) == 201
-    _check_rows(trace, g["head"], g["tolerance"]["trace_abs"], f"{impl} {name} head")
+    steps = SHORT_STEPS.get(impl, 200)
+    assert summary["steps"] == steps and len(trace["t"]) == steps + 1
+    _check_rows(trace, g["head"][:steps + 1], g["tolerance"]["trace_abs"], f"{impl} {name} head")
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
@@ -134,8 +143,9 @@ def test_implementations_agree_sample_by_sample(runs, name):
     short_base, _ = runs("cpp", name, True)
     for impl in ALL:
         trace, _ = runs(impl, name, True)
+        n = len(trace["t"])
         for c in SEED:
-            assert np.max(np.abs(trace[c] - short_base[c])) <= tol, f"{impl} vs cpp, {name}, first 200 steps, column {c}"
+            assert np.max(np.abs(trace[c] - short_base[c][:n])) <= tol, f"{impl} vs cpp, {name}, first {n - 1} steps, column {c}"
 
 
 def _cases():
