@@ -5,13 +5,15 @@ How a block runs. Each block is one test, named by its file and the line of its 
 (``README.md:49``). It runs in a fresh copy of a folder holding the repository's ``examples/`` and
 ``spec/`` and the run folder ``flexarm run`` wrote (``out/benchmark``: the state the README's tour
 starts from, after ``make run``), so nothing it writes lands in the repository. ``flexarm`` on the
-PATH is this interpreter's ``python -m flexarm``; a Python block runs with this interpreter.
+PATH is this interpreter's ``python -m flexarm``.
 A shell block runs line by line, as it runs when pasted into a terminal: each command (a line, with
 its ``\\`` continuations) is one ``bash -c`` and must exit 0, or the status its comment gives,
 ``# exit 2`` or ``# exit 3`` (on the command's line or on an indented comment line right below it);
 a quoted text after it, ``# exit 2: "plant.stiffness: must be > 0"``, must appear in what the
-command prints. A block whose lines are not commands on their own (a loop, a here-document) runs
-as one ``bash -e`` script instead.
+command prints, and a command that exits 2 must leave the folder as it was. A block whose lines are
+not commands on their own (a loop, a here-document) runs as one ``bash -e`` script instead.
+A Python block runs with this interpreter, statement by statement; an expression statement whose
+comment shows a value (``r.summary.rms_error  # 0.006317...``, ``# 'ok'``, not prose) must have it.
 
 How an output is compared. A plain ``` block is the output of the code block just before it when
 only one paragraph ("prints:") stands between them; a plain block that shows the output of a
@@ -19,7 +21,7 @@ command named in the text says so with a marker (below). What the command prints
 together, as a terminal shows them) must equal the block after whitespace normalisation (line
 breaks count as spaces, so a wrapped line matches), every number with exactly the digits shown;
 ``...`` in the block, as a line or inside one, stands for any text the docs leave out (an excerpt,
-a time that varies).
+a time that varies); right after a number (``0.005961...``) it leaves out further digits.
 
 Markers. An HTML comment on the line before a block's fence (invisible on the rendered page):
 
@@ -247,6 +249,11 @@ def shows_a_value(comment: str) -> bool:
     return bool(re.match(r"""[-+(\['"0-9]""", comment)) and not words
 
 
+def _files(folder: pathlib.Path) -> dict[str, tuple[int, int]]:
+    return {p.relative_to(folder).as_posix(): (p.stat().st_size, p.stat().st_mtime_ns)
+            for p in folder.rglob("*") if p.is_file() and not p.is_symlink()}
+
+
 def _normalised(text: str) -> str:
     return " ".join(text.split())
 
@@ -274,7 +281,10 @@ def run_block(block: Block, state: dict) -> str:
         return out
     printed = []
     for cmd, expected, message in lines:
+        before = _files(work)
         rc, out = _bash(cmd, work, state)
+        if expected == 2:  # invalid input: the command writes nothing (spec/CLI.md)
+            assert _files(work) == before, f"{block.id}: `{cmd.strip()}` exited 2 but wrote into the folder"
         printed.append(out)
         assert rc == expected, f"{block.id}: `{cmd.strip()}` exited {rc}, the docs say {expected}:\n{out}"
         assert "Traceback (most recent call last)" not in out, f"{block.id}: `{cmd.strip()}` printed a traceback:\n{out}"
@@ -396,3 +406,11 @@ def test_a_python_comment_showing_a_value_is_compared_with_it():
     assert not shows_a_value("the quantized link angle") and not shows_a_value("or r.plot() for a matplotlib Figure")
     assert _pattern("(0.005961..., 0.237431...)").fullmatch("(0.005961082929011193, 0.23743198685270833)")
     assert not _pattern("(0.005961..., 0.237431...)").fullmatch("(0.005962082929011193, 0.23743198685270833)")
+
+
+def test_a_command_that_exits_2_must_write_nothing(docs_base):
+    writes = Block(ROOT / "README.md", 1, "sh", "touch written; exit 2   # exit 2", "")
+    with pytest.raises(AssertionError, match="exited 2 but wrote into the folder"):
+        run_block(writes, docs_base)
+    refuses = Block(ROOT / "README.md", 1, "sh", 'flexarm run --set plant.stiffness=0   # exit 2: "must be > 0"', "")
+    run_block(refuses, docs_base)
