@@ -28,9 +28,9 @@ Markers. An HTML comment on the line before a block's fence (invisible on the re
 - ``<!-- docs-test: skip (reason) -->``: the block is not run (or, for a plain block, not compared),
   for what must not run in a test: ``make test``, a CMake build, minutes of CPU. The reason is
   required and the test reports it; keep skips few and prefer a shorter command in the docs.
-- ``<!-- docs-test: output of `COMMAND` -->`` (optionally ``(note)`` after it): the plain block below
-  is COMMAND's output; COMMAND may carry ``# exit N``. A command some block already ran is not run
-  again.
+- ``<!-- docs-test: output of `COMMAND` -->``: the plain block below is COMMAND's output; COMMAND
+  may carry ``# exit N``, and is the one the paragraph above shows unless a ``(note)`` after it says
+  why not. A command some block already ran is not run again.
 
 A plain block whose paragraph names a ``flexarm`` command or says "prints" must be checked or
 skipped with a reason (``test_every_shown_output_is_checked``), so a new output block cannot stay
@@ -126,6 +126,8 @@ def parse(path: pathlib.Path) -> list[Block]:
             text_above.pop()
         if text_above and MARKER.match(text_above[-1]):
             marker = MARKER.match(text_above.pop()).group(1)
+            while text_above and not text_above[-1].strip():
+                text_above.pop()
         paragraph: list[str] = []
         for x in reversed(text_above):
             if not x.strip():
@@ -374,6 +376,10 @@ def test_the_docs_have_blocks_and_markers_parse():
     assert len(RUNNABLE) >= 8 and any(b.output for b in RUNNABLE) and OUTPUTS
     skips = [b for b in BLOCKS if _marker(b)[0] == "skip"]
     assert len(skips) <= len(BLOCKS) // 4, f"{len(skips)} of {len(BLOCKS)} blocks skipped: keep skips few"
+    for b in OUTPUTS:  # the command checked is the one the text shows, or the marker says why not
+        _, command, note = _marker(b)
+        assert note or _key(command) in _normalised(b.before), (
+            f"{b.id}: the marker's `{_key(command)}` is not the command the paragraph above shows")
 
 
 def test_the_comparison_holds_numbers_to_their_digits():
