@@ -13,6 +13,9 @@ JOBS=${JOBS:-2}
 # fresh clone starts with an empty cache. CMake reads CMAKE_CXX_COMPILER_LAUNCHER from the environment.
 if command -v ccache >/dev/null 2>&1 || { scripts/setup.sh cpp >/dev/null && command -v ccache >/dev/null 2>&1; }; then
   export CMAKE_CXX_COMPILER_LAUNCHER=ccache CCACHE_DIR="$PWD/.ccache" CCACHE_MAXSIZE=4G CCACHE_SLOPPINESS=pch_defines,time_macros
+  # One compiler name for every build: scikit-build-core asks for g++, CMake alone would take c++,
+  # and ccache counts the two as different compilers (no unit would be shared).
+  export CXX=${CXX:-g++}
   ccache --zero-stats >/dev/null 2>&1 || true
 fi
 
