@@ -47,7 +47,10 @@ setup_python() {
   setup_cpp  # the package compiles the C++ core
   ensure_venv
   "$PYTHON" -m pip install -q --disable-pip-version-check --root-user-action=ignore -r requirements.txt
-  "$PYTHON" -m pip install -q --disable-pip-version-check --root-user-action=ignore ./python
+  # Without build isolation the package builds with the pinned scikit-build-core and nanobind of
+  # requirements.txt, always from the same paths, so python/build/ is reused: a reinstall with
+  # unchanged C++ compiles nothing (with isolation every install compiled the extension again).
+  "$PYTHON" -m pip install -q --disable-pip-version-check --root-user-action=ignore --no-build-isolation ./python
 }
 
 setup_browser() { apt_install chromium-headless-shell; }  # the report's page test opens it headless
