@@ -3,8 +3,7 @@
 # names, the checks on the scenario file (kind, special files, size, the raw text: non-finite
 # and huge numbers, duplicate keys, nesting, trailing content), --set rules, the 13-column trace,
 # publishing (default DIR, replacing an old run, refusing a foreign DIR, a failed write publishes
-# nothing), exit statuses 0/1/2/3, and SIGTERM/SIGINT: exit 143/130, the interpreter gone, no
-# temporary folder and nothing published.
+# nothing) and exit statuses 0/1/2/3. Signals are tested for every CLI by tests/cross_language.
 # The checks that the wrapper makes run without the interpreter (fast); about 15 runs start it.
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -143,31 +142,9 @@ check "a failed write publishes nothing and leaves no temporary folder" test -z 
 touch afile
 expect 1 nodir.log run --set sim.t_final=0.002 --out afile/sub
 
-# ---- signals: the wrapper hands them on and exits only after the interpreter has ----
-for sig in TERM INT; do
-    want=143; [ "$sig" = INT ] && want=130
-    rm -rf out
-    set -m   # a background job of a script otherwise ignores SIGINT
-    "$cli" run --set sim.t_final=5 --out out/killed >kill.log 2>&1 &
-    pid=$!
-    set +m
-    # wait until the driver has made its temporary folder (the run is under way)
-    for i in $(seq 600); do
-        ls -A out 2>/dev/null | grep -q '^\.killed\.tmp-' && break
-        sleep 0.5
-    done
-    kids="$(pgrep -P "$pid" | tr '\n' ' ')"
-    check "SIG$sig: the run got under way (children: $kids)" test -n "$kids"
-    kill -s "$sig" "$pid"
-    rc=0; wait "$pid" || rc=$?
-    check "SIG$sig: exit $want (got $rc)" test "$rc" -eq "$want"
-    alive=""
-    for k in $kids; do kill -0 "$k" 2>/dev/null && alive="$alive $k"; done
-    check "SIG$sig: the interpreter is gone when the wrapper exits ($alive)" test -z "$alive"
-    for k in $alive; do kill -KILL "$k" 2>/dev/null; done
-    sleep 3
-    check "SIG$sig: nothing published, no temporary folder ($(ls -A out 2>/dev/null | tr '\n' ' '))" test -z "$(ls -A out 2>/dev/null)"
-done
+# Signals (SIGTERM and SIGINT, to the wrapper and to its process group: exit 143/130, the
+# interpreter gone, nothing published, no temporary folder) are the contract suite's, for every CLI:
+# tests/cross_language/test_cli_contract.py::test_a_signal_publishes_nothing_and_leaves_no_temporary_file.
 
 echo "test_cli: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]
