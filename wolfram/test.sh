@@ -2,7 +2,7 @@
 # Runs the Wolfram Language tests under Mathics3 (installs the pinned Mathics3 if missing):
 #   tests/test_*.wl  (each ends in Quit[0] on success, Quit[1] on any failure)
 #   tests/test_cli.sh  (the command line wolfram/flexarm: exit status, files written)
-# Exits non-zero if any test failed. About 12 minutes on an idle 2-core machine (Mathics3 is most of it).
+# Exits non-zero if any test failed. Its five parts took 726 s in all, one run each on a shared 2-core machine.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 PY="${PYTHON:-python3}"

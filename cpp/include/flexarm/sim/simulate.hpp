@@ -371,9 +371,8 @@ inline Result simulate_scenario(const Scenario& sc) {
 }  // namespace detail
 
 #ifdef FLEXARM_COMPILED_CORE
-/// Runs a validated scenario (continuous or sampled, as the scenario says). With FLEXARM_COMPILED_CORE
-/// defined it is compiled once, in the library flexarm::compiled (cpp/src/compiled_core.cpp), so a
-/// program of many translation units (the test suite) does not compile every loop in each of them.
+/// Runs a validated scenario (continuous or sampled, as the scenario says); compiled once, in
+/// cpp/src/compiled_core.cpp (the CMake target flexarm_compiled).
 Result simulate(const Scenario& sc);
 #else
 /// Runs a validated scenario (continuous or sampled, as the scenario says).
