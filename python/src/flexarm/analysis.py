@@ -65,6 +65,10 @@ def rk4_amplification(z: complex | np.ndarray) -> complex | np.ndarray:
     return 1 + z + z * z / 2 + z**3 / 6 + z**4 / 24
 
 
+#: The most samples the step-size check linearises (``analyze(points=...)``, ``--points``).
+MAX_POINTS = 10_000
+
+
 def rk4_step_limit(eigenvalue: complex, rmax: float = 4.0, n: int = 4000) -> float:
     """The largest h with |R(λh')| <= 1 for every h' in (0, h] [s]; inf for λ = 0, 0 for Re λ > 0.
 
@@ -807,6 +811,11 @@ def analyze(source: Result | Scenario | str | pathlib.Path | Mapping[str, Any] |
     ``window``: the Gram-matrix window W [s] (default: the reference's longest period);
     ``points``: how many samples along the run are linearised for the step-size check.
     """
+    # before anything runs or is read
+    if not isinstance(points, int) or isinstance(points, bool) or points < 1:
+        raise ScenarioError("points", f"must be an integer >= 1 (got {points})")
+    if points > MAX_POINTS:
+        raise ScenarioError("points", f"must be at most {MAX_POINTS:,} (each point is one linearisation; got {points:,})")
     result = _as_result(source, overrides, scenario)
     sc = result.scenario
     if sc.plant.kind == "flexible_link":  # the link's own analyses (flexarm.link); t0 and window are the joint's
@@ -818,8 +827,6 @@ def analyze(source: Result | Scenario | str | pathlib.Path | Mapping[str, Any] |
         raise ScenarioError("t0", f"must be in [0, t_final = {sc.sim.t_final:g}) (got {t0})")
     if window is not None and not (isinstance(window, (int, float)) and 0 < window <= sc.sim.t_final):
         raise ScenarioError("window", f"must be in (0, t_final = {sc.sim.t_final:g}] (got {window})")
-    if not isinstance(points, int) or points < 1:
-        raise ScenarioError("points", f"must be an integer >= 1 (got {points})")
     if len(result) < 3:
         raise ScenarioError("sim.t_final", "the run has fewer than 3 samples")
     with np.errstate(all="ignore"):  # a diverged run's trace overflows; its figures become inf/nan

@@ -307,15 +307,27 @@ def _scenario(args) -> int:
             from . import arm
 
             if arm.available:
+                from .urdf import check_urdf, console_captured
+
                 try:
-                    print(arm.describe_joints(scenario.arm), end="")
+                    check_urdf(scenario.arm.urdf, scenario.arm.locked_joints)  # never a FIFO or device
+                    with console_captured():
+                        table = arm.describe_joints(scenario.arm)
+                    print(table, end="")
                 except ValueError as e:  # the URDF cannot be read: say so, the TOML above stands
-                    print(f"# joints: {e}")
+                    print(_one_line(f"# joints: {e}"))
     else:
+        from .simulation import check_run
+
+        _, figures = check_run(scenario)  # as run checks it: an arm's URDF and model, the trace size
+        kind = scenario.plant.kind
+        if kind == "flexible_joint":
+            mode = f"first elastic mode {figures['first_mode_frequency']:.4f} rad/s at q0"
+        else:
+            mode = (f"{'first mode on the hub' if kind == 'flexible_link' else 'elastic frequency'} "
+                    f"{scenario.elastic_frequency:.4f} rad/s")
         print(_one_line(f"{args.scenario}: valid (scenario {scenario.name}, {scenario.sim.steps} steps of "
-                        f"{scenario.sim.dt:g} s, "
-                        f"{'first mode on the hub' if scenario.plant.kind == 'flexible_link' else 'elastic frequency'} "
-                        f"{scenario.elastic_frequency:.4f} rad/s)"))
+                        f"{scenario.sim.dt:g} s, {mode})"))
     return EXIT_OK
 
 
@@ -325,7 +337,9 @@ def _validate_each(scenarios: Sequence[str], overrides: Sequence[str]) -> int:
     status = EXIT_OK
     for name in scenarios:
         try:
-            load_scenario(name, [parse_override(o) for o in overrides])
+            from .simulation import check_run
+
+            check_run(load_scenario(name, [parse_override(o) for o in overrides]))
         except ScenarioError as exc:
             print(_one_line(f"{name}: invalid: {exc}"))
             status = EXIT_INVALID

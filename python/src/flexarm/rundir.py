@@ -22,6 +22,11 @@ __all__ = ["RunFolderError", "read_run", "read_trace"]
 
 #: summary.json is refused above this size (a real one is a few kB).
 MAX_SUMMARY_BYTES = 1 << 20
+#: trace.csv is refused above this size, before it is read (about a million samples of the
+#: one-joint profile; analyze and report read it whole).
+MAX_TRACE_BYTES = 256 << 20
+#: The columns the analyses read: finite in a run that finished (status "ok").
+_READ_COLUMNS = ("t", "q", "q_dot", "theta", "theta_dot", "elastic_torque")
 
 
 class RunFolderError(ScenarioError):
@@ -36,14 +41,15 @@ def read_trace(path: pathlib.Path) -> dict[str, np.ndarray]:
     from .paths import PathError, open_inside
 
     try:
-        with open_inside(path.parent, path.name, shown=str(path)) as raw, \
+        with open_inside(path.parent, path.name, MAX_TRACE_BYTES, shown=str(path)) as raw, \
                 io.TextIOWrapper(raw, encoding="utf-8", newline="") as fh:
             header = next(csv.reader(fh), None)
             if not header:
                 raise RunFolderError(str(path), "has no header row")
             data = np.loadtxt(fh, delimiter=",", ndmin=2)
     except PathError as exc:
-        raise RunFolderError(exc.key, exc.rule) from None
+        rule = exc.rule + (" (keep fewer samples: sim.record_every)" if "larger than" in exc.rule else "")
+        raise RunFolderError(exc.key, rule) from None
     except (UnicodeDecodeError, ValueError) as exc:
         raise RunFolderError(str(path), f"is not a trace CSV of numbers ({exc})") from None
     if data.size == 0:
@@ -145,6 +151,7 @@ def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
             or (summary.get("status") == "ok" and (steps != sc.sim.steps or rows != expect))):
         raise RunFolderError(str(run_dir), f"its trace ({rows} samples) does not fit the scenario ({source}: "
                                            f"{sc.sim.steps} steps): pass the run's scenario with --scenario")
+    _check_columns(trace_path, columns, sc, summary, source)
     result = Result(scenario=sc, columns=columns, summary=summary_object(summary, sc))
     if source.startswith("the built-in scenario"):
         _check_same_run(run_dir, result, source)
@@ -167,3 +174,41 @@ def _check_same_run(run_dir: pathlib.Path, result, source: str) -> None:
         if not d <= 1e-9:
             raise RunFolderError(str(run_dir), f"its trace is not the run of {source}: {c} differs by {d:.3g}; "
                                                "pass the run's scenario with --scenario")
+
+
+def _check_columns(path: pathlib.Path, columns: Mapping[str, np.ndarray], sc: Scenario, summary: Mapping[str, Any],
+                   source: str) -> None:
+    """The trace has exactly the columns a run of its scenario writes, in order; its t the
+    run's sample times (t_0, t_e, t_2e, ..., rising, finite); and in a run that finished, the
+    columns the analyses read are finite. Else an error naming the file and the column."""
+    from .simulation import trace_columns
+
+    want, _ = trace_columns(sc)
+    have = list(columns)
+    if have != want:
+        missing = [c for c in want if c not in columns]
+        extra = [c for c in have if c not in want]
+        what = (f"lacks the column {missing[0]}" if missing else f"has a column {extra[0]!r} no run writes" if extra
+                else "has its columns in another order")
+        raise RunFolderError(str(path), f"{what} (a run of the scenario from {source} writes {len(want)} columns: "
+                                        f"{', '.join(want[:8])}{', ...' if len(want) > 8 else ''})")
+    t = columns["t"]
+    if len(t):
+        every, dt, n = sc.sim.record_every, sc.sim.dt, sc.sim.steps
+        k = np.minimum(np.arange(len(t)) * every, n).astype(float)
+        expect = k * dt
+        tol = 1e-9 * max(1.0, sc.sim.t_final)
+        bad = ~(np.abs(t - expect) <= tol)
+        if summary.get("status") != "ok" and len(t) > 1:
+            bad[-1] = not (t[-1] > t[-2] and t[-1] <= sc.sim.t_final + tol)  # a stopped run's last sample
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise RunFolderError(str(path), f"column t: sample {i} is t = {float(t[i])!r}, not the run's sample time "
+                                            f"{expect[i]:.17g} s (t rises by sim.dt x sim.record_every = "
+                                            f"{dt * every:g} s)")
+    if summary.get("status") == "ok":
+        for c in _READ_COLUMNS:
+            if c in columns and not np.isfinite(columns[c]).all():
+                i = int(np.argmax(~np.isfinite(columns[c])))
+                raise RunFolderError(str(path), f"column {c}: sample {i} is {float(columns[c][i])!r} in a run that "
+                                                f"finished (status ok)")

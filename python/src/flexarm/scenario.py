@@ -781,6 +781,21 @@ def builtin_scenarios() -> dict[str, pathlib.Path]:
     return {p.name[:-5]: pathlib.Path(str(p)) for p in folder.iterdir() if p.name.endswith(".toml")}
 
 
+def _urdf_beside(raw: Any, path: pathlib.Path) -> Any:
+    """A relative ``arm.urdf`` of a scenario file names the file beside it when there is one
+    (spec/CLI.md "URDF files"): that file's absolute path replaces it."""
+    arm = raw.get("arm") if isinstance(raw, Mapping) else None
+    urdf = arm.get("urdf") if isinstance(arm, Mapping) else None
+    if not isinstance(urdf, str):
+        return raw
+    from .urdf import beside
+
+    found = beside(urdf, path)
+    if found == urdf:
+        return raw
+    return {**raw, "arm": {**arm, "urdf": found}}
+
+
 def load_scenario(source: str | pathlib.Path | Mapping[str, Any] | None = None,
                   overrides: Mapping[str, Any] | Sequence[tuple[str, Any]] = ()) -> Scenario:
     """Load, override and validate a scenario.
@@ -795,5 +810,6 @@ def load_scenario(source: str | pathlib.Path | Mapping[str, Any] | None = None,
         raw = copy.deepcopy(dict(source))
     else:
         raw = _read(source)
+        raw = _urdf_beside(raw, _resolve_source(source)[0])
     resolved = _resolve(_apply_overrides(raw, overrides))
     return Scenario._from_resolved(resolved)

@@ -13,7 +13,8 @@ import numpy as np
 from . import _core
 from .scenario import Scenario, ScenarioError, load_scenario
 
-__all__ = ["Summary", "Result", "simulate", "SEED_COLUMNS", "PROFILE_COLUMNS"]
+__all__ = ["Summary", "Result", "simulate", "SEED_COLUMNS", "PROFILE_COLUMNS", "MAX_TRACE_VALUES", "trace_columns",
+           "trace_rows", "check_run"]
 
 #: The columns the lesson's labs write, first in every trace CSV.
 SEED_COLUMNS = ("t", "q", "q_ref", "theta", "J_hat", "b_hat", "error")
@@ -128,6 +129,70 @@ class Result:
         return plots.save_plots(self, out_dir)
 
 
+#: The most values (samples x columns) a run's trace may hold: 10,000,001 samples of the 13 columns
+#: of the one-joint profile, about 1.04 GB of doubles (spec/CLI.md "Reading input", step limit).
+MAX_TRACE_VALUES = 10_000_001 * 13
+
+
+def trace_rows(scenario: Scenario) -> int:
+    """The samples a run of ``scenario`` keeps: t_0, t_e, t_2e, ... and t_N (e = sim.record_every)."""
+    n, every = scenario.sim.steps, scenario.sim.record_every
+    return n // every + 1 + (1 if n % every else 0)
+
+
+def _core_call(fn: Callable, *args: Any) -> Any:
+    try:
+        return fn(*args)
+    except ValueError as e:  # a rule checked when the run starts (the link's sim.dt, link.design_modes, ...)
+        key, sep, rule = str(e).partition(": ")
+        if sep and key and " " not in key:
+            raise ScenarioError(key, rule) from None
+        raise
+
+
+def trace_columns(scenario: Scenario) -> tuple[list[str], dict]:
+    """The trace columns of a run of ``scenario`` and its summary figures after one step (one
+    controller sample), from a run that short: every rule the model checks when it is built (an arm's per-joint lists, ...) is
+    checked too. An arm's URDF file is checked first (:func:`flexarm.urdf.check_urdf`)."""
+    if scenario.plant.kind == "flexible_joint":
+        from .urdf import check_urdf
+
+        check_urdf(scenario.arm.urdf, scenario.arm.locked_joints)
+    d = scenario.to_dict()
+    dt = scenario.sim.dt
+    steps = max(1, round(scenario.controller.sample_period / dt))  # one controller sample at least
+    d["sim"] = dict(d["sim"], t_final=min(scenario.sim.t_final, steps * dt), record_every=1)
+    if scenario.plant.kind != "flexible_joint":
+        names, _, summary, _ = _core_call(_core.simulate, d)
+        return list(names), dict(summary)
+    from .urdf import console_captured
+
+    try:
+        with console_captured() as console:
+            names, _, summary, _ = _core_call(_core.simulate, d)
+    except ScenarioError as exc:
+        if console and exc.key == "arm.urdf":  # what the URDF parser said, in the one line
+            raise ScenarioError(exc.key, f"{exc.rule} (the URDF parser: {console[0]})") from None
+        raise
+    return list(names), dict(summary)
+
+
+def check_run(scenario: Scenario) -> tuple[list[str], dict]:
+    """What a run checks before it allocates (spec/CLI.md): the URDF of an arm, the rules of its
+    model, and the size of its trace with its real columns (at most :data:`MAX_TRACE_VALUES`
+    values). Returns :func:`trace_columns`."""
+    names, summary = trace_columns(scenario)
+    rows, cols = trace_rows(scenario), len(names)
+    if rows * cols > MAX_TRACE_VALUES:
+        every = scenario.sim.record_every
+        need = -(-rows * cols * every // MAX_TRACE_VALUES) + 1
+        raise ScenarioError("sim.t_final", f"the trace would hold {rows:,} samples of {cols} columns "
+                                           f"({rows * cols * 8 / 1e9:.3g} GB); at most {MAX_TRACE_VALUES:,} values "
+                                           f"are recorded: shorten sim.t_final, raise sim.dt or keep every k-th "
+                                           f"sample with sim.record_every = {need}")
+    return names, summary
+
+
 def _result(scenario: Scenario, out: tuple) -> Result:
     names, columns, s, warnings = out
     we = s["first_mode_frequency"] if "first_mode_frequency" in s else scenario.elastic_frequency
@@ -197,12 +262,7 @@ def simulate(scenario: Scenario | str | pathlib.Path | None = None, *, controlle
                                               f"{scenario.plant.kind})")
         if not scenario.sampled:
             raise ScenarioError("controller.sample_period", "must be > 0 for a controller of your own (it runs sampled)")
+        check_run(scenario)
         return _result(scenario, _run_own_controller(scenario, controller))
-    try:
-        out = _core.simulate(scenario.to_dict())
-    except ValueError as e:  # a rule checked when the run starts (the link's sim.dt, link.design_modes, ...)
-        key, sep, rule = str(e).partition(": ")
-        if sep and key and " " not in key:
-            raise ScenarioError(key, rule) from None
-        raise
-    return _result(scenario, out)
+    check_run(scenario)
+    return _result(scenario, _core_call(_core.simulate, scenario.to_dict()))

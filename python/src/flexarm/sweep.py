@@ -93,6 +93,8 @@ _SECTION_NAMES = {s[0] for s in SECTIONS}
 _DISTRIBUTIONS = ("uniform", "normal", "lognormal", "integers", "choice")
 _GRID_FORMS = ("linspace", "logspace")
 SPEC_FILE, PARTS_DIR, RESULTS_FILE = "sweep.json", "parts", "results.parquet"
+#: The most variants a sweep may have (grid points x samples), checked before any is made.
+MAX_VARIANTS = 1_000_000
 
 
 class SweepError(ScenarioError):
@@ -141,6 +143,9 @@ def _grid_values(key: str, spec: Any) -> list:
                 or not float(args[2]).is_integer() or args[2] < 1):
             raise SweepError(f"grid.{key}", f"{form} needs [a, b, n] with numbers a, b and a whole n >= 1")
         a, b, n = float(args[0]), float(args[1]), int(args[2])
+        if n > MAX_VARIANTS:
+            raise SweepError(f"grid.{key}", f"{form} n must be at most {MAX_VARIANTS:,}, the most variants of a sweep "
+                                            f"(got {n:,})")
         if form == "logspace" and not (a > 0 and b > 0):
             raise SweepError(f"grid.{key}", "logspace needs a > 0 and b > 0")
         values = (np.linspace(a, b, n) if form == "linspace" else np.geomspace(a, b, n)).tolist()
@@ -240,6 +245,14 @@ class Sweep:
             raise SweepError(sorted(both)[0], "is both in grid and in random")
         if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 1:
             raise SweepError("samples", f"must be a whole number >= 1 (got {self.samples!r})")
+        if self.samples > MAX_VARIANTS:
+            raise SweepError("samples", f"must be at most {MAX_VARIANTS:,}, the most variants of a sweep (got {self.samples:,})")
+        total = self.samples
+        for k, v in grid.items():
+            total *= len(v)
+            if total > MAX_VARIANTS:
+                raise SweepError(f"grid.{k}", f"makes more than {MAX_VARIANTS:,} variants (grid points x samples), the "
+                                              f"most of a sweep")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise SweepError("seed", f"must be a whole number >= 0 (got {self.seed!r})")
         object.__setattr__(self, "grid", grid)

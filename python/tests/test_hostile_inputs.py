@@ -1,0 +1,280 @@
+"""Hostile input, part two (spec/CLI.md "Reading input", "URDF files", "Sizes"): URDF paths that are
+FIFOs or devices, URDFs no rigid body has, relative URDFs beside the scenario file, sizes refused
+before anything is allocated, and run folders whose trace was altered."""
+
+from __future__ import annotations
+
+import csv
+import os
+import pathlib
+import shutil
+import threading
+
+import pytest
+
+import flexarm
+from flexarm import arm, cli, urdf
+from flexarm.scenario import ScenarioError, load_scenario
+
+DATA = pathlib.Path(flexarm.__file__).parent / "data"
+ONE_LINK = (DATA / "urdf" / "one_link.urdf").read_text()
+needs_arm = pytest.mark.skipif(not arm.available, reason="flexarm built without Pinocchio")
+
+
+def _one_line_error(err: str, *words: str) -> None:
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+
+
+def _arm_toml(folder: pathlib.Path, urdf_name: str, name: str = "arm.toml") -> pathlib.Path:
+    p = folder / name
+    p.write_text(f'name = "one"\n[plant]\nkind = "flexible_joint"\n[arm]\nurdf = "{urdf_name}"\ngravity = 0.0\n'
+                 'stiffness = [40.0]\nmotor_inertia = [0.05]\n[sim]\nt_final = 0.05\n')
+    return p
+
+
+def _validate(capsys, *args) -> tuple[int, str, str]:
+    rc = cli.main(["scenario", "validate", *args])
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+# ------------------------------------------------------------------------------------------------
+# URDF files: special files refused before reading, the size cap, names, inertias
+
+def test_a_urdf_that_is_a_fifo_is_refused_without_waiting(tmp_path, capsys):
+    os.mkfifo(tmp_path / "pipe.urdf")
+    sc = _arm_toml(tmp_path, "pipe.urdf")
+    done = []
+    t = threading.Thread(target=lambda: done.append(_validate(capsys, str(sc))), daemon=True)
+    t.start()
+    t.join(20)
+    assert not t.is_alive(), "a FIFO as arm.urdf blocked"
+    rc, _, err = done[0]
+    assert rc == 2
+    _one_line_error(err, "arm.urdf", "must be a regular file", "FIFO")
+
+
+def test_a_urdf_that_is_a_device_is_refused(tmp_path):
+    dev = tmp_path / "zero.urdf"
+    try:
+        os.mknod(dev, 0o600 | 0o020000, os.makedev(1, 5))  # a character device of its own, never the real /dev/zero
+    except (PermissionError, OSError):
+        pytest.skip("no permission to make a device node here")
+    with pytest.raises(ScenarioError) as e:
+        urdf.check_urdf(str(dev))
+    assert e.value.key == "arm.urdf" and "character device" in e.value.rule
+
+
+def test_a_urdf_larger_than_the_cap_is_refused_unread(tmp_path):
+    big = tmp_path / "big.urdf"
+    with open(big, "wb") as fh:
+        fh.truncate(urdf.MAX_URDF_BYTES + 1)  # sparse: nothing to read, and nothing is
+    with pytest.raises(ScenarioError) as e:
+        urdf.check_urdf(str(big))
+    assert e.value.key == "arm.urdf" and "larger than 16,777,216 bytes" in e.value.rule
+
+
+@pytest.mark.parametrize("value", ["one_link.urdf\0junk", "one\x01link.urdf"])
+def test_control_characters_in_arm_urdf_are_refused(value):
+    with pytest.raises(ScenarioError) as e:
+        urdf.check_urdf(value)
+    assert e.value.key == "arm.urdf" and "control characters" in e.value.rule
+
+
+def _urdf_with(tmp_path, **inertia) -> str:
+    text = ONE_LINK
+    if "mass" in inertia:
+        text = text.replace('<mass value="1.0"/>', f'<mass value="{inertia.pop("mass")}"/>')
+    attrs = {"ixx": "0.2", "iyy": "0.2", "izz": "0.35", "ixy": "0", "ixz": "0", "iyz": "0", **inertia}
+    text = text.replace('<inertia ixx="0.2" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.35"/>',
+                        "<inertia " + " ".join(f'{k}="{v}"' for k, v in attrs.items()) + "/>")
+    p = tmp_path / "bad.urdf"
+    p.write_text(text)
+    return str(p)
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"mass": "nan"}, ["link 'link'", "<mass value> must be finite"]),
+    ({"mass": "-1"}, ["link 'link'", "mass must be >= 0"]),
+    ({"mass": "0"}, ["link 'link'", "a mass of 0 needs an inertia of 0"]),
+    ({"mass": "0", "ixx": "0", "iyy": "0", "izz": "0"}, ["joint 'joint'", "moves link 'link', which has no mass"]),
+    ({"izz": "0.5"}, ["link 'link'", "triangle inequality ixx + iyy >= izz"]),
+    ({"ixy": "0.3"}, ["link 'link'", "positive semi-definite"]),
+    ({"ixx": "abc"}, ["link 'link'", "<inertia ixx> must be a number"]),
+])
+def test_an_inertia_no_rigid_body_has_is_named_with_its_link_and_rule(tmp_path, change, words):
+    path = _urdf_with(tmp_path, **change)
+    with pytest.raises(ScenarioError) as e:
+        urdf.check_urdf(path)
+    assert e.value.key == "arm.urdf"
+    for w in words:
+        assert w in e.value.rule, (w, e.value.rule)
+
+
+def test_a_locked_massless_joint_is_not_refused(tmp_path):
+    path = _urdf_with(tmp_path, mass="0", ixx="0", iyy="0", izz="0")
+    assert urdf.check_urdf(path, locked_joints="joint") == path
+
+
+def test_the_shipped_urdfs_pass():
+    for f in (DATA / "urdf").glob("*.urdf"):
+        urdf.check_urdf(str(f))
+
+
+def test_malformed_xml_and_names_with_control_characters(tmp_path):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text(ONE_LINK.replace("</robot>", ""))
+    with pytest.raises(ScenarioError, match="is not well-formed XML"):
+        urdf.check_urdf(str(bad))
+    bad.write_text(ONE_LINK.replace('name="link"', 'name="li&#x9;nk"'))
+    with pytest.raises(ScenarioError, match="the link name 'li\\\\tnk' must not hold control characters"):
+        urdf.check_urdf(str(bad))
+
+
+@needs_arm
+def test_urdf_parser_console_output_is_folded_into_the_one_error_line(tmp_path, capfd):
+    (tmp_path / "nochild.urdf").write_text(ONE_LINK.replace('<child link="link"/>', ""))
+    sc = _arm_toml(tmp_path, "nochild.urdf")
+    rc = cli.main(["scenario", "validate", str(sc)])
+    _, err = capfd.readouterr()
+    assert rc == 2
+    _one_line_error(err, "arm.urdf", "the URDF parser:", "missing a parent and/or child link")
+
+
+# ------------------------------------------------------------------------------------------------
+# relative arm.urdf beside the scenario file; scenario validate checks an arm as run does
+
+@needs_arm
+def test_a_relative_urdf_resolves_against_the_scenario_files_folder(tmp_path, monkeypatch):
+    folder = tmp_path / "robots"
+    folder.mkdir()
+    (folder / "mine.urdf").write_text(ONE_LINK)
+    sc_path = _arm_toml(folder, "mine.urdf")
+    elsewhere = tmp_path / "work"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)  # the working folder holds no mine.urdf
+    sc = load_scenario(sc_path)
+    assert sc.arm.urdf == str(folder / "mine.urdf")
+    assert flexarm.simulate(sc).summary.ok
+    # a name not beside the scenario file is looked up as before (the shipped URDFs)
+    assert load_scenario(_arm_toml(folder, "one_link.urdf", "shipped.toml")).arm.urdf == "one_link.urdf"
+
+
+@needs_arm
+def test_scenario_validate_checks_an_arm_as_run_does(tmp_path, capsys):
+    sc = _arm_toml(tmp_path, "missing.urdf")
+    rc, _, err = _validate(capsys, str(sc))
+    assert rc == 2
+    _one_line_error(err, "arm.urdf", "no URDF file 'missing.urdf'")
+    rc, _, err = _validate(capsys, "two_link_planar", "--set", "arm.stiffness=[1.0]")
+    assert rc == 2
+    _one_line_error(err, "arm.stiffness", "one entry per joint: 2")
+    rc, out, _ = _validate(capsys, "two_link_planar", "benchmark", "--set", "arm.stiffness=[1.0]")
+    assert rc == 2 and out.splitlines()[0].startswith("two_link_planar: invalid: arm.stiffness")
+    rc, out, _ = _validate(capsys, "two_link_planar")
+    assert rc == 0 and "first elastic mode 47.3867 rad/s at q0" in out  # the arm's, not the one-joint default's
+
+
+# ------------------------------------------------------------------------------------------------
+# sizes refused before anything is allocated
+
+@needs_arm
+def test_the_trace_size_rule_counts_the_arms_real_columns(capsys):
+    # scenario validate applies run's checks (so a regression here never starts the 12 GB run)
+    rc, _, err = _validate(capsys, "panda_elastic", "--set", "sim.t_final=2000")
+    assert rc == 2
+    _one_line_error(err, "sim.t_final", "10,000,001 samples of 148 columns", "sim.record_every = 13")
+    # the record_every it names is enough
+    names, _ = flexarm.simulation.check_run(load_scenario("panda_elastic", {"sim.t_final": 2000, "sim.record_every": 13}))
+    assert len(names) == 148
+
+
+def test_sweep_counts_are_refused_before_allocating():
+    from flexarm.sweep import MAX_VARIANTS, Sweep, SweepError
+
+    with pytest.raises(SweepError) as e:
+        Sweep(None, grid={"plant.stiffness": {"linspace": [10, 40, 1e9]}})
+    assert e.value.key == "grid.plant.stiffness" and "at most 1,000,000" in e.value.rule
+    with pytest.raises(SweepError) as e:
+        Sweep(None, samples=10 ** 12)
+    assert e.value.key == "samples"
+    with pytest.raises(SweepError) as e:
+        Sweep(None, grid={"plant.stiffness": {"linspace": [10, 40, 1000]},
+                          "plant.link_inertia": {"linspace": [0.2, 0.5, 1001]}})
+    assert e.value.key == "grid.plant.link_inertia" and f"{MAX_VARIANTS:,}" in e.value.rule
+
+
+def test_analyze_points_are_refused_before_the_run(capsys, monkeypatch):
+    from flexarm import analysis
+
+    def never(*a, **k):
+        raise AssertionError("simulated before --points was checked")
+
+    monkeypatch.setattr(analysis, "simulate", never)
+    rc = analysis.main(["benchmark", "--points", "1000000000"])
+    _one_line_error(capsys.readouterr().err, "points", "at most 10,000")
+    assert rc == 2
+
+
+# ------------------------------------------------------------------------------------------------
+# run folders whose trace was altered
+
+@pytest.fixture(scope="module")
+def run_folder(tmp_path_factory):
+    d = tmp_path_factory.mktemp("run") / "r"
+    assert cli.main(["run", "benchmark", "--set", "sim.t_final=0.3", "--out", str(d),
+                     "--no-plots"]) == 0
+    return d
+
+
+def _altered(run_folder, tmp_path, edit) -> pathlib.Path:
+    d = tmp_path / "r"
+    shutil.copytree(run_folder, d)
+    rows = list(csv.reader(open(d / "trace.csv", newline="")))
+    edit(rows)
+    with open(d / "trace.csv", "w", newline="") as fh:
+        csv.writer(fh).writerows(rows)
+    return d
+
+
+def _col(rows, name):
+    return rows[0].index(name)
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda r: r[5].__setitem__(_col(r, "t"), "0.5"), ["column t: sample 4 is t = 0.5", "0.002"]),
+    (lambda r: r[3].__setitem__(_col(r, "t"), r[2][_col(r, "t")]), ["column t: sample 2"]),
+    (lambda r: r[7].__setitem__(_col(r, "q_dot"), "nan"), ["column q_dot: sample 6 is nan"]),
+    (lambda r: r[9].__setitem__(_col(r, "elastic_torque"), "inf"), ["column elastic_torque: sample 8 is inf"]),
+    (lambda r: [row.pop(_col(r, "q_dot")) for row in r[::-1]], ["lacks the column q_dot"]),
+    (lambda r: [row.__setitem__(slice(None), row[:1] + row[2:] + row[1:2]) for row in r], ["in another order"]),
+    (lambda r: [row.append("extra" if i == 0 else "1") for i, row in enumerate(r)], ["column 'extra' no run writes"]),
+])
+def test_analyze_refuses_a_trace_whose_columns_were_altered(run_folder, tmp_path, capsys, edit, words):
+    from flexarm import analysis
+
+    d = _altered(run_folder, tmp_path, edit)
+    rc = analysis.main([str(d), "--t0", "0.1"])
+    assert rc == 2
+    _one_line_error(capsys.readouterr().err, "trace.csv", *words)
+
+
+def test_the_unaltered_run_folder_is_read(run_folder, capsys):
+    from flexarm import analysis
+
+    assert analysis.main([str(run_folder), "--t0", "0.1", "--points", "3"]) == 0
+
+
+def test_a_trace_larger_than_the_cap_is_refused_unread(run_folder, tmp_path):
+    from flexarm.rundir import MAX_TRACE_BYTES, RunFolderError, read_run
+
+    d = tmp_path / "r"
+    shutil.copytree(run_folder, d)
+    with open(d / "trace.csv", "r+b") as fh:
+        fh.truncate(MAX_TRACE_BYTES + 1)  # sparse
+    with pytest.raises(RunFolderError) as e:
+        read_run(d)
+    assert "trace.csv" in e.value.key and "larger than" in e.value.rule
