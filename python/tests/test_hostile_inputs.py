@@ -278,3 +278,18 @@ def test_a_trace_larger_than_the_cap_is_refused_unread(run_folder, tmp_path):
     with pytest.raises(RunFolderError) as e:
         read_run(d)
     assert "trace.csv" in e.value.key and "larger than" in e.value.rule
+
+
+@needs_arm
+def test_a_sweep_refuses_a_variant_whose_trace_does_not_fit_before_any_runs(monkeypatch):
+    from flexarm import sweep as sweep_mod
+    from flexarm.sweep import Sweep, SweepError, run_sweep
+
+    def never(*a, **k):
+        raise AssertionError("a variant ran before the trace sizes were checked")
+
+    monkeypatch.setattr(sweep_mod, "run_chunk", never)
+    sw = Sweep("panda_elastic", grid={"sim.t_final": [0.1, 2000.0]})
+    with pytest.raises(SweepError) as e:
+        run_sweep(sw, progress=False)
+    assert e.value.key == "sim.t_final" and "variant 1" in e.value.rule and "148 columns" in e.value.rule

@@ -661,12 +661,39 @@ def run_sweep(sweep: Sweep, out: str | pathlib.Path | None = None, *, threads: i
     _check_arguments(sweep, out, threads, chunk_size, executor, scheduler, progress, fresh)
     schema = _schema(sweep)
     variants = sweep.variants()
+    _check_trace_sizes(sweep, variants)
     store = _Store(pathlib.Path(out), sweep.spec(), fresh, sweep, schema) if out is not None else None
     try:
         return _run(sweep, store, schema, variants, threads, chunk_size, executor, scheduler, progress)
     finally:
         if store is not None:
             store.close()
+
+
+_SIM_KEYS = ("sim.t_final", "sim.dt", "sim.record_every")
+
+
+def _check_trace_sizes(sweep: Sweep, variants: Sequence[Mapping[str, Any]]) -> None:
+    """Each variant's trace fits the trace-size rule (spec/CLI.md), counted with the base's real
+    columns (a run of one controller sample of the base) before any variant runs."""
+    from .simulation import MAX_TRACE_VALUES, check_run
+
+    names, _ = check_run(sweep.scenario)
+    swept = [k for k in _SIM_KEYS if k in sweep.keys]
+    if not swept:
+        return
+    sim = sweep.scenario.sim
+    for i, v in enumerate(variants):
+        t_final, dt = v.get("sim.t_final", sim.t_final), v.get("sim.dt", sim.dt)
+        every = v.get("sim.record_every", sim.record_every)
+        if not (dt > 0 and every >= 1 and t_final / dt <= 5e7):
+            continue  # the core refuses it, naming its key, when the variant runs
+        n = round(t_final / dt)
+        rows = n // every + 1 + (1 if n % every else 0)
+        if rows * len(names) > MAX_TRACE_VALUES:
+            raise SweepError(swept[0], f"variant {i} ({', '.join(f'{k} = {v[k]!r}' for k in swept)}) would keep a "
+                                       f"trace of {rows:,} samples of {len(names)} columns; at most "
+                                       f"{MAX_TRACE_VALUES:,} values are recorded")
 
 
 def _check_arguments(sweep, out, threads, chunk_size, executor, scheduler, progress, fresh) -> None:
