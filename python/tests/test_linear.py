@@ -1,6 +1,7 @@
 """flexarm.linearize: the StateSpace models against closed forms, the core's loop, the simulator and python-control."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -241,3 +242,69 @@ def test_the_linear_figures_have_units_and_are_drawn(tmp_path, capsys):
                                              "controller.lambda (got 'controller.gain')")
     assert "needs --out" in err[1] and "plant.kind: flexible_link" in err[2]
     assert not bad.exists()  # refused before anything is written
+
+
+_MARGIN_LINE = re.compile(r"gain margin (?:inf \(no phase crossover\)|(?P<gm_db>\S+) dB \(x(?P<gm>\S+)\) at (?P<wpc>\S+) rad/s); "
+                          r"phase margin (?P<pm>\S+) deg at (?P<wgc>\S+) rad/s; delay margin (?P<dm>\S+) s; "
+                          r"closed loop (?P<stable>stable|UNSTABLE)$")
+
+
+def _printed(v: float) -> float:
+    return float(f"{v:.4g}")
+
+
+@pytest.mark.parametrize("path, over, names", [
+    (None, {}, ["continuous"]),
+    (None, {"controller.sample_period": 1e-2, "controller.delay_samples": 1}, ["continuous", "sampled"]),
+    (QUANSER, {"sim.t_final": 0.2}, ["continuous"]),
+])
+def test_analyze_reports_the_margins_linear_margins_gives(path, over, names):
+    """analysis.txt's margin lines and analysis.json's margins are linear.margins' of the loop, continuous and as
+    sampled (the text to its printed digits, the JSON exactly)."""
+    from flexarm import analysis
+
+    sc = flexarm.load_scenario(path, {"sim.t_final": 0.3, **over})
+    a = analysis.analyze(sc, t0=0.1, points=3)
+    text = a.report().splitlines()
+    got = a.to_dict()
+    assert list(got["margins"]) == names and got["margins_reason"] is None
+    cont = flexarm.load_scenario(path, {k: v for k, v in over.items() if not k.startswith("controller.")})
+    want = {"continuous": linear.margins(cont), "sampled": linear.margins(sc)}
+    head = text.index("loop margins (loop gain broken at the plant input, at the initial state and estimates; "
+                      "flexarm.linear.margins)")
+    for i, name in enumerate(names):
+        m, line = want[name], text[head + 1 + i]
+        assert line.startswith(f"  {name}")
+        f = _MARGIN_LINE.search(line)
+        assert f, line
+        assert float(f["pm"]) == _printed(m["phase_margin"]) and float(f["wgc"]) == _printed(m["gain_crossover"])
+        assert float(f["dm"]) == _printed(m["delay_margin"]) and (f["stable"] == "stable") is m["stable"]
+        if math.isinf(m["gain_margin"]):
+            assert f["gm_db"] is None and got["margins"][name]["gain_margin"] is None
+        else:
+            assert float(f["gm_db"]) == _printed(m["gain_margin_db"]) and float(f["wpc"]) == _printed(m["phase_crossover"])
+        for k in ("phase_margin", "gain_crossover", "delay_margin", "gain_margin_db", "phase_crossover"):
+            assert got["margins"][name][k] == (m[k] if math.isfinite(m[k]) else None)
+    if len(names) == 2:  # the sampled loop as run differs from the continuous design: the figures are not one copy
+        assert want["sampled"]["phase_margin"] < 0.1 * want["continuous"]["phase_margin"]
+        assert "sampled (T = 0.01 s, 1 sample(s) of delay; as run)" in text[head + 2]
+
+
+def test_the_links_loop_gain_closes_to_analyzes_frozen_loop():
+    """The link's loop gain (hub or tip measured, with the notch on the command) closes to link.frozen_loop_matrix,
+    and its margins are python-control's."""
+    from flexarm.link import frozen_loop_matrix, link_model
+
+    for over in ({}, {"link.notch": "command"}, {"link.measurement": "tip"}):
+        sc = flexarm.load_scenario(QUANSER, over)
+        L = linear.loop_gain(sc)
+        m = link_model(sc)
+        A = frozen_loop_matrix(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement, linear._link_notch(sc, m.r))
+        assert np.max(np.abs(L.A - L.B @ L.C - A)) <= 1e-12 * np.max(np.abs(A))
+        got = linear.margins(L)
+        _, pm, _, _, wgc, _ = control.stability_margins(L)
+        assert got["phase_margin"] == pytest.approx(pm, rel=1e-6) and got["gain_crossover"] == pytest.approx(wgc, rel=1e-6)
+        assert got["stable"] is bool(np.all(np.linalg.eigvals(A).real < 0))
+    assert not got["stable"]  # the tip-fed loop is unstable (its non-minimum-phase zeros): the verdict is not constant
+    with pytest.raises(flexarm.ScenarioError, match=r"^controller.sample_period:"):
+        linear.loop_margins(QUANSER, overrides={"controller.sample_period": 1e-3})

@@ -357,6 +357,8 @@ class Analysis:
     excitation: Excitation
     warnings: tuple  #: (key, message)
     result: Result = field(repr=False)
+    margins: dict = field(default_factory=dict)  #: linear.loop_margins: "continuous" and, when sampled, "sampled"
+    margins_reason: str = ""  #: why there are no margins (the loop cannot be linearised), else ""
 
     @property
     def torque_error(self) -> np.ndarray:
@@ -394,6 +396,8 @@ class Analysis:
             out[part] = {k: getattr(obj, k) for k in obj.__dataclass_fields__}
         out["step"]["stable"] = self.step.stable
         out["warnings"] = [{"key": k, "message": m} for k, m in self.warnings]
+        out["margins"] = {k: dict(m) for k, m in self.margins.items()}
+        out["margins_reason"] = self.margins_reason or None
         return clean(out)
 
     def report(self) -> str:
@@ -435,7 +439,8 @@ class Analysis:
                   f"  lambda_min of the Gram matrix of [q_r'', q_r']: {ex.lambda_min_run:.4g} (run, t >= t0 + W), "
                   f"{ex.lambda_min_closed_form:.4g} (closed form), {ex.lambda_min_long_window:.4g} (long window)",
                   f"  ideal-loop convergence time constants: " + ", ".join(_fmt_tc(x) for x in ex.time_constants),
-                  f"  verdict: {ex.verdict}"]
+                  f"  verdict: {ex.verdict}", ""]
+        lines += margins_lines(self.result.scenario, self.margins, self.margins_reason)
         if self.warnings:
             lines += ["", "warnings"] + [f"  {k}: {m}" for k, m in self.warnings]
         return "\n".join(lines) + "\n"
@@ -443,6 +448,35 @@ class Analysis:
     def plot(self, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
         """Write analysis_lyapunov.png, analysis_bounds.png, analysis_excitation.png, analysis_step.png."""
         return save_plots(self, out_dir)
+
+
+def loop_margins(sc: Scenario) -> tuple[dict, str]:
+    """(linear.loop_margins of the scenario, "") or ({}, why not) when its loop cannot be linearised."""
+    from .linear import loop_margins as lm
+
+    try:
+        return lm(sc), ""
+    except ScenarioError as e:
+        return {}, str(e)
+
+
+def margin_label(sc: Scenario, name: str) -> str:
+    """What a margins entry describes: the continuous loop, or the sampled one with its period and delay."""
+    if name == "sampled":
+        from .linear import _sample
+
+        T, d = _sample(sc)
+        return f"sampled (T = {T:g} s, {d} sample(s) of delay; as run)"
+    return "continuous" + (" (the same gains without sampling)" if sc.sampled else "")
+
+
+def margins_lines(sc: Scenario, margins: Mapping[str, Any], reason: str) -> list[str]:
+    """The text report's lines for the loop margins (the numbers as Margins.report prints them)."""
+    lines = ["loop margins (loop gain broken at the plant input, at the initial state and estimates; "
+             "flexarm.linear.margins)"]
+    if not margins:
+        return lines + [f"  not linearised: {reason}"]
+    return lines + [f"  {margin_label(sc, k)}: {m.report()}" for k, m in margins.items()]
 
 
 def _fmt_c(z: complex) -> str:
@@ -835,7 +869,8 @@ def _analyze(result: Result, t0: float, window: float | None, points: int) -> An
     V = 0.5 * p.link_inertia * s * s + Jt * Jt / (2 * g.gamma_J) + bt * bt / (2 * g.gamma_b)
     step = _step_stability(result, points)
     we, checks = _bandwidth(sc, result, step, q_ddot_r, q_dot_r)
-    return Analysis(scenario=sc.name, elastic_frequency=we, bandwidth=checks, step=step,
+    mg, why = loop_margins(sc)
+    return Analysis(margins=mg, margins_reason=why, scenario=sc.name, elastic_frequency=we, bandwidth=checks, step=step,
                     lyapunov=_lyapunov(result, V, s, eps, q_ddot_r, q_dot_r),
                     bounds=_bounds(result, V, s, eps, q_ddot_r, q_dot_r, t0),
                     excitation=_excitation(result, q_ddot_r, q_dot_r, t0, window),

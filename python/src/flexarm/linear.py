@@ -41,7 +41,7 @@ import numpy as np
 
 from .scenario import Scenario, ScenarioError, load_scenario
 
-__all__ = ["linearize", "loop_gain", "margins", "Margins", "frequency_response", "WHAT"]
+__all__ = ["linearize", "loop_gain", "margins", "loop_margins", "Margins", "bandwidth", "frequency_response", "WHAT"]
 
 WHAT = ("plant", "controller", "loop")
 
@@ -307,6 +307,54 @@ def _joint(sc: Scenario, what: str, t: float, x, inputs, outputs):
 # The flexible link
 # --------------------------------------------------------------------------------------------
 
+def _link_notch(sc: Scenario, r: int) -> tuple[float, float, float] | None:
+    """(w, zeta_z, zeta_p) of the link's notch on the command, or None (as analyze_link reads it)."""
+    from . import link as fl
+
+    if sc.link.notch == "none":
+        return None
+    return (sc.link.notch_frequency or float(fl.link_model(sc.with_overrides({"plant.modes": sc.link.design_modes or r}),
+                                                           exact_modes=1, points=2).first_frequency),
+            sc.link.notch_zero_damping, sc.link.notch_pole_damping)
+
+
+def _link_loop_gain(sc: Scenario):
+    """The link's loop gain broken at the drive's input: u = -F x (link.link_feedback), through the notch when it
+    is on (states z1, z2: z' = [[0, 1], [-w^2, -2 zeta_p w]] z + [0, 1] v, v = -F x, u = v + 2 (zeta_z - zeta_p) w z2);
+    L's output is -u, so that closing it with u_in = -L gives link.frozen_loop_matrix. Continuous control only."""
+    from . import link as fl
+
+    if sc.sampled:
+        raise ScenarioError("controller.sample_period", "the flexible link's loop gain is linearised for continuous "
+                                                        "control (sample_period = 0) only")
+    m = fl.link_model(sc, exact_modes=1, points=2)
+    A, B, _ = fl.input_output(m, sc, sc.link.measurement)
+    F = fl.link_feedback(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement)
+    N = A.shape[0]
+    notch = _link_notch(sc, m.r)
+    P = linearize(sc)  # the plant's state names and units
+    states, units = list(P.state_labels), dict(P.units)
+    if notch is None:
+        AL, BL, CL = A, B[:, None], F[None, :]
+    else:
+        w, zz, zp = notch
+        AL = np.zeros((N + 2, N + 2))
+        AL[:N, :N] = A
+        AL[N, N + 1] = 1.0
+        AL[N + 1, :N] = -F
+        AL[N + 1, N] = -w * w
+        AL[N + 1, N + 1] = -2 * zp * w
+        BL = np.concatenate([B, [0.0, 0.0]])[:, None]
+        CL = np.concatenate([F, [0.0, -2 * (zz - zp) * w]])[None, :]
+        states += ["notch_1", "notch_2"]
+        units.update({"notch_1": "N·m·s²", "notch_2": "N·m·s"})
+    ct = _control()
+    L = ct.ss(AL, BL, CL, np.zeros((1, 1)), 0, states=states, inputs=["u"], outputs=["-u"], name=f"{sc.name} loop gain")
+    L.units = {**{k: units[k] for k in states}, "u": "N·m", "-u": "N·m"}
+    L.operating_point = {"t": 0.0, "J_hat": float(sc.initial.J_hat), "b_hat": float(sc.initial.b_hat)}
+    return L
+
+
 def _link(sc: Scenario, what: str, t: float, x, inputs, outputs):
     from . import link as fl
 
@@ -347,11 +395,7 @@ def _link(sc: Scenario, what: str, t: float, x, inputs, outputs):
     if sc.sampled:
         raise ScenarioError("controller.sample_period", "the flexible link's frozen loop is linearised for continuous "
                                                         "control (sample_period = 0) only")
-    notch = None
-    if sc.link.notch != "none":
-        notch = (sc.link.notch_frequency or float(fl.link_model(sc.with_overrides({"plant.modes": sc.link.design_modes or r}),
-                                                                exact_modes=1, points=2).first_frequency),
-                 sc.link.notch_zero_damping, sc.link.notch_pole_damping)
+    notch = _link_notch(sc, r)
     Acl = fl.frozen_loop_matrix(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement, notch)
     N = Acl.shape[0]
     M, _, _ = fl._mass_stiffness_damping(m, sc)
@@ -403,10 +447,17 @@ def loop_gain(scenario: Scenario | str | Mapping[str, Any] | None = None, *, t: 
               x: Sequence[float] | None = None, overrides: Mapping[str, Any] | None = None):
     """The loop gain L broken at the plant's input (one-joint plant): L = -C P, with P the plant from u to the
     measurement and C the frozen controller's measurement gain, so that the loop is 1/(1 + L) in
-    python-control's negative-feedback convention. Discrete at T (hold and delay included) when sampled."""
+    python-control's negative-feedback convention. Discrete at T (hold and delay included) when sampled.
+    A flexible link (continuous control): broken at the drive's input, the law on the measured angle
+    (link.measurement) and through the notch when it is on; its closed loop is link.frozen_loop_matrix."""
     sc = _scenario(scenario, overrides)
+    if sc.plant.kind == "flexible_link":
+        if x is not None:
+            raise ScenarioError("x", "the flexible link's model is linear: it has no operating point to choose")
+        return _link_loop_gain(sc)
     if sc.plant.kind != "flexible_joint_1":
-        raise ScenarioError("plant.kind", f"{sc.plant.kind}: loop_gain reads the one-joint loop (flexible_joint_1)")
+        raise ScenarioError("plant.kind", f"{sc.plant.kind}: loop_gain reads the one-joint loop (flexible_joint_1) "
+                                          "and the flexible link")
     _check_joint(sc, "loop")
     P = linearize(sc, what="plant", t=t, x=x, inputs=["u"], outputs=list(_MEASURED))
     x4, J_hat, b_hat = _joint_point(sc, x)
@@ -508,6 +559,51 @@ def margins(source: Any = None, *, t: float = 0.0, x: Sequence[float] | None = N
     return Margins(gain_margin=GM, gain_margin_db=20 * math.log10(GM) if math.isfinite(GM) else math.inf,
                    phase_crossover=WPC, phase_margin=PM, gain_crossover=WC, delay_margin=delay,
                    stability_margin=float(np.min(np.abs(G + 1.0))), stable=stable, dt=float(L.dt or 0.0))
+
+
+def loop_margins(scenario: Any = None, *, overrides: Mapping[str, Any] | None = None) -> dict[str, Margins]:
+    """The margins of the scenario's loop gain at its initial state and estimates, by name: ``"continuous"`` (the
+    loop with continuous control, whatever the scenario's sample period) and, when the control is sampled,
+    ``"sampled"`` (the discrete loop at T, hold and delay included: the loop as it runs). Raises
+    :class:`ScenarioError` naming the key when the loop cannot be linearised (margins, loop_gain)."""
+    import dataclasses
+
+    sc = _scenario(scenario, overrides)
+    out: dict[str, Margins] = {}
+    if sc.sampled:
+        if sc.plant.kind == "flexible_link":
+            raise ScenarioError("controller.sample_period", "the flexible link's loop gain is linearised for "
+                                                            "continuous control (sample_period = 0) only")
+        cont = dataclasses.replace(sc, controller=dataclasses.replace(sc.controller, sample_period=0.0, delay_samples=0))
+        out["continuous"] = margins(cont)
+        out["sampled"] = margins(sc)
+    else:
+        out["continuous"] = margins(sc)
+    return out
+
+
+def bandwidth(sys, dbdrop: float = -3.0) -> float:
+    """The closed loop's bandwidth [rad/s] of a SISO StateSpace (continuous or discrete): the first frequency at
+    which |G| falls ``dbdrop`` dB below its DC gain |G(0)| (python-control's ``bandwidth`` convention, -3 dB; pass
+    -20 log10(sqrt(2)) for the half-power point), on a log grid refined by Brent's method. inf when |G| stays
+    above (up to the Nyquist frequency pi/T when discrete); nan when the DC gain is 0 or infinite."""
+    from scipy.optimize import brentq
+
+    dt = sys.dt if sys.dt else 0.0
+    g0 = abs(frequency_response(sys, np.array([0.0]))[0])
+    if not (math.isfinite(g0) and g0 > 0):
+        return math.nan
+    level = g0 * 10 ** (dbdrop / 20)
+    w = _grid(sys)
+    G = np.abs(frequency_response(sys, w)) - level
+    below = np.nonzero(G < 0)[0]
+    if not len(below):
+        return math.inf
+    i = int(below[0])
+    if i == 0:  # the grid starts far below every pole: only a zero at the origin's neighbourhood gets here
+        return float(w[0])
+    f = lambda v: abs(frequency_response(sys, np.array([v]))[0]) - level  # noqa: E731
+    return float(brentq(f, w[i - 1], w[i], xtol=1e-14, rtol=1e-13))
 
 
 # --------------------------------------------------------------------------------------------

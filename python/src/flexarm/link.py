@@ -148,6 +148,8 @@ class LinkAnalysis:
     result: Any = field(repr=False)
     zeros: dict = field(default_factory=dict)  #: transfer-function zeros of the modal model (link_zeros)
     payload: dict | None = None  #: link.payload = estimate: how well the tip mass was identified (payload_report)
+    margins: dict = field(default_factory=dict)  #: linear.loop_margins (continuous control)
+    margins_reason: str = ""  #: why there are no margins, else ""
 
     # The names the joint's Analysis has, for code that reads either.
     @property
@@ -178,6 +180,8 @@ class LinkAnalysis:
                       "eigenvalues_final": list(self.eigenvalues_final),
                       "least_modal_damping": self.least_modal_damping, "dt_max": self.dt_max,
                       "composite": self.composite, "zeros": self.zeros, "payload": self.payload,
+                      "margins": {k: dict(v) for k, v in self.margins.items()},
+                      "margins_reason": self.margins_reason or None,
                       "warnings": [{"key": k, "message": m} for k, m in self.warnings]})
 
     def report(self) -> str:
@@ -235,6 +239,9 @@ class LinkAnalysis:
                       f"  within {pl['band'] * 1e3:.3g} g of the truth for good from t = {settle}; "
                       f"excitation int (L^2 q_r'')^2 dt = {pl['excitation']:.4g} m^4/s^3"
                       + ("; the estimate sits on a bound of link.payload_bounds" if pl["on_bound"] else "")]
+        from .analysis import margins_lines
+
+        lines += [""] + margins_lines(self.result.scenario, self.margins, self.margins_reason)
         if self.warnings:
             lines += ["", "warnings"] + [f"  {k}: {m}" for k, m in self.warnings]
         return "\n".join(lines) + "\n"
@@ -329,8 +336,28 @@ def frozen_loop_matrix(m: LinkModel, scenario: Scenario, J_hat: float, b_hat: fl
     controller's K, J_m, b_m): tau_d = -k_q y - k_v y', u = (K - k_pm)(theta - y) + (k_pm / K) tau_d
     - k_dm (theta' + lambda y) [- J_m lambda y' - b_m lambda y with servo_feedforward]. With a rigid drive and
     link.strain_gain = k_eps the hub torque adds k_eps EI w''(0) (direct strain feedback)."""
+    A, B, _ = input_output(m, scenario, measurement)
+    F = link_feedback(m, scenario, J_hat, b_hat, measurement)
+    if notch is None:
+        return A - np.outer(B, F)
+    w, zz, zp = notch
+    g = 2 * (zz - zp) * w
+    N = A.shape[0]
+    out = np.zeros((N + 2, N + 2))
+    out[:N, :N] = A - np.outer(B, F)
+    out[:N, N + 1] = B * g
+    out[N, N + 1] = 1.0
+    out[N + 1, :N] = -F
+    out[N + 1, N] = -w * w
+    out[N + 1, N + 1] = -2 * zp * w
+    return out
+
+
+def link_feedback(m: LinkModel, scenario: Scenario, J_hat: float, b_hat: float, measurement: str = "hub") -> np.ndarray:
+    """The frozen law at rest as a row F over the link's state, u = -F x (before the notch): frozen_loop_matrix's
+    command."""
     c = scenario.controller
-    A, B, C = input_output(m, scenario, measurement)
+    _, _, C = input_output(m, scenario, measurement)
     n = _dofs(m)
     Cd = np.concatenate([np.zeros(n), C[:n]])  # y'
     F = c.lambda_ * (b_hat + c.k_s) * C + (c.lambda_ * J_hat + c.k_s) * Cd  # tau_d = -F x
@@ -348,19 +375,7 @@ def frozen_loop_matrix(m: LinkModel, scenario: Scenario, J_hat: float, b_hat: fl
     elif scenario.link.strain_gain != 0.0:  # direct strain feedback: u += k_eps EI w''(0) = k_eps EI sum phi_i''(0) eta_i
         F = F.copy()
         F[1:m.r + 1] -= scenario.link.strain_gain * scenario.plant.beam_EI * m.phi_root_curvature
-    if notch is None:
-        return A - np.outer(B, F)
-    w, zz, zp = notch
-    g = 2 * (zz - zp) * w
-    N = 2 * n
-    out = np.zeros((N + 2, N + 2))
-    out[:N, :N] = A - np.outer(B, F)
-    out[:N, N + 1] = B * g
-    out[N, N + 1] = 1.0
-    out[N + 1, :N] = -F
-    out[N + 1, N] = -w * w
-    out[N + 1, N + 1] = -2 * zp * w
-    return out
+    return F
 
 
 def _show_zero(z: complex) -> str:
@@ -596,7 +611,10 @@ def analyze_link(result) -> LinkAnalysis:
         warnings.append((k, msg))
     if s.status != "ok":
         warnings.append(("status", f"the run stopped: {s.status} {s.reason}".strip()))
-    return LinkAnalysis(scenario=sc.name, first_frequency=w1, modes=tuple(modes), bandwidth=tuple(checks),
+    from .analysis import loop_margins
+
+    mg, why = loop_margins(sc)
+    return LinkAnalysis(margins=mg, margins_reason=why, scenario=sc.name, first_frequency=w1, modes=tuple(modes), bandwidth=tuple(checks),
                         eigenvalues_initial=tuple(complex(z) for z in e0), eigenvalues_final=tuple(complex(z) for z in e1),
                         least_modal_damping=zmin, dt_max=dt_max, composite=composite_index(result, m),
                         warnings=tuple(warnings), model=m, result=result, zeros=link_zeros(m, sc),
