@@ -116,3 +116,59 @@ def test_run_report_needs_the_runs_scenario(tmp_path, capsys):
     (tmp_path.parent / "given.json").write_text(__import__("json").dumps(sc.to_dict()))
     assert main([str(tmp_path), "--scenario", str(tmp_path.parent / "given.json")]) == 0
     assert (tmp_path / "report.html").is_file()
+
+
+def _margin_rows(page: str) -> dict[str, list[str]]:
+    """The linear section's margins table: loop -> its cells, as the page shows them (unescaped)."""
+    import html
+
+    section = page.split("<h2>Linear analysis</h2>", 1)[1].split("<h2>", 1)[0]
+    rows = re.findall(r"<tr>(.*?)</tr>", section, flags=re.S)
+    cells = [[html.unescape(re.sub(r"<[^>]+>", "", c)) for c in re.findall(r"<t[dh][^>]*>(.*?)</t[dh]>", r, flags=re.S)]
+             for r in rows]
+    assert cells[0] == ["loop", "gain margin [dB]", "phase crossover [rad/s]", "phase margin [deg]",
+                        "gain crossover [rad/s]", "delay margin [s]", "closed loop"]
+    return {r[0].split(" ")[0]: r[1:] for r in cells[1:]}
+
+
+def test_run_report_holds_the_margins_linear_margins_gives(tmp_path):
+    """A sampled benchmark run's page: the margins of the continuous and the sampled loop as linear.margins gives
+    them (to the printed digits), the Bode/pole-zero figure drawn; a loop that cannot be linearised says why."""
+    from flexarm import linear
+
+    over = {"sim.t_final": 0.3, "controller.sample_period": 1e-2, "controller.delay_samples": 1}
+    sc = flexarm.load_scenario(None, over)
+    _run_folder(tmp_path, sc, with_file=True)
+    assert main([str(tmp_path)]) == 0
+    page = (tmp_path / "report.html").read_text(encoding="utf-8")
+    _self_contained(page)
+    assert len(_images(page)) == 2  # the linear figure and the overview
+    rows = _margin_rows(page)
+    assert list(rows) == ["continuous", "sampled"]
+    for name, m in (("continuous", linear.margins(None, overrides={"sim.t_final": 0.3})), ("sampled", linear.margins(sc))):
+        cells = rows[name]
+        want = ["inf" if m["gain_margin"] == float("inf") else f"{m['gain_margin_db']:.4g}",
+                "–" if m["gain_margin"] == float("inf") else f"{m['phase_crossover']:.4g}",
+                f"{m['phase_margin']:.4g}", f"{m['gain_crossover']:.4g}", f"{m['delay_margin']:.4g}", "stable"]
+        assert cells == want, name
+    assert rows["sampled"][0] != "inf"  # the sampled loop has a gain margin: the two rows differ
+    from flexarm.report import _linear
+
+    # the run folder's analysis_linear.png is the page's when analysis.json beside it has these margins
+    import json
+    import math
+
+    fake = b"\x89PNG\r\n\x1a\n" + b"analyze's figure"
+    (tmp_path / "analysis_linear.png").write_bytes(fake)
+    saved = {k: {n: (v if not isinstance(v, float) or math.isfinite(v) else None) for n, v in m.items()}
+             for k, m in linear.loop_margins(sc).items()}
+    (tmp_path / "analysis.json").write_text(json.dumps({"margins": saved}))
+    uri = "data:image/png;base64," + base64.b64encode(fake).decode("ascii")
+    assert _linear(sc, tmp_path)["linear_image"]["src"] == uri
+    saved["sampled"]["phase_margin"] += 1e-3  # another loop's figure: drawn again
+    (tmp_path / "analysis.json").write_text(json.dumps({"margins": saved}))
+    drawn = _linear(sc, tmp_path)["linear_image"]["src"]
+    assert drawn != uri and drawn.startswith("data:image/png;base64,iVBOR")
+    bs = _linear(flexarm.load_scenario(None, {"controller.inner_loop": "backstepping"}))
+    assert bs["margins"] == [] and bs["linear_image"] is None
+    assert bs["margins_reason"].startswith("controller.inner_loop: backstepping is a dynamic law")

@@ -98,6 +98,72 @@ def _provenance(prov: Any) -> dict | None:
     return {k: text(prov.get(k, "?")) for k in ("tool", "version", "implementation", "scenario", "overrides", "command")}
 
 
+def _margin_cell(v: float, unit_scale: float = 1.0) -> str:
+    """A margin as the text report prints it (4 significant digits; inf, or – for a missing crossover)."""
+    v = float(v)
+    return "inf" if v == math.inf else ("–" if not math.isfinite(v) else f"{v * unit_scale:.4g}")
+
+
+def _same_margins(saved: Any, margins: Mapping[str, Any]) -> bool:
+    """Whether analysis.json's margins are these (so its figure is of this loop)."""
+    if not isinstance(saved, Mapping) or set(saved) != set(margins):
+        return False
+    for name, m in margins.items():
+        got = saved[name]
+        if not isinstance(got, Mapping):
+            return False
+        for k in ("phase_margin", "gain_crossover", "gain_margin_db", "phase_crossover", "delay_margin"):
+            v, w = got.get(k), float(m[k])
+            if not math.isfinite(w):
+                if v is not None:
+                    return False
+            elif not (isinstance(v, (int, float)) and abs(v - w) <= 1e-9 * max(1.0, abs(w))):
+                return False
+    return True
+
+
+def _saved_linear_figure(run_dir: pathlib.Path | None, margins: Mapping[str, Any]) -> dict | None:
+    """analysis_linear.png of the run folder (flexarm analyze --out wrote it) when analysis.json beside it has these
+    margins; None when it is missing, not a regular file of the folder, or of another loop."""
+    from .paths import PathError, read_inside
+
+    if run_dir is None:
+        return None
+    try:
+        saved = json.loads(read_inside(run_dir, "analysis.json", 1 << 24).decode("utf-8"))
+        if not _same_margins(saved.get("margins") if isinstance(saved, Mapping) else None, margins):
+            return None
+        png = read_inside(run_dir, "analysis_linear.png", 1 << 25)
+    except (PathError, OSError, ValueError):
+        return None
+    if not png.startswith(b"\x89PNG\r\n\x1a\n"):
+        return None
+    return png
+
+
+def _linear(sc: Scenario, run_dir: pathlib.Path | None = None) -> dict[str, Any]:
+    """The linear section: the loop margins (flexarm.linear.loop_margins, as analyze prints them) and the Bode and
+    pole-zero figure (flexarm.linear.linear_figure; one-joint loops only): the run folder's analysis_linear.png
+    when analyze wrote it for this loop, else drawn for the page."""
+    from .analysis import loop_margins, margin_label
+    from .linear import linear_figure
+
+    margins, reason = loop_margins(sc)
+    rows = [[margin_label(sc, k), _margin_cell(m["gain_margin_db"]), _margin_cell(m["phase_crossover"]),
+             _margin_cell(m["phase_margin"]), _margin_cell(m["gain_crossover"]), _margin_cell(m["delay_margin"]),
+             {"text": "stable" if m["stable"] else "UNSTABLE", "cls": "ok" if m["stable"] else "fail"}]
+            for k, m in margins.items()]
+    image = None
+    if margins and sc.plant.kind == "flexible_joint_1":
+        alt = f"Bode of the plant and the loop gain, poles and zeros of the frozen loop of {sc.name}"
+        png = _saved_linear_figure(run_dir, margins)
+        image = ({"alt": alt, "src": "data:image/png;base64," + base64.b64encode(png).decode("ascii")} if png
+                 else _img(linear_figure(sc), alt))
+    note = ("The loop gain broken at the plant input (the loop is 1/(1 + L)), at the initial state and estimates; "
+            "gain margin inf: no phase crossover; delay margin: the extra delay the phase margin allows.")
+    return {"margins": rows, "margins_reason": reason, "margins_note": note, "linear_image": image}
+
+
 def run_report(run_dir: str | pathlib.Path, scenario: Any = None) -> str:
     """The HTML page of a run folder."""
     from . import analysis, plots
@@ -126,6 +192,7 @@ def run_report(run_dir: str | pathlib.Path, scenario: Any = None) -> str:
         ctx["elastic_frequency"] = f"{a.elastic_frequency:.4g}"
         ctx["checks"] = [[c.name, {"text": c.verdict, "cls": "na" if c.verdict == "n/a" else c.verdict},
                           c.detail, c.requirement, c.change] for c in a.bandwidth]
+    ctx.update(_linear(sc, run_dir))
     ctx["images"] = [_img(plots.overview_figure(result), f"overview of {sc.name}")]
     ctx["scenario_toml"] = _toml(sc.to_dict())
     return render("run", **ctx)

@@ -56,6 +56,14 @@ _RUN = """{% extends "base" %}{% from "macros" import table, image %}{% block bo
 <p>Verdict: <span class="{{ overall }}" id="verdict">{{ overall }}</span> (elastic frequency &omega;<sub>e</sub> = {{ elastic_frequency }} rad/s)</p>
 {{ table(["check", "verdict", "measured", "requirement", "change"], checks, 5) }}
 {%- endif %}
+<h2>Linear analysis</h2>
+{% if margins -%}
+<p class="note">{{ margins_note }}</p>
+{{ table(["loop", "gain margin [dB]", "phase crossover [rad/s]", "phase margin [deg]", "gain crossover [rad/s]", "delay margin [s]", "closed loop"], margins) }}
+{%- else -%}
+<p class="na">not linearised: {{ margins_reason }}</p>
+{%- endif %}
+{% if linear_image is not none %}{{ image(linear_image) }}{% endif %}
 <h2>Plots</h2>
 {% for img in images %}{{ image(img) }}{% endfor %}
 <h2>Scenario</h2>
