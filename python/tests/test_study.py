@@ -105,3 +105,64 @@ def test_command_line(tmp_path, capsys):
     assert "t_final" in capsys.readouterr().err
     assert fs.main(["stiffness", "--set", "plant.link_inertia=0"]) == 2
     assert "plant.link_inertia" in capsys.readouterr().err
+
+
+def test_bandwidth_is_the_closed_forms():
+    """linear.bandwidth against hand-checkable closed forms: a/(s + a) at the half-power point is a; the
+    second-order w_n^2/(s^2 + 2 zeta w_n s + w_n^2) is w_n sqrt(1 - 2 zeta^2 + sqrt(4 zeta^4 - 4 zeta^2 + 2)); the
+    hold-equivalent of a/(s + a) at T, (1 - p)/(z - p) with p = exp(-a T), has cos(w T) = (1 + p^2 - 2 (1 - p)^2)/(2 p);
+    the -3 dB default is python-control's."""
+    import math
+
+    import control
+
+    from flexarm import linear
+
+    half = -20 * math.log10(math.sqrt(2))
+    a = 7.0
+    assert linear.bandwidth(control.ss(control.tf([a], [1, a])), dbdrop=half) == pytest.approx(a, rel=1e-12)
+    for wn, z in ((3.0, 0.2), (40.0, 0.7)):
+        G = control.ss(control.tf([wn**2], [1, 2 * z * wn, wn**2]))
+        want = wn * math.sqrt(1 - 2 * z**2 + math.sqrt(4 * z**4 - 4 * z**2 + 2))
+        assert linear.bandwidth(G, dbdrop=half) == pytest.approx(want, rel=1e-10)
+        assert linear.bandwidth(G) == pytest.approx(control.bandwidth(G), rel=1e-9)
+    T = 0.01
+    p = math.exp(-a * T)
+    Gd = control.ss([[p]], [[1.0]], [[1 - p]], [[0.0]], T)
+    want = math.acos((1 + p * p - 2 * (1 - p) ** 2) / (2 * p)) / T
+    assert linear.bandwidth(Gd, dbdrop=half) == pytest.approx(want, rel=1e-10)
+
+
+def test_bandwidth_study_rows_are_the_linear_models(capsys):
+    """Each row: the bandwidth is python-control's bandwidth of the same frozen loop q_d -> q, the margins are
+    linear.margins', the ratios are omega_e over them; the command line writes the table with its units."""
+    import control
+
+    from flexarm import linear
+
+    st = fs.study("bandwidth", factors=(0.5, 1.0, 4.0))
+    we = fa.elastic_frequency(0.35, 0.05, 40.0)
+    for r in st.rows:
+        sc = flexarm.load_scenario(None, {"controller.lambda": r["controller.lambda"]})
+        T = flexarm.linearize(sc, what="loop", inputs=["q_d"], outputs=["q"])
+        assert r["bandwidth"] == pytest.approx(control.bandwidth(T), rel=1e-9)
+        m = linear.margins(sc)
+        assert r["phase_margin"] == pytest.approx(m["phase_margin"], rel=1e-12)
+        assert r["gain_crossover"] == pytest.approx(m["gain_crossover"], rel=1e-12)
+        assert r["omega_e_over_bandwidth"] == pytest.approx(we / r["bandwidth"], rel=1e-12)
+        assert r["rule_ratio"] == pytest.approx(we / max(r["controller.lambda"], (5.0 + 0.08) / 0.35), rel=1e-12)
+    bw = st.column("bandwidth")
+    assert bw[0] < bw[1] < bw[2]  # a faster outer loop has a wider bandwidth: the sweep is not flat
+    assert st.facts["bandwidth_nominal"] == bw[1] and f"{bw[1]:.3g} rad/s" in st.finding
+    saved = json.loads(json.dumps(st.to_dict(), allow_nan=False))  # study.json
+    assert saved["units"]["bandwidth"] == "rad/s" and saved["units"]["phase_margin"] == "deg"
+    assert saved["units"]["controller.lambda"] == "1/s" and list(saved["units"]) == list(st.columns)
+    assert fs.main(["bandwidth", "--gain", "controller.k_s"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("factor,controller.k_s,outer_rate,bandwidth,") and "controller.k_s 1.25 -> 40" in out
+    assert fs.main(["bandwidth", "--gain", "controller.gain"]) == 2
+    assert fs.main(["stiffness", "--gain", "controller.k_s"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["flexarm study: error: --gain: must be one of controller.k_s, controller.k_pm, controller.k_dm, "
+                   "controller.lambda (got 'controller.gain')",
+                   "flexarm study: error: --gain: applies to the bandwidth study only"]

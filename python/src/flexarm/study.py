@@ -15,8 +15,11 @@ table's own numbers (``st.facts`` holds each number it quotes), not from what th
 - ``spillover``: the flexible link (the Quanser loop unless the base is a link) designed on one mode,
   simulated on five; a step and a smooth command, unshaped, ZV- and ZVD-shaped, notched on the hub
   torque or low-passed, and the hub held under encoder noise with and without the notch (Problem 5).
+- ``bandwidth``: one gain (``key``, default ``controller.lambda``) scaled 0.25 to 8 times on the frozen loop:
+  the closed loop's bandwidth (-3 dB of q/q_d), the loop gain's margins, and the separation
+  omega_e / bandwidth against the rule's omega_e / max(lambda, (k_s + b_l)/J_l); linear models only, no run.
 
-Command line: ``flexarm study NAME [--out DIR] [--t-final S] [--set KEY=VALUE ...]``.
+Command line: ``flexarm study NAME [--out DIR] [--t-final S] [--gain KEY] [--set KEY=VALUE ...]``.
 """
 
 from __future__ import annotations
@@ -52,7 +55,7 @@ class Study:
 
     def column(self, name: str) -> np.ndarray:
         return np.array([r[name] for r in self.rows], dtype=float if name not in ("status", "signal", "verdict_outer",
-                                                                                  "verdict_loop", "command", "shaper")
+                                                                                  "verdict_loop", "command", "shaper", "stable")
                         else object)
 
     def csv_text(self) -> str:
@@ -75,8 +78,11 @@ class Study:
                 return {k: clean(x) for k, x in v.items()}
             return v
 
-        return clean({"study": self.name, "description": self.description, "finding": self.finding,
-                      "facts": self.facts, "columns": list(self.columns), "rows": self.rows})
+        out = {"study": self.name, "description": self.description, "finding": self.finding,
+               "facts": self.facts, "columns": list(self.columns), "rows": self.rows}
+        if "units" in self.series:
+            out["units"] = {c: self.series["units"][c] for c in self.columns}
+        return clean(out)
 
     def write(self, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
         """Write NAME.csv, NAME.png, finding.txt and study.json into ``out_dir``."""
@@ -503,12 +509,109 @@ def _spillover(base: Scenario, design_modes: int = 1, plant_modes: int = 5, t_fi
                  {"tip": series})
 
 
+# --------------------------------------------------------------------------------------------
+# bandwidth: the separation rule against the measured closed-loop bandwidth
+# --------------------------------------------------------------------------------------------
+
+BANDWIDTH_FACTORS = (0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)
+#: units of the bandwidth study's columns
+BANDWIDTH_UNITS = {"factor": "-", "outer_rate": "rad/s", "bandwidth": "rad/s", "gain_crossover": "rad/s",
+                   "phase_margin": "deg", "gain_margin_db": "dB", "phase_crossover": "rad/s", "delay_margin": "s",
+                   "omega_e": "rad/s", "omega_e_over_bandwidth": "-", "rule_ratio": "-", "verdict_outer": "",
+                   "stable": ""}
+
+
+def _bandwidth(base: Scenario, key: str = "controller.lambda", factors: Sequence[float] = BANDWIDTH_FACTORS,
+               **_) -> Study:
+    """The frozen loop (estimates at their initial values) with one gain scaled: the closed loop's bandwidth
+    (-3 dB of q/q_d, linear.bandwidth), the loop gain's margins (linear.margins, broken at u), and the lesson's
+    separation omega_e / bandwidth against the rule's omega_e / max(lambda, (k_s + b_l)/J_l). No simulation."""
+    import dataclasses
+
+    from . import linear
+    from .analysis import SEPARATION_MARGINAL, SEPARATION_OK, elastic_frequency
+
+    if key not in linear.LOCUS_KEYS:
+        raise ScenarioError("--gain", f"must be one of {', '.join(linear.LOCUS_KEYS)} (got {key!r})")
+    if base.plant.kind != "flexible_joint_1":
+        raise ScenarioError("plant.kind", f"{base.plant.kind}: the bandwidth study reads the one-joint loop (flexible_joint_1)")
+    f = [float(x) for x in factors]
+    if not f or not all(math.isfinite(x) and x > 0 for x in f):
+        raise ScenarioError("factors", f"must be positive numbers (got {list(factors)})")
+    p = base.plant
+    field_ = "lambda_" if key == "controller.lambda" else key.split(".")[1]
+    k0 = float(getattr(base.controller, field_))
+    we = elastic_frequency(p.link_inertia, p.motor_inertia, p.stiffness)
+    rows, curves = [], {}
+    for fk in f:  # the gain replaced in place: a positive multiple of a validated gain stays valid
+        sc = dataclasses.replace(base, controller=dataclasses.replace(base.controller, **{field_: k0 * fk}))
+        c = sc.controller
+        T = linear.linearize(sc, what="loop", inputs=["q_d"], outputs=["q"])
+        ev = np.linalg.eigvals(T.A)
+        stable = bool(np.all(np.abs(ev) < 1)) if T.dt else bool(np.all(ev.real < 0))
+        bw = linear.bandwidth(T) if stable else math.nan
+        m = linear.margins(sc)
+        w_o = max(c.lambda_, (c.k_s + p.link_damping) / p.link_inertia)
+        rule = we / w_o
+        verdict = "ok" if rule >= SEPARATION_OK else ("marginal" if rule >= SEPARATION_MARGINAL else "fail")
+        rows.append({"factor": fk, key: k0 * fk, "outer_rate": w_o, "bandwidth": bw, "gain_crossover": m["gain_crossover"],
+                     "phase_margin": m["phase_margin"], "gain_margin_db": m["gain_margin_db"],
+                     "phase_crossover": m["phase_crossover"], "delay_margin": m["delay_margin"], "omega_e": we,
+                     "omega_e_over_bandwidth": we / bw if bw > 0 else math.nan, "rule_ratio": rule,
+                     "verdict_outer": verdict, "stable": "yes" if stable else "no"})
+        w = np.logspace(-1, math.log10(math.pi / T.dt) - 1e-6, 400) if T.dt else np.logspace(-1, 3, 400)
+        curves[k0 * fk] = (w, np.abs(linear.frequency_response(T, w)), bw)
+    cols = ("factor", key, "outer_rate", "bandwidth", "omega_e_over_bandwidth", "rule_ratio", "verdict_outer",
+            "gain_crossover", "phase_margin", "gain_margin_db", "phase_crossover", "delay_margin", "omega_e", "stable")
+    units = {**BANDWIDTH_UNITS, key: linear_unit(key)}
+    ok = [r for r in rows if r["stable"] == "yes"]
+    facts: dict[str, Any] = {"key": key, "omega_e": we}
+    i1 = min(range(len(rows)), key=lambda i: abs(math.log(rows[i]["factor"])))
+    n = rows[i1]
+    facts.update(value_nominal=n[key], bandwidth_nominal=n["bandwidth"], outer_rate_nominal=n["outer_rate"],
+                 ratio_nominal=n["omega_e_over_bandwidth"], rule_ratio_nominal=n["rule_ratio"],
+                 phase_margin_nominal=n["phase_margin"], gain_crossover_nominal=n["gain_crossover"])
+    parts = [f"{key} {rows[0][key]:.3g} -> {rows[-1][key]:.3g} on {base.name} ({'discrete, T = ' + format(T.dt, 'g') + ' s' if T.dt else 'continuous'}"
+             f", estimates frozen at their initial values); at {key} = {n[key]:.3g} the closed loop's bandwidth "
+             f"(-3 dB of q/q_d) is {n['bandwidth']:.3g} rad/s, omega_e / bandwidth = {we:.4g} / {n['bandwidth']:.3g} = "
+             f"{n['omega_e_over_bandwidth']:.3g}, while the rule's outer-loop rate max(lambda, (k_s + b_l)/J_l) = "
+             f"{n['outer_rate']:.3g} rad/s gives {n['rule_ratio']:.3g} ({n['verdict_outer']}); the loop gain (broken at u) "
+             f"crosses over at {n['gain_crossover']:.4g} rad/s with {n['phase_margin']:.3g} deg of phase margin"]
+    if ok:
+        lo, hi = ok[0], ok[-1]
+        parts.append(f"over the stable values the bandwidth {_trend(lo['bandwidth'], hi['bandwidth'])} rad/s, "
+                     f"omega_e / bandwidth {_trend(lo['omega_e_over_bandwidth'], hi['omega_e_over_bandwidth'])} and the "
+                     f"phase margin {_trend(lo['phase_margin'], hi['phase_margin'])} deg")
+        facts.update(bandwidth_first=lo["bandwidth"], bandwidth_last=hi["bandwidth"],
+                     phase_margin_first=lo["phase_margin"], phase_margin_last=hi["phase_margin"])
+        below = next((r for r in ok if r["omega_e_over_bandwidth"] < SEPARATION_OK), None)
+        if below is not None:
+            facts["first_below_5"] = below[key]
+            parts.append(f"omega_e / bandwidth first falls below {SEPARATION_OK:g} at {key} = {below[key]:.3g} "
+                         f"({below['omega_e_over_bandwidth']:.3g}, phase margin {below['phase_margin']:.3g} deg)")
+        else:
+            parts.append(f"omega_e / bandwidth stays >= {SEPARATION_OK:g} at every stable value")
+    bad = next((r for r in rows if r["stable"] == "no"), None)
+    if bad is not None:
+        facts["first_unstable"] = bad[key]
+        parts.append(f"the frozen loop is unstable at {key} = {bad[key]:.3g}")
+    return Study("bandwidth", f"{key} scaled: bandwidth, margins, omega_e",
+                 cols, rows, "; ".join(parts) + ".", facts, {"x": key, "curves": curves, "units": units})
+
+
+def linear_unit(key: str) -> str:
+    """The unit of a gain the bandwidth study sweeps."""
+    return {"controller.lambda": "1/s", "controller.k_s": "N·m·s/rad", "controller.k_pm": "N·m/rad",
+            "controller.k_dm": "N·m·s/rad"}[key]
+
+
 STUDIES: dict[str, Callable[..., Study]] = {
     "adaptation_gain": _adaptation_gain,
     "stiffness": _stiffness,
     "motor_inertia": _motor_inertia,
     "excitation": _excitation,
     "spillover": _spillover,
+    "bandwidth": _bandwidth,
 }
 
 
@@ -517,7 +620,8 @@ def study(name: str, *, base: Scenario | str | None = None, overrides: Mapping[s
     """Run the study ``name`` (one of :data:`STUDIES`) on ``base`` (default: the benchmark).
 
     ``options`` go to the study: ``factors`` (adaptation_gain), ``values`` (stiffness, motor_inertia),
-    ``t_final`` (excitation, default 300 s; spillover, default 3 s, at least 2 s). With ``out_dir`` the table, plots and finding are written.
+    ``t_final`` (excitation, default 300 s; spillover, default 3 s, at least 2 s); ``key`` and ``factors``
+    (bandwidth: the gain scaled, one of linear.LOCUS_KEYS, default controller.lambda, and its factors). With ``out_dir`` the table, plots and finding are written.
     """
     if name not in STUDIES:
         from .scenario import did_you_mean
@@ -555,6 +659,33 @@ def _figure(st: Study):
         for ax in axes:
             ax.set_ylabel("w(L) [mm]")
         axes[1].set_xlabel("time [s]")
+    elif st.name == "bandwidth":
+        xk, units = st.series["x"], st.series["units"]
+        x = st.column(xk)
+        (a1, a2), (a3, a4) = fig.subplots(2, 2)
+        a1.loglog(x, st.column("bandwidth"), "o-", label="closed-loop bandwidth (-3 dB of q/q_d)")
+        a1.loglog(x, st.column("outer_rate"), "s--", label="rule: max(lambda, (k_s + b_l)/J_l)")
+        a1.axhline(st.rows[0]["omega_e"], color="k", ls=":", label=f"omega_e = {st.rows[0]['omega_e']:.4g} rad/s")
+        a1.set_ylabel("frequency [rad/s]")
+        a1.set_title("Outer loop against the elastic mode")
+        a2.semilogx(x, st.column("omega_e_over_bandwidth"), "o-", label="omega_e / bandwidth")
+        a2.semilogx(x, st.column("rule_ratio"), "s--", label="omega_e / rule's rate")
+        a2.axhline(5.0, color="tab:green", ls=":", label="5 (ok)")
+        a2.axhline(2.0, color="tab:red", ls=":", label="2 (marginal)")
+        a2.set_ylabel("separation ratio [-]")
+        a2.set_title("Bandwidth separation")
+        a3.semilogx(x, st.column("phase_margin"), "o-", label="phase margin")
+        a3.set_ylabel("phase margin [deg]")
+        a3.set_title("Loop gain broken at u")
+        for v, (w, mag, bw) in st.series["curves"].items():
+            a4.semilogx(w, 20 * np.log10(mag), lw=0.8, label=f"{xk} = {v:.3g}")
+        a4.axhline(-3.0, color="0.4", ls=":", label="-3 dB")
+        a4.set_ylim(-40, 15)
+        a4.set_xlabel("frequency [rad/s]")
+        a4.set_ylabel("|q/q_d| [dB]")
+        a4.set_title("Closed loop q_d -> q")
+        for ax in (a1, a2, a3):
+            ax.set_xlabel(f"{xk} [{units[xk]}]")
     elif st.name == "excitation":
         ax1, ax2 = fig.subplots(2, 1, sharex=True)
         J, b = st.series["true"]
@@ -607,6 +738,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--out", type=pathlib.Path, default=None, help="folder for NAME.csv, NAME.png, finding.txt, study.json")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                     help="override a key of the base scenario (the benchmark)")
+    ap.add_argument("--gain", default=None, metavar="KEY",
+                    help="the gain the bandwidth study scales, 0.25 to 8 times its value: controller.lambda (default), "
+                         "controller.k_s, controller.k_pm or controller.k_dm")
     ap.add_argument("--t-final", dest="t_final", type=float, default=None,
                     help="horizon of the excitation study (default 300 s) or the spillover study (default 3 s) [s]")
     args = ap.parse_args(argv)
@@ -615,6 +749,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         options = {} if args.t_final is None else {"t_final": args.t_final}
         if options and args.name not in ("excitation", "spillover"):
             raise ScenarioError("--t-final", "applies to the excitation and spillover studies only")
+        if args.gain is not None:
+            if args.name != "bandwidth":
+                raise ScenarioError("--gain", "applies to the bandwidth study only")
+            options["key"] = args.gain
         st = study(args.name, overrides=overrides, out_dir=args.out, **options)
     except ScenarioError as e:
         print(f"flexarm study: error: {e}", file=sys.stderr)
