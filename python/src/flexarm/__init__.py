@@ -30,7 +30,7 @@ def linearize(*args, **kwargs):
 
 
 #: Submodules reachable as attributes without importing them by hand (``flexarm.analysis``, ...).
-_SUBMODULES = ("analysis", "arm", "describe", "io", "linear", "link", "plots", "report", "rundir", "study", "sweep")
+_SUBMODULES = ("analysis", "arm", "describe", "io", "linear", "link", "plots", "report", "rundir", "study", "sweep", "units")
 
 
 def __getattr__(name: str):

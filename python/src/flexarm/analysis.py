@@ -942,7 +942,8 @@ def _parser() -> argparse.ArgumentParser:
                  description="Analyse a scenario: bandwidth separation, RK4 step-size stability, Lyapunov identity, "
                              "the ultimate bounds of Problem 3, excitation (docs/analysis.md).")
     ap.add_argument("scenario", nargs="?", default=None,
-                    help="built-in name, .toml/.json file, or a run folder (trace.csv + summary.json) (default: benchmark)")
+                    help="built-in name, .toml/.json file, or a run folder (trace.csv or trace.parquet, and "
+                         "summary.json) (default: benchmark)")
     ap.add_argument("--scenario", dest="run_scenario", default=None, metavar="SCENARIO",
                     help="for a run folder without a scenario file: the scenario it was run from")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",

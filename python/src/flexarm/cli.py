@@ -1,6 +1,6 @@
 """The ``flexarm`` command (spec/CLI.md).
 
-    flexarm run [SCENARIO] [--set KEY=VALUE ...] [--out DIR] [--no-plots]
+    flexarm run [SCENARIO] [--set KEY=VALUE ...] [--out DIR] [--no-plots] [--format csv|parquet]
     flexarm scenario list
     flexarm scenario show [SCENARIO] [--set KEY=VALUE ...]
     flexarm scenario validate SCENARIO [SCENARIO ...] [--set KEY=VALUE ...]
@@ -63,12 +63,15 @@ def _parser() -> argparse.ArgumentParser:
     scenario_help = "scenario file (.toml or .json) or built-in name (default: benchmark)"
     set_help = "override one key, e.g. --set plant.stiffness=10 (repeatable; the last of a key wins)"
 
-    run = sub.add_parser("run", help="simulate a scenario; publish trace.csv, summary.json, scenario.toml and plots in DIR",
+    run = sub.add_parser("run", help="simulate a scenario; publish its trace, summary.json, scenario.toml and plots in DIR",
                          **common)
     run.add_argument("scenario", nargs="?", metavar="SCENARIO", help=scenario_help)
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE", help=set_help)
     run.add_argument("--out", metavar="DIR", help="output folder, replaced whole (default: out/<scenario name>)")
     run.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    run.add_argument("--format", choices=("csv", "parquet"), default="csv",
+                     help="the trace as trace.csv (default) or trace.parquet (float64 columns, units in its metadata; "
+                          "needs pyarrow)")
 
     sc = sub.add_parser("scenario", help="list, show or validate scenarios", **common)
     actions = sc.add_subparsers(dest="action", metavar="ACTION", parser_class=_Parser)
@@ -249,11 +252,15 @@ def _provenance(args) -> dict:
 
 
 def _run(args) -> int:
-    from .io import OutputFolder, check_output_folder, deferred_signals, write_trace
+    from .io import (TRACE_FILES, OutputFolder, check_output_folder, deferred_signals, optional_module, write_trace,
+                     write_trace_parquet_to)
 
     scenario = _load(args)
     out_dir, shown = _out_dir(args, scenario)
     check_output_folder(out_dir, shown)  # before simulating: a folder flexarm may not replace is exit 2
+    if args.format == "parquet":
+        optional_module("pyarrow", "--format parquet")  # before simulating: exit 1, nothing written
+    write_trace_to = write_trace_parquet_to if args.format == "parquet" else write_trace
 
     from .simulation import simulate
 
@@ -265,7 +272,7 @@ def _run(args) -> int:
     scenario_toml = _to_toml(resolved).encode("utf-8")
     scenario_json = (json.dumps(resolved, indent=2, ensure_ascii=False, allow_nan=False) + "\n").encode("utf-8")
     with OutputFolder(out_dir) as folder:
-        folder.write("trace.csv", lambda fh: write_trace(fh, result))
+        folder.write(TRACE_FILES[args.format], lambda fh: write_trace_to(fh, result))
         folder.write("summary.json", lambda fh: fh.write(summary_text.encode("utf-8")))
         folder.write("scenario.toml", lambda fh: fh.write(scenario_toml))
         folder.write("scenario.json", lambda fh: fh.write(scenario_json))
@@ -417,6 +424,9 @@ def _main(argv: Sequence[str] | None) -> int:
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         except OSError:
             pass
+        return EXIT_FAILURE
+    except ImportError as exc:  # an optional dependency (pyarrow for --format parquet) is not installed
+        _error(f"{exc}; nothing written")
         return EXIT_FAILURE
     except MemoryError:
         _error("out of memory (the run's trace does not fit; shorten sim.t_final or raise sim.dt); "

@@ -32,7 +32,8 @@ from typing import IO, Callable, Iterator
 
 import numpy as np
 
-__all__ = ["atomic_write", "atomic_write_text", "write_trace_csv", "write_trace", "OutputFolder",
+__all__ = ["atomic_write", "atomic_write_text", "write_trace_csv", "write_trace", "write_trace_parquet",
+           "write_trace_parquet_to", "optional_module", "TRACE_FILES", "OutputFolder",
            "OutputFolderError", "is_output_name", "check_output_folder", "Interrupted",
            "install_signal_handlers", "restore_signal_handlers", "deferred_signals", "remove_leftovers"]
 
@@ -150,6 +151,47 @@ def write_trace_csv(result, path: str | pathlib.Path) -> pathlib.Path:
     return atomic_write(path, lambda fh: write_trace(fh, result))
 
 
+def optional_module(name: str, what: str):
+    """Import ``name`` (pandas, xarray, pyarrow), or raise ImportError saying ``what`` needs it."""
+    import importlib
+
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        raise ImportError(f"{what} needs {name}, which is not installed (pip install {name}; "
+                          f"requirements.txt pins the version flexarm is tested with)") from None
+
+
+#: Trace formats: the file name of each in a run folder (``flexarm run --format``).
+TRACE_FILES = {"csv": "trace.csv", "parquet": "trace.parquet"}
+
+
+def write_trace_parquet_to(fh: IO[bytes], result) -> None:
+    """The trace as Parquet into ``fh``: one float64 column per signal in trace order, each field's
+    unit in its metadata (``unit``), and the file's metadata ``flexarm.units`` (JSON, column ->
+    unit) and ``flexarm.scenario``."""
+    import json
+
+    pa = optional_module("pyarrow", "a Parquet trace")
+    import pyarrow.parquet as pq
+
+    from .units import trace_units
+
+    units = trace_units(result.columns)
+    fields = [pa.field(n, pa.float64(), metadata={"unit": units[n]}) for n in result.columns]
+    schema = pa.schema(fields, metadata={"flexarm.units": json.dumps(units, ensure_ascii=False),
+                                         "flexarm.scenario": result.scenario.name})
+    table = pa.Table.from_arrays([pa.array(np.asarray(result.columns[n], dtype=float)) for n in result.columns],
+                                 schema=schema)
+    pq.write_table(table, fh)
+
+
+def write_trace_parquet(result, path: str | pathlib.Path) -> pathlib.Path:
+    """Parquet trace at ``path``, written atomically (see :func:`write_trace_parquet_to`)."""
+    optional_module("pyarrow", "a Parquet trace")
+    return atomic_write(path, lambda fh: write_trace_parquet_to(fh, result))
+
+
 # --------------------------------------------------------------------------------------------
 # the output folder of a run (spec/CLI.md "Publishing output")
 
@@ -165,8 +207,8 @@ class OutputFolderError(Exception):
 
 #: The files flexarm writes into a run folder: ``flexarm run`` (the trace, the summary, the resolved
 #: scenario), ``flexarm report`` and ``flexarm analyze --out`` (spec/CLI.md "Publishing output").
-OUTPUT_FILES = ("trace.csv", "summary.json", "scenario.toml", "scenario.json", "report.html", "analysis.json",
-                "analysis.txt")
+OUTPUT_FILES = ("trace.csv", "trace.parquet", "summary.json", "scenario.toml", "scenario.json", "report.html",
+                "analysis.json", "analysis.txt")
 
 
 def is_output_name(name: str) -> bool:

@@ -380,7 +380,8 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="flexarm report", description="Write one self-contained HTML page for a run or a sweep folder.")
-    p.add_argument("folder", help="a run folder (trace.csv, summary.json) or a sweep folder (sweep.json, parts/)")
+    p.add_argument("folder", help="a run folder (trace.csv or trace.parquet, summary.json) or a sweep folder "
+                                  "(sweep.json, parts/)")
     p.add_argument("--out", metavar="FILE", help="the page (default: FOLDER/report.html)")
     p.add_argument("--scenario", help="a run's scenario, when its folder holds none (file or built-in name)")
     p.add_argument("--x", metavar="KEY", help="sweep: the swept key across the maps")

@@ -1,4 +1,5 @@
-"""A run folder read back: ``trace.csv`` and ``summary.json`` as a :class:`~flexarm.Result`.
+"""A run folder read back: the trace (``trace.csv`` or ``trace.parquet``) and ``summary.json`` as a
+:class:`~flexarm.Result`.
 
 The scenario comes from ``scenario.toml``/``scenario.json`` in the folder (``flexarm run`` writes
 both), else the one given, else the built-in scenario the summary names, and then only when the trace
@@ -11,6 +12,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import pathlib
 from typing import Any, Mapping
 
@@ -18,7 +20,7 @@ import numpy as np
 
 from .scenario import Scenario, ScenarioError, builtin_scenarios, load_scenario
 
-__all__ = ["RunFolderError", "read_run", "read_trace"]
+__all__ = ["RunFolderError", "read_run", "read_trace", "read_trace_parquet"]
 
 #: summary.json is refused above this size (a real one is a few kB).
 MAX_SUMMARY_BYTES = 1 << 20
@@ -51,6 +53,47 @@ def read_trace(path: pathlib.Path) -> dict[str, np.ndarray]:
     if data.shape[1] != len(header):
         raise RunFolderError(str(path), f"rows have {data.shape[1]} values for {len(header)} columns")
     return {name: data[:, j] for j, name in enumerate(header)}
+
+
+def read_trace_parquet(path: pathlib.Path) -> dict[str, np.ndarray]:
+    """The columns of a Parquet trace (``flexarm run --format parquet``): numeric columns, read as
+    float64. A regular file of its folder, not a link, like trace.csv."""
+    from .paths import PathError, open_inside
+
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise RunFolderError(str(path), "is a Parquet trace, and reading it needs pyarrow, which is not installed "
+                                        "(pip install pyarrow)") from None
+    try:
+        with open_inside(path.parent, path.name, shown=str(path)) as raw:
+            table = pq.read_table(raw)
+    except PathError as exc:
+        raise RunFolderError(exc.key, exc.rule) from None
+    except (pa.ArrowException, OSError, ValueError) as exc:
+        raise RunFolderError(str(path), f"is not a Parquet trace ({type(exc).__name__}: {exc})") from None
+    columns: dict[str, np.ndarray] = {}
+    for name, col in zip(table.column_names, table.columns):
+        if not (pa.types.is_floating(col.type) or pa.types.is_integer(col.type)):
+            raise RunFolderError(str(path), f"{name}: must be a column of numbers (got {col.type})")
+        if name in columns:
+            raise RunFolderError(str(path), f"{name}: duplicate column")
+        columns[name] = col.to_numpy().astype(float)  # nulls become nan
+    if not columns:
+        raise RunFolderError(str(path), "has no columns")
+    return columns
+
+
+def _trace_file(run_dir: pathlib.Path) -> pathlib.Path | None:
+    """The folder's trace: trace.csv or trace.parquet (a folder holding both is refused)."""
+    from .io import TRACE_FILES
+
+    found = [run_dir / name for name in TRACE_FILES.values() if os.path.lexists(run_dir / name)]
+    if len(found) > 1:
+        raise RunFolderError(str(run_dir), "holds both trace.csv and trace.parquet; a run writes one of them, so "
+                                           "which is this run's trace is not known: remove the other")
+    return found[0] if found else None
 
 
 def run_scenario(run_dir: pathlib.Path, summary: Mapping[str, Any], scenario: Any) -> tuple[Scenario, str]:
@@ -121,9 +164,9 @@ def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
     from .simulation import Result
 
     run_dir = pathlib.Path(run_dir)
-    trace_path, summary_path = run_dir / "trace.csv", run_dir / "summary.json"
-    if not trace_path.is_file() or not summary_path.is_file():
-        raise RunFolderError(str(run_dir), "is not a run folder (needs trace.csv and summary.json)")
+    trace_path, summary_path = _trace_file(run_dir), run_dir / "summary.json"
+    if trace_path is None or not summary_path.is_file():
+        raise RunFolderError(str(run_dir), "is not a run folder (needs trace.csv or trace.parquet, and summary.json)")
     from .paths import PathError, read_inside
 
     try:
@@ -135,7 +178,7 @@ def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
     if not isinstance(summary, dict):
         raise RunFolderError(str(summary_path), "is not a JSON object")
     _check_summary_types(summary, str(summary_path))
-    columns = read_trace(trace_path)
+    columns = read_trace_parquet(trace_path) if trace_path.suffix == ".parquet" else read_trace(trace_path)
     sc, source = run_scenario(run_dir, summary, scenario)
     rows = len(columns.get("t", ()))
     steps = summary.get("steps")

@@ -109,10 +109,49 @@ class Result:
         """All columns as one (samples × columns) array in CSV order."""
         return np.column_stack([self.columns[c] for c in self.columns])
 
+    @property
+    def units(self) -> dict[str, str]:
+        """``{column: unit}`` of every trace column (``"t": "s"``, ``"q": "rad"``, ...; ``"1"``: dimensionless)."""
+        from .units import trace_units
+
+        return trace_units(self.columns)
+
+    def to_pandas(self):
+        """The trace as a pandas DataFrame: indexed by ``t`` [s], one column per signal, the units in
+        ``df.attrs["units"]`` (``{"t": "s", "q": "rad", ...}``). Needs pandas."""
+        from .io import optional_module
+
+        pd = optional_module("pandas", "Result.to_pandas()")
+        units = self.units
+        df = pd.DataFrame({c: v for c, v in self.columns.items() if c != "t"},
+                          index=pd.Index(self.columns["t"], name="t"))
+        df.attrs["units"] = units
+        df.attrs["scenario"] = self.scenario.name
+        return df
+
+    def to_xarray(self):
+        """The trace as an xarray Dataset: coordinate ``t``, one variable per signal, each with its
+        unit in ``attrs["units"]`` (the coordinate's too). Needs xarray."""
+        from .io import optional_module
+
+        xr = optional_module("xarray", "Result.to_xarray()")
+        units = self.units
+        data = {c: ("t", v, {"units": units[c]}) for c, v in self.columns.items() if c != "t"}
+        return xr.Dataset(data, coords={"t": ("t", self.columns["t"], {"units": units["t"]})},
+                          attrs={"scenario": self.scenario.name})
+
     def write_csv(self, path: str | pathlib.Path) -> pathlib.Path:
         from .io import write_trace_csv
 
         return write_trace_csv(self, path)
+
+    def write_parquet(self, path: str | pathlib.Path) -> pathlib.Path:
+        """The trace as Parquet at ``path`` (written atomically): one float64 column per signal, each
+        field's unit in its metadata (``unit``) and all of them in the file's (``flexarm.units``,
+        JSON). Needs pyarrow."""
+        from .io import write_trace_parquet
+
+        return write_trace_parquet(self, path)
 
     def write_summary(self, path: str | pathlib.Path) -> pathlib.Path:
         from .io import atomic_write_text
