@@ -135,3 +135,12 @@ def test_a_parquet_trace_of_text_is_refused_naming_the_column(tmp_path):
     (out / "trace.parquet").symlink_to(tmp_path / "elsewhere.parquet")
     with pytest.raises(RunFolderError, match=r"trace.parquet: is a symbolic link"):
         read_run(out)
+
+
+def test_format_parquet_without_pyarrow_exits_1_before_it_simulates(tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "pyarrow", None)
+    out = tmp_path / "run"
+    assert main(["run", "--set", "sim.t_final=0.05", "--format", "parquet", "--out", str(out), "--no-plots"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--format parquet needs pyarrow" in err and "nothing written" in err
+    assert not out.exists()
