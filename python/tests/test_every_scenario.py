@@ -1,6 +1,7 @@
 """Every shipped scenario (spec/scenarios/**/*.toml: a new file is covered by itself) goes through
 ``flexarm run`` with its plots, ``flexarm analyze`` on the run folder and ``flexarm report`` on it:
-exit 0 (3 for a run that stops), never a traceback, and no plot is blank.
+exit 0 (3 for a run that stops), never a traceback, no plot is blank, and every axis of the run's
+plots is labelled with its unit and shows no offset text.
 
 Each run is cut to a short horizon with ``--set sim.t_final=...``, and the commands run in this process
 (``flexarm.cli.main``, output captured at the file descriptors), so the whole file stays cheap: about
@@ -17,6 +18,7 @@ import pytest
 import flexarm
 from flexarm import arm
 from flexarm.cli import main
+from figure_checks import check_figure, record_figures
 
 SCENARIOS = pathlib.Path(__file__).resolve().parents[2] / "spec" / "scenarios"
 FILES = sorted(SCENARIOS.rglob("*.toml"))
@@ -64,6 +66,7 @@ def test_run_with_plots_analyze_and_report(path, tmp_path, capfd, monkeypatch):
         pytest.skip("flexarm built without Pinocchio")
     horizon = min(HORIZON, sc.sim.t_final)
     monkeypatch.chdir(tmp_path)
+    figures = record_figures(monkeypatch)
     p = _cli(capfd, "run", str(path), "--set", f"sim.t_final={horizon}", "--out", "run")
     _clean(p, "run")
     assert p.returncode in (0, 3), p.stderr
@@ -74,6 +77,9 @@ def test_run_with_plots_analyze_and_report(path, tmp_path, capfd, monkeypatch):
     assert {"overview.png", "tracking.png", "error.png"} <= {x.name for x in pngs}
     for png in pngs:
         _not_blank(png)
+    assert len(figures) == len(pngs)
+    for fig in figures:  # every axis labelled with its unit, no offset text
+        check_figure(fig, path.name)
 
     p = _cli(capfd, "analyze", "run", "--t0", str(horizon / 4), "--out", "run")
     _clean(p, "analyze")

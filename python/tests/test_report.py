@@ -12,6 +12,7 @@ import pytest
 import flexarm
 from flexarm import analysis
 from flexarm.report import main
+from figure_checks import check_figure, record_figures
 
 pytest.importorskip("pyarrow")
 
@@ -44,11 +45,22 @@ def sweep_dir(tmp_path_factory):
     return out
 
 
-def test_sweep_report_maps_and_worst_cases_that_rerun_to_their_rows(sweep_dir):
+def test_sweep_report_maps_and_worst_cases_that_rerun_to_their_rows(sweep_dir, monkeypatch):
+    figures = record_figures(monkeypatch)
     assert main([str(sweep_dir), "--worst", "4"]) == 0
     page = (sweep_dir / "report.html").read_text(encoding="utf-8")
     _self_contained(page)
     assert len(_images(page)) == 2  # the RMS heat map and the stability map
+    for fig in figures:  # the swept keys' units on the axes, the colour bars' units, no offset text
+        check_figure(fig, "sweep report")
+    heat = figures[0].axes[0]
+    assert heat.get_xlabel() == "plant.stiffness [N·m/rad]" and heat.get_ylabel() == "controller.k_s [N·m·s/rad]"
+    assert [t.get_text() for t in heat.get_yticklabels()] == ["1", "5", "400"]
+    assert "RMS error [rad]" in {ax.get_ylabel() for ax in figures[0].axes}
+    from flexarm.report import _tick_texts
+
+    assert _tick_texts([6.5392, 8.5513, 10.5634]) == ["6.5", "8.6", "11"]
+    assert _tick_texts([1.0, 1.01, 1.02]) == ["1", "1.01", "1.02"] and _tick_texts([2e-7, 4e-7]) == ["2e-07", "4e-07"]
     assert "RMS error (median" in page and "Stability: share of runs" in page
     links = re.findall(r'href="#(case-\d+)"', page)
     assert len(links) == 4 and all(f'id="{a}"' in page for a in links)
@@ -69,11 +81,14 @@ def test_sweep_report_maps_and_worst_cases_that_rerun_to_their_rows(sweep_dir):
             assert abs(s.rms_error - row["rms_error"]) < 1e-12
 
 
-def test_sweep_report_over_random_keys_and_errors(tmp_path, capsys):
+def test_sweep_report_over_random_keys_and_errors(tmp_path, capsys, monkeypatch):
     out = tmp_path / "mc"
     run_sweep(Sweep(None, random={"plant.link_inertia": {"uniform": [0.2, 0.5]}, "plant.stiffness": {"uniform": [10, 40]}},
                     samples=12, overrides={"sim.t_final": 1.0}), out, progress=False)
+    figures = record_figures(monkeypatch)
     assert main([str(out), "--out", str(tmp_path / "mc.html")]) == 0
+    for fig in figures:
+        check_figure(fig, "Monte Carlo report")
     page = (tmp_path / "mc.html").read_text(encoding="utf-8")
     _self_contained(page)
     assert "RMS error over plant.link_inertia and plant.stiffness" in page

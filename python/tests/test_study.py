@@ -9,6 +9,7 @@ import pytest
 import flexarm
 import flexarm.analysis as fa
 import flexarm.study as fs
+from figure_checks import check_figure, record_figures
 
 
 @pytest.fixture(scope="module")
@@ -92,8 +93,12 @@ def test_rich_excitation_scenario_states_what_it_shows():
     assert "b_hat drifts from b_l" in r.scenario.description
 
 
-def test_command_line(tmp_path, capsys):
+def test_command_line(tmp_path, capsys, monkeypatch):
+    figures = record_figures(monkeypatch)
     assert fs.main(["stiffness", "--out", str(tmp_path)]) == 0
+    assert len(figures) == 1
+    check_figure(figures[0], "study stiffness")  # the swept stiffness in N·m/rad; no offset text
+    assert {ax.get_xlabel() for ax in figures[0].axes} == {"joint stiffness K [N·m/rad]"}
     out = capsys.readouterr().out
     assert out.startswith("stiffness,omega_e") and "K 40 -> 10" in out
     assert (tmp_path / "stiffness.csv").exists() and (tmp_path / "stiffness.png").exists()

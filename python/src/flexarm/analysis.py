@@ -917,12 +917,13 @@ def _figures(a: Analysis) -> dict[str, Any]:
 def save_plots(a: Analysis, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
     """Write the analysis figures as PNG files into ``out_dir``; returns their paths."""
     from .io import atomic_write
+    from .plots import png_writer
 
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     for stem, fig in _figures(a).items():
-        paths.append(atomic_write(out / f"{stem}.png", lambda fh, fig=fig: fig.savefig(fh, format="png", dpi=100)))
+        paths.append(atomic_write(out / f"{stem}.png", png_writer(fig, 100)))
     return paths
 
 
@@ -993,6 +994,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.out is not None:
         from .io import atomic_write, atomic_write_text
         from .paths import PathError, check_output_file
+        from .plots import png_writer
 
         try:  # an output that is a link, FIFO or device is refused (spec/CLI.md "Paths and names")
             for name in ("analysis.json", "analysis.txt"):
@@ -1002,7 +1004,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             atomic_write_text(args.out / "analysis.txt", a.report())
             a.plot(args.out)
             if locus is not None:
-                atomic_write(args.out / "analysis_locus.png", lambda fh: locus.savefig(fh, format="png", dpi=100))
+                atomic_write(args.out / "analysis_locus.png", png_writer(locus, 100))
         except PathError as e:
             print(f"flexarm analyze: error: {e}", file=sys.stderr)
             return 2

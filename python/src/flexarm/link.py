@@ -246,7 +246,9 @@ class LinkAnalysis:
         out = pathlib.Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         figs = {"analysis_mode_shapes": mode_shape_figure(self.model), "analysis_modal_energy": _energy_figure(self)}
-        return [atomic_write(out / f"{k}.png", lambda fh, f=f: f.savefig(fh, format="png", dpi=100)) for k, f in figs.items()]
+        from .plots import png_writer
+
+        return [atomic_write(out / f"{k}.png", png_writer(f, 100)) for k, f in figs.items()]
 
 
 # --------------------------------------------------------------------------------------------
@@ -618,12 +620,12 @@ def mode_shape_figure(m: LinkModel):
         phi = m.shapes[i] / np.abs(m.shapes[i]).max()
         ax1.plot(x, phi, label=f"phi_{i + 1}: {m.omega_clamped[i] / (2 * math.pi):.4g} Hz")
     ax1.set_title("Clamped basis (hub held), scaled to max |phi| = 1")
-    ax1.set_ylabel("phi_i(x) / max")
+    ax1.set_ylabel(r"mode shape $\phi_i(x)$ / max [1]")
     w = m.hub_shapes()
     for i in range(m.r):
         ax2.plot(x, w[i], label=f"mode {i + 1}: {m.omega_model_hub[i] / (2 * math.pi):.4g} Hz")
     ax2.set_title("Modes of the link on its hub (the r-mode model), scaled to max |w| = 1")
-    ax2.set_ylabel("w(x) / max")
+    ax2.set_ylabel("w(x) / max [1]")
     ax2.set_xlabel("x [m] (hub axis at 0)")
     for ax in (ax1, ax2):
         ax.axhline(0, color="0.5", lw=0.6)

@@ -9,7 +9,7 @@ from matplotlib.figure import Figure
 
 from .io import atomic_write
 
-__all__ = ["overview_figure", "save_plots", "write_plots", "PANELS"]
+__all__ = ["overview_figure", "save_plots", "write_plots", "plain_ticks", "png_writer", "PANELS"]
 
 
 def _series(r, base: str) -> list[tuple[str, "object"]]:
@@ -49,28 +49,32 @@ def _is_link(r) -> bool:
 
 
 def _estimates(ax, r):
-    if _is_link(r):  # the estimates stand for the rigid-body inertia and the hub friction
-        from .link import link_model
-
-        M_qq = link_model(r.scenario, exact_modes=1, points=2).M_qq
-        (lj,) = ax.plot(r.t, r.J_hat, label=r"$\hat J$")
-        (lb,) = ax.plot(r.t, r.b_hat, label=r"$\hat b$")
-        ax.axhline(M_qq, ls=":", color=lj.get_color(), label=rf"$M_{{qq}}$ = {M_qq:.4g}")
-        ax.axhline(r.scenario.plant.hub_damping, ls=":", color=lb.get_color(),
-                   label=rf"$b_h$ = {r.scenario.plant.hub_damping:g}")
-        ax.set_title("Estimates against the rigid-body inertia and the hub damping")
-    elif "J_hat" in r.columns:  # the one-joint estimates against the true values
-        p = r.scenario.plant
-        (lj,) = ax.plot(r.t, r.J_hat, label=r"$\hat J_\ell$")
-        (lb,) = ax.plot(r.t, r.b_hat, label=r"$\hat b_\ell$")
-        ax.axhline(p.link_inertia, ls=":", color=lj.get_color(), label=rf"$J_\ell$ = {p.link_inertia:g}")
-        ax.axhline(p.link_damping, ls=":", color=lb.get_color(), label=rf"$b_\ell$ = {p.link_damping:g}")
-        ax.set_title("Parameter estimates against the true values")
-    else:  # an arm: every estimate column
+    """The inertia estimate on the left axis, the damping estimate on a right one (one axis per unit),
+    each against its true value (dotted) in its line's colour."""
+    if "J_hat" not in r.columns:  # an arm: every estimate column (its own plots have one axis per unit)
         for name in [c for c in r.columns if "_hat" in c][:12]:
             ax.plot(r.t, r.columns[name], label=name)
         ax.set_title("Parameter estimates (the first 12)")
-    ax.set_ylabel("estimate")
+        ax.set_ylabel("estimate [kg, kg·m, kg·m², N·m·s/rad]")
+        return
+    if _is_link(r):  # the estimates stand for the rigid-body inertia and the hub friction
+        from .link import link_model
+
+        J, b = link_model(r.scenario, exact_modes=1, points=2).M_qq, r.scenario.plant.hub_damping
+        names = (r"$\hat J$", r"$\hat b$", rf"$M_{{qq}}$ = {J:.4g}", rf"$b_h$ = {b:g}")
+        ax.set_title("Estimates against the rigid-body inertia and the hub damping")
+    else:  # the one-joint estimates against the true values
+        J, b = r.scenario.plant.link_inertia, r.scenario.plant.link_damping
+        names = (r"$\hat J_\ell$", r"$\hat b_\ell$", rf"$J_\ell$ = {J:g}", rf"$b_\ell$ = {b:g}")
+        ax.set_title("Parameter estimates against the true values")
+    twin = ax.twinx()
+    (lj,) = ax.plot(r.t, r.J_hat, color="tab:blue", label=names[0])
+    (lb,) = twin.plot(r.t, r.b_hat, color="tab:orange", label=names[1])
+    tj = ax.axhline(J, ls=":", color="tab:blue", label=names[2])
+    tb = twin.axhline(b, ls=":", color="tab:orange", label=names[3])
+    ax.set_ylabel("inertia [kg·m²]", color="tab:blue")
+    twin.set_ylabel("damping [N·m·s/rad]", color="tab:orange")
+    ax.legend([lj, tj, lb, tb], [h.get_label() for h in (lj, tj, lb, tb)], loc="best", fontsize="small")
 
 
 def _error(ax, r):
@@ -117,8 +121,28 @@ PANELS = {"tracking": _tracking, "estimates": _estimates, "error": _error, "defl
 
 def _finish(ax):
     ax.grid(True, alpha=0.4)
-    ax.legend(loc="best", fontsize="small")
+    if ax.get_legend() is None:
+        ax.legend(loc="best", fontsize="small")
     ax.set_xlabel("time [s]")
+
+
+def plain_ticks(fig: Figure) -> Figure:
+    """Tick labels as plain numbers on every linear axis of ``fig``: no offset ("+3.133") and no
+    multiplier ("1e-5") beside the axis, whose values a reader would have to add up."""
+    from matplotlib.ticker import ScalarFormatter
+
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            fmt = axis.get_major_formatter()
+            if isinstance(fmt, ScalarFormatter):
+                fmt.set_useOffset(False)
+                fmt.set_scientific(False)
+    return fig
+
+
+def png_writer(fig: Figure, dpi: int = 110) -> Callable[[IO[bytes]], None]:
+    """``fill(file)``: ``fig`` as PNG into the file, its ticks plain (:func:`plain_ticks`)."""
+    return lambda fh: plain_ticks(fig).savefig(fh, format="png", dpi=dpi)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -288,13 +312,15 @@ def overview_figure(result) -> Figure:
     for ax, draw in zip(axes, PANELS.values()):
         draw(ax, result)
         _finish(ax)
+    for ax in axes[:-1]:  # the axes share time: its label once, at the bottom
+        ax.set_xlabel("")
     status = "" if result.summary.ok else f" — stopped: {result.summary.status} at t = {result.summary.stop_time:g} s"
     fig.suptitle(f"flexarm: {result.scenario.name}{status}")
     return fig
 
 
 def _png(fig: Figure) -> Callable[[IO[bytes]], None]:
-    return lambda fh: fig.savefig(fh, format="png", dpi=110)
+    return png_writer(fig, 110)
 
 
 def _figures(result) -> Iterator[tuple[str, Figure]]:

@@ -30,6 +30,7 @@ from matplotlib.figure import Figure
 
 from .report_html import render
 from .rundir import RunFolderError, read_run
+from .units import SUMMARY_UNITS, key_label
 from .scenario import Scenario, ScenarioError, builtin_scenarios, load_scenario
 
 __all__ = ["run_report", "sweep_report", "write_report", "main"]
@@ -56,8 +57,10 @@ def _num(v: Any) -> str:
 
 
 def _png(fig: Figure) -> str:
+    from .plots import png_writer
+
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=96)
+    png_writer(fig, 96)(buf)
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
@@ -110,7 +113,8 @@ def run_report(run_dir: str | pathlib.Path, scenario: Any = None) -> str:
     sc = result.scenario
     ctx: dict[str, Any] = {
         "title": f"flexarm run {sc.name}", "name": sc.name, "folder": run_dir.name, "source": source,
-        "summary": [[k, _num(v)] for k, v in summary.items() if k not in ("warnings", "provenance")],
+        "summary": [[k, _num(v), SUMMARY_UNITS.get(k, "")] for k, v in summary.items()
+                    if k not in ("warnings", "provenance")],
         "provenance": _provenance(summary.get("provenance")),
         "warnings": [(w.get("key"), w.get("message")) for w in summary.get("warnings") or []
                      if isinstance(w, Mapping)] if isinstance(summary.get("warnings"), list) else [],
@@ -166,7 +170,7 @@ def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> tuple[list[
         bad = ~ok & np.isfinite(rms) & (rms > 0)
         if bad.any():
             ax.semilogy(xv[bad], rms[bad], "x", color="tab:red", label="stopped")
-        ax.set_xlabel(x)
+        ax.set_xlabel(key_label(x))
         ax.set_ylabel("RMS error [rad]")
         ax.grid(True, alpha=0.4)
         ax.legend(fontsize="small")
@@ -188,23 +192,25 @@ def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> tuple[list[
                     med[i, j] = np.median(rms[good]) if good.any() else np.nan
                     share[i, j] = ok[cell].mean()
         for title, data, cmap, label in (("RMS error (median of the runs that ended ok)", med, "viridis", "RMS error [rad]"),
-                                         ("Stability: share of runs that ended ok", share, "RdYlGn", "share ok")):
+                                         ("Stability: share of runs that ended ok", share, "RdYlGn",
+                                          "share of runs ok [1]")):
             fig = Figure(figsize=(8, 5.2), layout="constrained")
             ax = fig.subplots()
-            if cmap == "viridis":  # a few runs near the edge of stability would wash out the rest
-                shown = np.log10(data)
-                finite = shown[np.isfinite(shown)]
-                lo, hi = (np.percentile(finite, [0, 95]) if finite.size else (None, None))
-                im = ax.imshow(shown, origin="lower", aspect="auto", cmap=cmap, vmin=lo, vmax=hi)
+            if cmap == "viridis":  # a log scale; a few runs near the edge of stability would wash out the rest
+                from matplotlib.colors import LogNorm
+
+                finite = data[np.isfinite(data) & (data > 0)]
+                lo, hi = (np.percentile(finite, [0, 95]) if finite.size else (1e-3, 1.0))
+                im = ax.imshow(data, origin="lower", aspect="auto", cmap=cmap, norm=LogNorm(lo, max(hi, lo * 1.0001)))
             else:
                 im = ax.imshow(data, origin="lower", aspect="auto", cmap=cmap, vmin=0.0, vmax=1.0)
             for values, set_ticks in ((ux, ax.set_xticks), (uy, ax.set_yticks)):
-                step = max(1, -(-len(values) // 12))  # at most about 12 labels
-                set_ticks(range(0, len(values), step), [f"{v:.4g}" for v in values[::step]])
-            ax.set_xlabel(x)
-            ax.set_ylabel(y)
+                step = max(1, -(-len(values) // 10))  # at most about 10 labels
+                set_ticks(range(0, len(values), step), _tick_texts(values[::step]))
+            ax.set_xlabel(key_label(x))
+            ax.set_ylabel(key_label(y))
             cb = fig.colorbar(im, ax=ax, extend="max" if cmap == "viridis" else "neither")
-            cb.set_label(f"log10 {label}" if cmap == "viridis" else label)
+            cb.set_label(label)
             if len(ux) * len(uy) <= 150:
                 for i in range(len(uy)):
                     for j in range(len(ux)):
@@ -219,18 +225,35 @@ def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> tuple[list[
         ax = fig.subplots()
         if colour == "rms":
             good = ok & np.isfinite(rms) & (rms > 0)
-            sc = ax.scatter(xv[good], yv[good], c=np.log10(rms[good]), s=14, cmap="viridis")
-            fig.colorbar(sc, ax=ax).set_label("log10 RMS error [rad]")
+            from matplotlib.colors import LogNorm
+
+            sc = ax.scatter(xv[good], yv[good], c=rms[good], s=14, cmap="viridis", norm=LogNorm())
+            fig.colorbar(sc, ax=ax).set_label("RMS error [rad]")
         else:
             ax.scatter(xv[ok], yv[ok], s=14, color="tab:green", label="ok")
             if (~ok).any():
                 ax.scatter(xv[~ok], yv[~ok], s=20, marker="x", color="tab:red", label="stopped, diverged or invalid")
             ax.legend(fontsize="small")
-        ax.set_xlabel(x)
-        ax.set_ylabel(y)
+        ax.set_xlabel(key_label(x))
+        ax.set_ylabel(key_label(y))
         ax.set_title(f"{title} over {x} and {y}")
         out.append(_img(fig, f"{title} over {x} and {y}"))
     return out, ""
+
+
+def _tick_texts(values) -> list[str]:
+    """Tick labels of a heat map's cells: each cell's value with the fewest significant digits (2 to 6)
+    that keep the labels apart (6.5, 8.6 rather than 6.539, 8.551)."""
+    def text(v: float, digits: int) -> str:
+        if v == 0 or 1e-4 <= abs(v) < 1e6:  # plain digits: 400, not 4e+02
+            return np.format_float_positional(v, precision=digits, unique=True, fractional=False, trim="-")
+        return f"{v:.{digits}g}"
+
+    for digits in range(2, 7):
+        texts = [text(float(v), digits) for v in values]
+        if len(set(texts)) == len(texts):
+            return texts
+    return texts
 
 
 def _kind(key: str) -> str:

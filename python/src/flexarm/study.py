@@ -88,7 +88,9 @@ class Study:
                  atomic_write_text(out / "finding.txt", self.finding + "\n"),
                  atomic_write_text(out / "study.json", json.dumps(self.to_dict(), indent=2, allow_nan=False) + "\n")]
         fig = _figure(self)
-        paths.append(atomic_write(out / f"{self.name}.png", lambda fh: fig.savefig(fh, format="png", dpi=100)))
+        from .plots import png_writer
+
+        paths.append(atomic_write(out / f"{self.name}.png", png_writer(fig, 100)))
         return paths
 
 
@@ -541,6 +543,11 @@ def study(name: str, *, base: Scenario | str | None = None, overrides: Mapping[s
 # Plots
 # --------------------------------------------------------------------------------------------
 
+#: The axis label of each study's swept value, with its unit.
+_X_LABELS = {"factor": r"gain factor ($\gamma_J$, $\gamma_b$ times their benchmark values) [1]",
+             "stiffness": "joint stiffness K [N·m/rad]", "motor_inertia": "motor inertia $J_m$ [kg·m²]"}
+
+
 def _figure(st: Study):
     from matplotlib.figure import Figure
 
@@ -563,22 +570,22 @@ def _figure(st: Study):
             ax2.plot(t, bh, label=name)
         ax1.axhline(J, color="k", ls=":", label=f"J_l = {J:g}")
         ax2.axhline(b, color="k", ls=":", label=f"b_l = {b:g}")
-        ax1.set_ylabel(r"$\hat J_\ell$")
-        ax2.set_ylabel(r"$\hat b_\ell$")
+        ax1.set_ylabel(r"$\hat J_\ell$ [kg·m²]")
+        ax2.set_ylabel(r"$\hat b_\ell$ [N·m·s/rad]")
         ax2.set_xlabel("time [s]")
         ax1.set_title("Estimates for each reference")
     else:
         xk = st.series["x"]
         x = st.column(xk)
         axes = fig.subplots(2, 2)
-        for ax, (col, lab) in zip(axes.flat, (("rms_error", "RMS error [rad]"), ("eps_tau_rms", "eps_tau RMS [N·m]"),
+        for ax, (col, lab) in zip(axes.flat, (("rms_error", "RMS error [rad]"), ("eps_tau_rms", r"RMS of $\varepsilon_\tau$ [N·m]"),
                                               ("peak_deflection", "peak deflection [rad]"),
-                                              ("frozen_max_real", "max Re lambda, frozen loop [1/s]"))):
+                                              ("frozen_max_real", r"max Re $\lambda$, frozen loop [1/s]"))):
             y = st.column(col)
             y = np.where(np.isfinite(y) & (np.abs(y) < 1e6), y, np.nan)
             ax.plot(x, y, "o-")
             ax.set_ylabel(lab)
-            ax.set_xlabel(xk)
+            ax.set_xlabel(_X_LABELS.get(xk, xk))
             if st.name == "adaptation_gain":
                 ax.set_xscale("log")
             ax.grid(True, alpha=0.4)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 from typing import Iterable
 
-__all__ = ["SIGNAL_UNITS", "column_unit", "trace_units"]
+__all__ = ["SIGNAL_UNITS", "SUMMARY_UNITS", "column_unit", "trace_units", "key_unit", "key_label"]
 
 #: The unit of each signal, by its name (an arm's per-joint columns are NAME_j).
 SIGNAL_UNITS = {
@@ -56,3 +56,33 @@ def column_unit(name: str) -> str | None:
 def trace_units(columns: Iterable[str]) -> dict[str, str]:
     """``{column: unit}`` of every column; a column of no known name has the unit ``""``."""
     return {c: column_unit(c) or "" for c in columns}
+
+
+#: The unit of each figure of summary.json ("" for a count, a text, or a cost whose unit its weights set).
+SUMMARY_UNITS = {
+    "stop_time": "s", "rms_error": "rad", "max_abs_error": "rad", "J_hat_final": "kg·m²", "b_hat_final": "N·m·s/rad",
+    "q_final": "rad", "q_dot_final": "rad/s", "theta_final": "rad", "theta_dot_final": "rad/s",
+    "peak_deflection": "rad", "peak_elastic_torque": "N·m", "saturation_fraction": "1", "elastic_frequency": "rad/s",
+    "first_mode_frequency": "rad/s", "peak_tip_deflection": "m", "omitted_energy_peak": "J",
+    "omitted_energy_mean": "J", "tip_mass_hat_final": "kg", "tip_mass_error": "kg",
+}
+
+
+def key_unit(key: str) -> str | None:
+    """The unit of a scenario key (``"plant.stiffness"`` -> ``"N·m/rad"``; ``"1"`` for a
+    dimensionless number), from the core's description table; None for a key of no number."""
+    from . import _core
+
+    section, _, name = key.rpartition(".")
+    for row in _core.describe():
+        if row["section"] == section and row["key"] == name:
+            if row["kind"] not in ("number", "integer", "number_or_plant", "list", "bounds"):
+                return None
+            return row["unit"] or "1"
+    return None
+
+
+def key_label(key: str) -> str:
+    """An axis label of a scenario key: ``"plant.stiffness [N·m/rad]"``."""
+    unit = key_unit(key)
+    return f"{key} [{unit}]" if unit else key

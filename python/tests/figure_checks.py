@@ -1,0 +1,45 @@
+"""Checks of a drawn matplotlib figure a control engineer would put in a paper: every axis label
+carries a unit, and no axis shows offset or multiplier text beside its ticks."""
+
+from __future__ import annotations
+
+import re
+
+_UNIT = re.compile(r"\[[^\[\]]+\]")
+
+
+def _drawn(ax) -> bool:
+    return ax.get_visible() and bool(ax.lines or ax.images or ax.collections or ax.get_ylabel())
+
+
+def check_figure(fig, what: str) -> None:
+    """Call after the figure was saved (offset texts are set while it draws)."""
+    title = fig.get_suptitle() if hasattr(fig, "get_suptitle") else ""
+    where = f"{what} {title!r}"
+    axes = [ax for ax in fig.axes if _drawn(ax)]
+    assert axes, f"{where}: no axes drawn"
+    xlabels = [ax.get_xlabel() for ax in axes if ax.get_xlabel()]
+    assert xlabels, f"{where}: no axis has an x label"
+    for ax in axes:
+        y = ax.get_ylabel()
+        assert y, f"{where}: an axis ({ax.get_title()!r}) has no y label"
+        for label in (y, ax.get_xlabel()):
+            assert not label or _UNIT.search(label), f"{where}: axis label {label!r} has no [unit]"
+        for axis in (ax.xaxis, ax.yaxis):
+            text = axis.get_offset_text().get_text()
+            assert text == "", f"{where}: axis {axis.get_label_text()!r} shows offset text {text!r}"
+
+
+def record_figures(monkeypatch) -> list:
+    """Every figure flexarm writes as PNG from now on (``flexarm.plots.png_writer``) lands in the list."""
+    from flexarm import plots
+
+    seen: list = []
+    original = plots.png_writer
+
+    def writer(fig, dpi=110):
+        seen.append(fig)
+        return original(fig, dpi)
+
+    monkeypatch.setattr(plots, "png_writer", writer)
+    return seen
