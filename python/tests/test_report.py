@@ -120,6 +120,9 @@ def test_run_report_plots_summary_and_the_bandwidth_verdict(tmp_path, capsys):
     assert f'id="verdict">{want}<' in page
     assert all(c.name in page for c in checks)
     assert "rms_error" in page and "Bandwidth separation" in page
+    assert '<th>unit</th>' in page  # the summary table says each figure's unit
+    for figure, unit in (("rms_error", "rad"), ("J_hat_final", "kg·m²"), ("elastic_frequency", "rad/s")):
+        assert re.search(rf'<td class="l">{figure}</td><td>[^<]*</td><td>{unit}</td>', page), figure
 
 
 def test_run_report_needs_the_runs_scenario(tmp_path, capsys):
