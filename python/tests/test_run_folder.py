@@ -2,11 +2,14 @@
 "Publishing output"), and the folder says what ran (its scenario, the overrides, the version)."""
 
 import json
+import os
+import shutil
 import subprocess
 import sys
 
 import pytest
 
+from flexarm.cli import source_commit
 from flexarm.io import OUTPUT_FILES, check_output_folder, is_output_name
 
 
@@ -59,7 +62,7 @@ def test_a_run_keeps_its_scenario_overrides_version_and_command(tmp_path):
     prov = json.loads((run / "summary.json").read_text(encoding="utf-8"))["provenance"]
     assert prov == {"scenario": "benchmark", "overrides": ["plant.stiffness=10", " adaptation.gamma_J = 2"],
                     "tool": "flexarm", "implementation": "python", "version": flexarm.__version__,
-                    "command": ["flexarm", "run", "--set", "plant.stiffness=10", "--set", " adaptation.gamma_J = 2",
+                    "commit": source_commit(), "command": ["flexarm", "run", "--set", "plant.stiffness=10", "--set", " adaptation.gamma_J = 2",
                                 "--out", "k10", "--no-plots"]}
 
 
@@ -104,3 +107,44 @@ def test_report_and_analyze_of_a_short_run_need_no_scenario_option(tmp_path):
     assert _cli("report", "short", cwd=tmp_path).returncode == 0
     p = _cli("analyze", "short", "--t0", "0.1", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
+
+
+def _git(cwd, *args) -> str:
+    env = {"GIT_AUTHOR_NAME": "t", "GIT_AUTHOR_EMAIL": "t@example.org", "GIT_COMMITTER_NAME": "t",
+           "GIT_COMMITTER_EMAIL": "t@example.org", "HOME": str(cwd), "PATH": os.environ.get("PATH", "")}
+    return subprocess.run(["git", *args], cwd=cwd, env=env, check=True, capture_output=True, text=True).stdout.strip()
+
+
+def test_the_commit_comes_from_the_build_metadata_else_a_git_checkout_else_null(tmp_path, monkeypatch):
+    import flexarm.cli as cli
+
+    if shutil.which("git") is None:
+        pytest.skip("no git")
+
+    class Dist:  # build metadata of a pip install from git
+        def __init__(self, text):
+            self.text = text
+
+        def read_text(self, name):
+            return self.text if name == "direct_url.json" else None
+
+    from importlib import metadata
+
+    sha = "0123456789abcdef0123456789abcdef01234567"
+    monkeypatch.setattr(metadata, "distribution", lambda name: Dist(json.dumps({"url": "x", "vcs_info": {
+        "vcs": "git", "commit_id": sha}})))
+    assert cli.source_commit() == sha
+    monkeypatch.setattr(metadata, "distribution", lambda name: Dist(json.dumps({"url": "x", "dir_info": {}})))
+    # a local install without a commit: the source tree decides; a copy outside git has none
+    pkg = tmp_path / "src" / "flexarm"
+    pkg.mkdir(parents=True)
+    (pkg / "cli.py").write_text("# a copy\n")
+    monkeypatch.setattr(cli, "__file__", str(pkg / "cli.py"))
+    assert cli.source_commit() is None
+    _git(tmp_path, "init", "-q")
+    assert cli.source_commit() is None  # inside a checkout that does not track the file (an installed copy)
+    _git(tmp_path, "add", "src")
+    _git(tmp_path, "commit", "-qm", "c")
+    assert cli.source_commit() == _git(tmp_path, "rev-parse", "HEAD")
+    monkeypatch.setenv("PATH", str(tmp_path / "nowhere"))  # no git at all: null, never an error
+    assert cli.source_commit() is None

@@ -241,14 +241,46 @@ def _out_dir(args, scenario) -> tuple[pathlib.Path, str]:
     return path, args.out
 
 
+def source_commit() -> str | None:
+    """The commit flexarm was built from: the package's build metadata (a pip install from git records
+    it in direct_url.json), else ``git rev-parse HEAD`` of the source tree this package is imported
+    from when that is a git checkout tracking it, else None. Never raises."""
+    import json as _json
+    import re
+    import subprocess
+
+    sha = re.compile(r"[0-9a-f]{40}(?:[0-9a-f]{24})?")
+    try:
+        from importlib import metadata
+
+        text = metadata.distribution("flexarm").read_text("direct_url.json")
+        commit = _json.loads(text).get("vcs_info", {}).get("commit_id") if text else None
+        if isinstance(commit, str) and sha.fullmatch(commit):
+            return commit
+    except Exception:  # noqa: BLE001 - no metadata, or metadata of another form: look further
+        pass
+    here = pathlib.Path(__file__).resolve().parent
+    try:  # the source tree: only when git tracks this very file (not a package installed inside a checkout)
+        tracked = subprocess.run(["git", "-C", str(here), "ls-files", "--error-unmatch", pathlib.Path(__file__).name],
+                                 capture_output=True, timeout=5, stdin=subprocess.DEVNULL)
+        if tracked.returncode != 0:
+            return None
+        head = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True,
+                              timeout=5, stdin=subprocess.DEVNULL)
+        commit = head.stdout.strip()
+        return commit if head.returncode == 0 and sha.fullmatch(commit) else None
+    except Exception:  # noqa: BLE001 - no git, a timeout, an unreadable folder: no commit
+        return None
+
+
 def _provenance(args) -> dict:
     """What ran, for summary.json: the scenario and the overrides as given, the tool, its version and
-    the command line. The resolved scenario is beside it, in scenario.toml and scenario.json."""
+    commit (or None), the command line. The resolved scenario is beside it, in scenario.toml and scenario.json."""
     from . import __version__
 
     return {"scenario": args.scenario if args.scenario is not None else "benchmark",
             "overrides": list(args.overrides), "tool": "flexarm", "implementation": "python",
-            "version": __version__, "command": ["flexarm", *getattr(args, "argv", [])]}
+            "version": __version__, "commit": source_commit(), "command": ["flexarm", *getattr(args, "argv", [])]}
 
 
 def _run(args) -> int:

@@ -97,8 +97,8 @@ def _provenance(prov: Any) -> dict | None:
     """What ran, from summary.json's provenance object (flexarm run writes it), as texts."""
     if not isinstance(prov, Mapping):
         return None
-    text = lambda v: " ".join(map(str, v)) if isinstance(v, list) else str(v)  # noqa: E731
-    return {k: text(prov.get(k, "?")) for k in ("tool", "version", "implementation", "scenario", "overrides", "command")}
+    text = lambda v: " ".join(map(str, v)) if isinstance(v, list) else "" if v is None else str(v)  # noqa: E731
+    return {k: text(prov.get(k, "?")) for k in ("tool", "version", "commit", "implementation", "scenario", "overrides", "command")}
 
 
 def run_report(run_dir: str | pathlib.Path, scenario: Any = None) -> str:

@@ -45,7 +45,7 @@ _RUN = """{% extends "base" %}{% from "macros" import table, image %}{% block bo
 <p class="note">Folder {{ folder }}; scenario from {{ source }}.</p>
 <h2>Summary</h2>
 {{ table(["figure", "value", "unit"], summary) }}
-{% if provenance %}<p class="note">Run with {{ provenance.tool }} {{ provenance.version }} ({{ provenance.implementation }}): scenario {{ provenance.scenario }}, {% if provenance.overrides %}overrides {{ provenance.overrides }}{% else %}no overrides{% endif %}; command <code>{{ provenance.command }}</code>.</p>
+{% if provenance %}<p class="note">Run with {{ provenance.tool }} {{ provenance.version }} ({{ provenance.implementation }}{% if provenance.commit and provenance.commit != "?" %}, commit {{ provenance.commit[:12] }}{% endif %}): scenario {{ provenance.scenario }}, {% if provenance.overrides %}overrides {{ provenance.overrides }}{% else %}no overrides{% endif %}; command <code>{{ provenance.command }}</code>.</p>
 {% endif -%}
 {% for w in warnings %}<p class="marginal">warning: {{ w[0] }}: {{ w[1] }}</p>
 {% endfor -%}
