@@ -361,6 +361,8 @@ class Analysis:
     excitation: Excitation
     warnings: tuple  #: (key, message)
     result: Result = field(repr=False)
+    margins: dict = field(default_factory=dict)  #: linear.loop_margins: "continuous" and, when sampled, "sampled"
+    margins_reason: str = ""  #: why there are no margins (the loop cannot be linearised), else ""
 
     @property
     def torque_error(self) -> np.ndarray:
@@ -398,6 +400,8 @@ class Analysis:
             out[part] = {k: getattr(obj, k) for k in obj.__dataclass_fields__}
         out["step"]["stable"] = self.step.stable
         out["warnings"] = [{"key": k, "message": m} for k, m in self.warnings]
+        out["margins"] = {k: dict(m) for k, m in self.margins.items()}
+        out["margins_reason"] = self.margins_reason or None
         return clean(out)
 
     def report(self) -> str:
@@ -439,7 +443,8 @@ class Analysis:
                   f"  lambda_min of the Gram matrix of [q_r'', q_r']: {ex.lambda_min_run:.4g} (run, t >= t0 + W), "
                   f"{ex.lambda_min_closed_form:.4g} (closed form), {ex.lambda_min_long_window:.4g} (long window)",
                   f"  ideal-loop convergence time constants: " + ", ".join(_fmt_tc(x) for x in ex.time_constants),
-                  f"  verdict: {ex.verdict}"]
+                  f"  verdict: {ex.verdict}", ""]
+        lines += margins_lines(self.result.scenario, self.margins, self.margins_reason)
         if self.warnings:
             lines += ["", "warnings"] + [f"  {k}: {m}" for k, m in self.warnings]
         return "\n".join(lines) + "\n"
@@ -447,6 +452,35 @@ class Analysis:
     def plot(self, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
         """Write analysis_lyapunov.png, analysis_bounds.png, analysis_excitation.png, analysis_step.png."""
         return save_plots(self, out_dir)
+
+
+def loop_margins(sc: Scenario) -> tuple[dict, str]:
+    """(linear.loop_margins of the scenario, "") or ({}, why not) when its loop cannot be linearised."""
+    from .linear import loop_margins as lm
+
+    try:
+        return lm(sc), ""
+    except ScenarioError as e:
+        return {}, str(e)
+
+
+def margin_label(sc: Scenario, name: str) -> str:
+    """What a margins entry describes: the continuous loop, or the sampled one with its period and delay."""
+    if name == "sampled":
+        from .linear import _sample
+
+        T, d = _sample(sc)
+        return f"sampled (T = {T:g} s, {d} sample(s) of delay; as run)"
+    return "continuous" + (" (the same gains without sampling)" if sc.sampled else "")
+
+
+def margins_lines(sc: Scenario, margins: Mapping[str, Any], reason: str) -> list[str]:
+    """The text report's lines for the loop margins (the numbers as Margins.report prints them)."""
+    lines = ["loop margins (loop gain broken at the plant input, at the initial state and estimates; "
+             "flexarm.linear.margins)"]
+    if not margins:
+        return lines + [f"  not linearised: {reason}"]
+    return lines + [f"  {margin_label(sc, k)}: {m.report()}" for k, m in margins.items()]
 
 
 def _fmt_c(z: complex) -> str:
@@ -842,7 +876,8 @@ def _analyze(result: Result, t0: float, window: float | None, points: int) -> An
     V = 0.5 * p.link_inertia * s * s + Jt * Jt / (2 * g.gamma_J) + bt * bt / (2 * g.gamma_b)
     step = _step_stability(result, points)
     we, checks = _bandwidth(sc, result, step, q_ddot_r, q_dot_r)
-    return Analysis(scenario=sc.name, elastic_frequency=we, bandwidth=checks, step=step,
+    mg, why = loop_margins(sc)
+    return Analysis(margins=mg, margins_reason=why, scenario=sc.name, elastic_frequency=we, bandwidth=checks, step=step,
                     lyapunov=_lyapunov(result, V, s, eps, q_ddot_r, q_dot_r),
                     bounds=_bounds(result, V, s, eps, q_ddot_r, q_dot_r, t0),
                     excitation=_excitation(result, q_ddot_r, q_dot_r, t0, window),
@@ -924,12 +959,13 @@ def _figures(a: Analysis) -> dict[str, Any]:
 def save_plots(a: Analysis, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
     """Write the analysis figures as PNG files into ``out_dir``; returns their paths."""
     from .io import atomic_write
+    from .plots import png_writer
 
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     for stem, fig in _figures(a).items():
-        paths.append(atomic_write(out / f"{stem}.png", lambda fh, fig=fig: fig.savefig(fh, format="png", dpi=100)))
+        paths.append(atomic_write(out / f"{stem}.png", png_writer(fig, 100)))
     return paths
 
 
@@ -949,7 +985,8 @@ def _parser() -> argparse.ArgumentParser:
                  description="Analyse a scenario: bandwidth separation, RK4 step-size stability, Lyapunov identity, "
                              "the ultimate bounds of Problem 3, excitation (docs/analysis.md).")
     ap.add_argument("scenario", nargs="?", default=None,
-                    help="built-in name, .toml/.json file, or a run folder (trace.csv + summary.json) (default: benchmark)")
+                    help="built-in name, .toml/.json file, or a run folder (trace.csv or trace.parquet, and "
+                         "summary.json) (default: benchmark)")
     ap.add_argument("--scenario", dest="run_scenario", default=None, metavar="SCENARIO",
                     help="for a run folder without a scenario file: the scenario it was run from")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
@@ -999,6 +1036,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.out is not None:
         from .io import atomic_write, atomic_write_text
         from .paths import PathError, check_output_file
+        from .plots import png_writer
 
         try:  # an output that is a link, FIFO or device is refused (spec/CLI.md "Paths and names")
             for name in ("analysis.json", "analysis.txt"):
@@ -1008,7 +1046,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             atomic_write_text(args.out / "analysis.txt", a.report())
             a.plot(args.out)
             if locus is not None:
-                atomic_write(args.out / "analysis_locus.png", lambda fh: locus.savefig(fh, format="png", dpi=100))
+                atomic_write(args.out / "analysis_locus.png", png_writer(locus, 100))
         except PathError as e:
             print(f"flexarm analyze: error: {e}", file=sys.stderr)
             return 2

@@ -1,6 +1,6 @@
 """The ``flexarm`` command (spec/CLI.md).
 
-    flexarm run [SCENARIO] [--set KEY=VALUE ...] [--out DIR] [--no-plots]
+    flexarm run [SCENARIO] [--set KEY=VALUE ...] [--out DIR] [--no-plots] [--format csv|parquet]
     flexarm scenario list
     flexarm scenario show [SCENARIO] [--set KEY=VALUE ...]
     flexarm scenario validate SCENARIO [SCENARIO ...] [--set KEY=VALUE ...]
@@ -63,12 +63,15 @@ def _parser() -> argparse.ArgumentParser:
     scenario_help = "scenario file (.toml or .json) or built-in name (default: benchmark)"
     set_help = "override one key, e.g. --set plant.stiffness=10 (repeatable; the last of a key wins)"
 
-    run = sub.add_parser("run", help="simulate a scenario; publish trace.csv, summary.json, scenario.toml and plots in DIR",
+    run = sub.add_parser("run", help="simulate a scenario; publish its trace, summary.json, scenario.toml and plots in DIR",
                          **common)
     run.add_argument("scenario", nargs="?", metavar="SCENARIO", help=scenario_help)
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE", help=set_help)
     run.add_argument("--out", metavar="DIR", help="output folder, replaced whole (default: out/<scenario name>)")
     run.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    run.add_argument("--format", choices=("csv", "parquet"), default="csv",
+                     help="the trace as trace.csv (default) or trace.parquet (float64 columns, units in its metadata; "
+                          "needs pyarrow)")
 
     sc = sub.add_parser("scenario", help="list, show or validate scenarios", **common)
     actions = sc.add_subparsers(dest="action", metavar="ACTION", parser_class=_Parser)
@@ -238,22 +241,58 @@ def _out_dir(args, scenario) -> tuple[pathlib.Path, str]:
     return path, args.out
 
 
+def source_commit() -> str | None:
+    """The commit flexarm was built from: the package's build metadata (a pip install from git records
+    it in direct_url.json), else ``git rev-parse HEAD`` of the source tree this package is imported
+    from when that is a git checkout tracking it, else None. Never raises."""
+    import json as _json
+    import re
+    import subprocess
+
+    sha = re.compile(r"[0-9a-f]{40}(?:[0-9a-f]{24})?")
+    try:
+        from importlib import metadata
+
+        text = metadata.distribution("flexarm").read_text("direct_url.json")
+        commit = _json.loads(text).get("vcs_info", {}).get("commit_id") if text else None
+        if isinstance(commit, str) and sha.fullmatch(commit):
+            return commit
+    except Exception:  # noqa: BLE001 - no metadata, or metadata of another form: look further
+        pass
+    here = pathlib.Path(__file__).resolve().parent
+    try:  # the source tree: only when git tracks this very file (not a package installed inside a checkout)
+        tracked = subprocess.run(["git", "-C", str(here), "ls-files", "--error-unmatch", pathlib.Path(__file__).name],
+                                 capture_output=True, timeout=5, stdin=subprocess.DEVNULL)
+        if tracked.returncode != 0:
+            return None
+        head = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True,
+                              timeout=5, stdin=subprocess.DEVNULL)
+        commit = head.stdout.strip()
+        return commit if head.returncode == 0 and sha.fullmatch(commit) else None
+    except Exception:  # noqa: BLE001 - no git, a timeout, an unreadable folder: no commit
+        return None
+
+
 def _provenance(args) -> dict:
     """What ran, for summary.json: the scenario and the overrides as given, the tool, its version and
-    the command line. The resolved scenario is beside it, in scenario.toml and scenario.json."""
+    commit (or None), the command line. The resolved scenario is beside it, in scenario.toml and scenario.json."""
     from . import __version__
 
     return {"scenario": args.scenario if args.scenario is not None else "benchmark",
             "overrides": list(args.overrides), "tool": "flexarm", "implementation": "python",
-            "version": __version__, "command": ["flexarm", *getattr(args, "argv", [])]}
+            "version": __version__, "commit": source_commit(), "command": ["flexarm", *getattr(args, "argv", [])]}
 
 
 def _run(args) -> int:
-    from .io import OutputFolder, check_output_folder, deferred_signals, write_trace
+    from .io import (TRACE_FILES, OutputFolder, check_output_folder, deferred_signals, optional_module, write_trace,
+                     write_trace_parquet_to)
 
     scenario = _load(args)
     out_dir, shown = _out_dir(args, scenario)
     check_output_folder(out_dir, shown)  # before simulating: a folder flexarm may not replace is exit 2
+    if args.format == "parquet":
+        optional_module("pyarrow", "--format parquet")  # before simulating: exit 1, nothing written
+    write_trace_to = write_trace_parquet_to if args.format == "parquet" else write_trace
 
     from .simulation import simulate
 
@@ -265,7 +304,7 @@ def _run(args) -> int:
     scenario_toml = _to_toml(resolved).encode("utf-8")
     scenario_json = (json.dumps(resolved, indent=2, ensure_ascii=False, allow_nan=False) + "\n").encode("utf-8")
     with OutputFolder(out_dir) as folder:
-        folder.write("trace.csv", lambda fh: write_trace(fh, result))
+        folder.write(TRACE_FILES[args.format], lambda fh: write_trace_to(fh, result))
         folder.write("summary.json", lambda fh: fh.write(summary_text.encode("utf-8")))
         folder.write("scenario.toml", lambda fh: fh.write(scenario_toml))
         folder.write("scenario.json", lambda fh: fh.write(scenario_json))
@@ -431,6 +470,9 @@ def _main(argv: Sequence[str] | None) -> int:
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         except OSError:
             pass
+        return EXIT_FAILURE
+    except ImportError as exc:  # an optional dependency (pyarrow for --format parquet) is not installed
+        _error(f"{exc}; nothing written")
         return EXIT_FAILURE
     except MemoryError:
         _error("out of memory (the run's trace does not fit; shorten sim.t_final or raise sim.dt); "

@@ -30,6 +30,7 @@ from matplotlib.figure import Figure
 
 from .report_html import render
 from .rundir import RunFolderError, read_run
+from .units import SUMMARY_UNITS, key_label
 from .scenario import Scenario, ScenarioError, builtin_scenarios, load_scenario
 
 __all__ = ["run_report", "sweep_report", "write_report", "main"]
@@ -56,8 +57,10 @@ def _num(v: Any) -> str:
 
 
 def _png(fig: Figure) -> str:
+    from .plots import png_writer
+
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=96)
+    png_writer(fig, 96)(buf)
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
@@ -94,8 +97,74 @@ def _provenance(prov: Any) -> dict | None:
     """What ran, from summary.json's provenance object (flexarm run writes it), as texts."""
     if not isinstance(prov, Mapping):
         return None
-    text = lambda v: " ".join(map(str, v)) if isinstance(v, list) else str(v)  # noqa: E731
-    return {k: text(prov.get(k, "?")) for k in ("tool", "version", "implementation", "scenario", "overrides", "command")}
+    text = lambda v: " ".join(map(str, v)) if isinstance(v, list) else "" if v is None else str(v)  # noqa: E731
+    return {k: text(prov.get(k, "?")) for k in ("tool", "version", "commit", "implementation", "scenario", "overrides", "command")}
+
+
+def _margin_cell(v: float, unit_scale: float = 1.0) -> str:
+    """A margin as the text report prints it (4 significant digits; inf, or – for a missing crossover)."""
+    v = float(v)
+    return "inf" if v == math.inf else ("–" if not math.isfinite(v) else f"{v * unit_scale:.4g}")
+
+
+def _same_margins(saved: Any, margins: Mapping[str, Any]) -> bool:
+    """Whether analysis.json's margins are these (so its figure is of this loop)."""
+    if not isinstance(saved, Mapping) or set(saved) != set(margins):
+        return False
+    for name, m in margins.items():
+        got = saved[name]
+        if not isinstance(got, Mapping):
+            return False
+        for k in ("phase_margin", "gain_crossover", "gain_margin_db", "phase_crossover", "delay_margin"):
+            v, w = got.get(k), float(m[k])
+            if not math.isfinite(w):
+                if v is not None:
+                    return False
+            elif not (isinstance(v, (int, float)) and abs(v - w) <= 1e-9 * max(1.0, abs(w))):
+                return False
+    return True
+
+
+def _saved_linear_figure(run_dir: pathlib.Path | None, margins: Mapping[str, Any]) -> dict | None:
+    """analysis_linear.png of the run folder (flexarm analyze --out wrote it) when analysis.json beside it has these
+    margins; None when it is missing, not a regular file of the folder, or of another loop."""
+    from .paths import PathError, read_inside
+
+    if run_dir is None:
+        return None
+    try:
+        saved = json.loads(read_inside(run_dir, "analysis.json", 1 << 24).decode("utf-8"))
+        if not _same_margins(saved.get("margins") if isinstance(saved, Mapping) else None, margins):
+            return None
+        png = read_inside(run_dir, "analysis_linear.png", 1 << 25)
+    except (PathError, OSError, ValueError):
+        return None
+    if not png.startswith(b"\x89PNG\r\n\x1a\n"):
+        return None
+    return png
+
+
+def _linear(sc: Scenario, run_dir: pathlib.Path | None = None) -> dict[str, Any]:
+    """The linear section: the loop margins (flexarm.linear.loop_margins, as analyze prints them) and the Bode and
+    pole-zero figure (flexarm.linear.linear_figure; one-joint loops only): the run folder's analysis_linear.png
+    when analyze wrote it for this loop, else drawn for the page."""
+    from .analysis import loop_margins, margin_label
+    from .linear import linear_figure
+
+    margins, reason = loop_margins(sc)
+    rows = [[margin_label(sc, k), _margin_cell(m["gain_margin_db"]), _margin_cell(m["phase_crossover"]),
+             _margin_cell(m["phase_margin"]), _margin_cell(m["gain_crossover"]), _margin_cell(m["delay_margin"]),
+             {"text": "stable" if m["stable"] else "UNSTABLE", "cls": "ok" if m["stable"] else "fail"}]
+            for k, m in margins.items()]
+    image = None
+    if margins and sc.plant.kind == "flexible_joint_1":
+        alt = f"Bode of the plant and the loop gain, poles and zeros of the frozen loop of {sc.name}"
+        png = _saved_linear_figure(run_dir, margins)
+        image = ({"alt": alt, "src": "data:image/png;base64," + base64.b64encode(png).decode("ascii")} if png
+                 else _img(linear_figure(sc), alt))
+    note = ("The loop gain broken at the plant input (the loop is 1/(1 + L)), at the initial state and estimates; "
+            "gain margin inf: no phase crossover; delay margin: the extra delay the phase margin allows.")
+    return {"margins": rows, "margins_reason": reason, "margins_note": note, "linear_image": image}
 
 
 def run_report(run_dir: str | pathlib.Path, scenario: Any = None) -> str:
@@ -110,7 +179,8 @@ def run_report(run_dir: str | pathlib.Path, scenario: Any = None) -> str:
     sc = result.scenario
     ctx: dict[str, Any] = {
         "title": f"flexarm run {sc.name}", "name": sc.name, "folder": run_dir.name, "source": source,
-        "summary": [[k, _num(v)] for k, v in summary.items() if k not in ("warnings", "provenance")],
+        "summary": [[k, _num(v), SUMMARY_UNITS.get(k, "")] for k, v in summary.items()
+                    if k not in ("warnings", "provenance")],
         "provenance": _provenance(summary.get("provenance")),
         "warnings": [(w.get("key"), w.get("message")) for w in summary.get("warnings") or []
                      if isinstance(w, Mapping)] if isinstance(summary.get("warnings"), list) else [],
@@ -126,6 +196,7 @@ def run_report(run_dir: str | pathlib.Path, scenario: Any = None) -> str:
         ctx["elastic_frequency"] = f"{a.elastic_frequency:.4g}"
         ctx["checks"] = [[c.name, {"text": c.verdict, "cls": "na" if c.verdict == "n/a" else c.verdict},
                           c.detail, c.requirement, c.change] for c in a.bandwidth]
+    ctx.update(_linear(sc, run_dir))
     ctx["images"] = [_img(plots.overview_figure(result), f"overview of {sc.name}")]
     ctx["scenario_toml"] = _toml(sc.to_dict())
     return render("run", **ctx)
@@ -166,7 +237,7 @@ def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> tuple[list[
         bad = ~ok & np.isfinite(rms) & (rms > 0)
         if bad.any():
             ax.semilogy(xv[bad], rms[bad], "x", color="tab:red", label="stopped")
-        ax.set_xlabel(x)
+        ax.set_xlabel(key_label(x))
         ax.set_ylabel("RMS error [rad]")
         ax.grid(True, alpha=0.4)
         ax.legend(fontsize="small")
@@ -188,23 +259,25 @@ def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> tuple[list[
                     med[i, j] = np.median(rms[good]) if good.any() else np.nan
                     share[i, j] = ok[cell].mean()
         for title, data, cmap, label in (("RMS error (median of the runs that ended ok)", med, "viridis", "RMS error [rad]"),
-                                         ("Stability: share of runs that ended ok", share, "RdYlGn", "share ok")):
+                                         ("Stability: share of runs that ended ok", share, "RdYlGn",
+                                          "share of runs ok [1]")):
             fig = Figure(figsize=(8, 5.2), layout="constrained")
             ax = fig.subplots()
-            if cmap == "viridis":  # a few runs near the edge of stability would wash out the rest
-                shown = np.log10(data)
-                finite = shown[np.isfinite(shown)]
-                lo, hi = (np.percentile(finite, [0, 95]) if finite.size else (None, None))
-                im = ax.imshow(shown, origin="lower", aspect="auto", cmap=cmap, vmin=lo, vmax=hi)
+            if cmap == "viridis":  # a log scale; a few runs near the edge of stability would wash out the rest
+                from matplotlib.colors import LogNorm
+
+                finite = data[np.isfinite(data) & (data > 0)]
+                lo, hi = (np.percentile(finite, [0, 95]) if finite.size else (1e-3, 1.0))
+                im = ax.imshow(data, origin="lower", aspect="auto", cmap=cmap, norm=LogNorm(lo, max(hi, lo * 1.0001)))
             else:
                 im = ax.imshow(data, origin="lower", aspect="auto", cmap=cmap, vmin=0.0, vmax=1.0)
             for values, set_ticks in ((ux, ax.set_xticks), (uy, ax.set_yticks)):
-                step = max(1, -(-len(values) // 12))  # at most about 12 labels
-                set_ticks(range(0, len(values), step), [f"{v:.4g}" for v in values[::step]])
-            ax.set_xlabel(x)
-            ax.set_ylabel(y)
+                step = max(1, -(-len(values) // 10))  # at most about 10 labels
+                set_ticks(range(0, len(values), step), _tick_texts(values[::step]))
+            ax.set_xlabel(key_label(x))
+            ax.set_ylabel(key_label(y))
             cb = fig.colorbar(im, ax=ax, extend="max" if cmap == "viridis" else "neither")
-            cb.set_label(f"log10 {label}" if cmap == "viridis" else label)
+            cb.set_label(label)
             if len(ux) * len(uy) <= 150:
                 for i in range(len(uy)):
                     for j in range(len(ux)):
@@ -219,18 +292,35 @@ def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> tuple[list[
         ax = fig.subplots()
         if colour == "rms":
             good = ok & np.isfinite(rms) & (rms > 0)
-            sc = ax.scatter(xv[good], yv[good], c=np.log10(rms[good]), s=14, cmap="viridis")
-            fig.colorbar(sc, ax=ax).set_label("log10 RMS error [rad]")
+            from matplotlib.colors import LogNorm
+
+            sc = ax.scatter(xv[good], yv[good], c=rms[good], s=14, cmap="viridis", norm=LogNorm())
+            fig.colorbar(sc, ax=ax).set_label("RMS error [rad]")
         else:
             ax.scatter(xv[ok], yv[ok], s=14, color="tab:green", label="ok")
             if (~ok).any():
                 ax.scatter(xv[~ok], yv[~ok], s=20, marker="x", color="tab:red", label="stopped, diverged or invalid")
             ax.legend(fontsize="small")
-        ax.set_xlabel(x)
-        ax.set_ylabel(y)
+        ax.set_xlabel(key_label(x))
+        ax.set_ylabel(key_label(y))
         ax.set_title(f"{title} over {x} and {y}")
         out.append(_img(fig, f"{title} over {x} and {y}"))
     return out, ""
+
+
+def _tick_texts(values) -> list[str]:
+    """Tick labels of a heat map's cells: each cell's value with the fewest significant digits (2 to 6)
+    that keep the labels apart (6.5, 8.6 rather than 6.539, 8.551)."""
+    def text(v: float, digits: int) -> str:
+        if v == 0 or 1e-4 <= abs(v) < 1e6:  # plain digits: 400, not 4e+02
+            return np.format_float_positional(v, precision=digits, unique=True, fractional=False, trim="-")
+        return f"{v:.{digits}g}"
+
+    for digits in range(2, 7):
+        texts = [text(float(v), digits) for v in values]
+        if len(set(texts)) == len(texts):
+            return texts
+    return texts
 
 
 def _kind(key: str) -> str:
@@ -380,7 +470,8 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="flexarm report", description="Write one self-contained HTML page for a run or a sweep folder.")
-    p.add_argument("folder", help="a run folder (trace.csv, summary.json) or a sweep folder (sweep.json, parts/)")
+    p.add_argument("folder", help="a run folder (trace.csv or trace.parquet, summary.json) or a sweep folder "
+                                  "(sweep.json, parts/)")
     p.add_argument("--out", metavar="FILE", help="the page (default: FOLDER/report.html)")
     p.add_argument("--scenario", help="a run's scenario, when its folder holds none (file or built-in name)")
     p.add_argument("--x", metavar="KEY", help="sweep: the swept key across the maps")

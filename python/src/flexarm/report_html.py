@@ -44,8 +44,8 @@ _RUN = """{% extends "base" %}{% from "macros" import table, image %}{% block bo
 <h1>flexarm run: {{ name }}</h1>
 <p class="note">Folder {{ folder }}; scenario from {{ source }}.</p>
 <h2>Summary</h2>
-{{ table(["figure", "value"], summary) }}
-{% if provenance %}<p class="note">Run with {{ provenance.tool }} {{ provenance.version }} ({{ provenance.implementation }}): scenario {{ provenance.scenario }}, {% if provenance.overrides %}overrides {{ provenance.overrides }}{% else %}no overrides{% endif %}; command <code>{{ provenance.command }}</code>.</p>
+{{ table(["figure", "value", "unit"], summary) }}
+{% if provenance %}<p class="note">Run with {{ provenance.tool }} {{ provenance.version }} ({{ provenance.implementation }}{% if provenance.commit and provenance.commit != "?" %}, commit {{ provenance.commit[:12] }}{% endif %}): scenario {{ provenance.scenario }}, {% if provenance.overrides %}overrides {{ provenance.overrides }}{% else %}no overrides{% endif %}; command <code>{{ provenance.command }}</code>.</p>
 {% endif -%}
 {% for w in warnings %}<p class="marginal">warning: {{ w[0] }}: {{ w[1] }}</p>
 {% endfor -%}
@@ -56,6 +56,14 @@ _RUN = """{% extends "base" %}{% from "macros" import table, image %}{% block bo
 <p>Verdict: <span class="{{ overall }}" id="verdict">{{ overall }}</span> (elastic frequency &omega;<sub>e</sub> = {{ elastic_frequency }} rad/s)</p>
 {{ table(["check", "verdict", "measured", "requirement", "change"], checks, 5) }}
 {%- endif %}
+<h2>Linear analysis</h2>
+{% if margins -%}
+<p class="note">{{ margins_note }}</p>
+{{ table(["loop", "gain margin [dB]", "phase crossover [rad/s]", "phase margin [deg]", "gain crossover [rad/s]", "delay margin [s]", "closed loop"], margins) }}
+{%- else -%}
+<p class="na">not linearised: {{ margins_reason }}</p>
+{%- endif %}
+{% if linear_image is not none %}{{ image(linear_image) }}{% endif %}
 <h2>Plots</h2>
 {% for img in images %}{{ image(img) }}{% endfor %}
 <h2>Scenario</h2>
