@@ -24,7 +24,7 @@ __all__ = ["RunFolderError", "read_run", "read_trace", "read_trace_parquet"]
 
 #: summary.json is refused above this size (a real one is a few kB).
 MAX_SUMMARY_BYTES = 1 << 20
-#: trace.csv is refused above this size, before it is read (about a million samples of the
+#: trace.csv (or trace.parquet) is refused above this size, before it is read (about a million samples of the
 #: one-joint profile; analyze and report read it whole).
 MAX_TRACE_BYTES = 256 << 20
 #: The columns the analyses read: finite in a run that finished (status "ok").
@@ -73,10 +73,11 @@ def read_trace_parquet(path: pathlib.Path) -> dict[str, np.ndarray]:
         raise RunFolderError(str(path), "is a Parquet trace, and reading it needs pyarrow, which is not installed "
                                         "(pip install pyarrow)") from None
     try:
-        with open_inside(path.parent, path.name, shown=str(path)) as raw:
+        with open_inside(path.parent, path.name, MAX_TRACE_BYTES, shown=str(path)) as raw:
             table = pq.read_table(raw)
     except PathError as exc:
-        raise RunFolderError(exc.key, exc.rule) from None
+        rule = exc.rule + (" (keep fewer samples: sim.record_every)" if "larger than" in exc.rule else "")
+        raise RunFolderError(exc.key, rule) from None
     except (pa.ArrowException, OSError, ValueError) as exc:
         raise RunFolderError(str(path), f"is not a Parquet trace ({type(exc).__name__}: {exc})") from None
     columns: dict[str, np.ndarray] = {}
