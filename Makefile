@@ -5,7 +5,7 @@
 PYTHON ?= $(CURDIR)/.venv/bin/python
 export PYTHON
 
-.PHONY: run setup test test-% bench golden clean
+.PHONY: run setup test test-% fuzz bench golden clean
 
 run:
 	@scripts/setup.sh python
@@ -19,6 +19,11 @@ test:
 
 test-%:
 	scripts/test.sh $*
+
+# The scenario readers' fuzz tests at five times the test suite's depth (after `make test`, which
+# builds the C++ harness and the command lines they also drive).
+fuzz:
+	FLEXARM_FUZZ_DEPTH=5 $(PYTHON) -m pytest -q -n 2 python/tests/test_fuzz_reader.py tests/cross_language/test_cli_fuzz.py
 
 bench:
 	@scripts/setup.sh python

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Builds the Python package's sdist and wheel into dist/ and checks that each one installs into a
+# Builds the Python package's sdist and wheel into dist/ and checks that the wheel installs into a
 # fresh virtual environment and runs the lesson's benchmark there. The sdist is self-contained: it
 # carries the C++ core headers and spec/'s schema and scenarios (python/_vendor/), and the wheel is
-# built from the unpacked sdist, so a missing file fails here. Needs Eigen 3.3+ (libeigen3-dev).
+# built from the unpacked sdist, so a missing file fails here; installing the sdist would compile
+# the same sources the same way a second time, so only the wheel is installed. Needs Eigen 3.3+
+# (libeigen3-dev).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 PYTHON=${PYTHON:-$PWD/.venv/bin/python}
@@ -18,7 +20,8 @@ ls dist
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-for artefact in dist/*.tar.gz dist/*.whl; do
+ls dist/*.tar.gz >/dev/null
+for artefact in dist/*.whl; do
   env="$work/env-$(basename "$artefact")"
   "$PYTHON" -m venv "$env"
   "$env/bin/python" -m pip install -q --disable-pip-version-check --root-user-action=ignore "$artefact"

@@ -38,7 +38,7 @@ test_cpp() {
   cmake --build cpp/build/consumer && cpp/build/consumer/consumer
 }
 
-test_python() { "$PYTHON" -m pytest -q python/tests; }
+test_python() { "$PYTHON" -m pytest -q -n "$JOBS" python/tests; }
 test_java() { java/test.sh; }
 test_octave() { octave/test.sh; }
 test_wolfram() { wolfram/test.sh; }
@@ -48,7 +48,7 @@ test_fmu() {
   cmake --build fmu/build -j "$JOBS" &&
   "$PYTHON" -m pytest -q fmu/tests
 }
-test_cross() { "$PYTHON" -m pytest -q tests/cross_language; }
+test_cross() { "$PYTHON" -m pytest -q -n "$JOBS" tests/cross_language; }
 
 setup_for() {
   case "$1" in
@@ -58,21 +58,52 @@ setup_for() {
   esac
 }
 
-declare -A result
-failed=0
+# Java, Octave and Wolfram each run on one core: on a machine of two or more cores they run one after
+# another beside the other suites (their output is printed when they end), so both cores stay busy.
+# The cross-language suite needs all of them built and waits for them. LANE="" runs every suite in turn.
+LANE=${LANE-java octave wolfram}
+logs=$(mktemp -d)
+trap 'rm -rf "$logs"' EXIT
+lane=() fore=()
 for s in "${suites[@]}"; do
   if ! declare -F "test_$s" >/dev/null; then echo "test: unknown suite '$s'" >&2; exit 2; fi
-  echo "=== $s"
-  start=$(date +%s)
-  if scripts/setup.sh $(setup_for "$s") && "test_$s"; then
-    result[$s]="passed"
-  else
-    result[$s]="FAILED"
-    failed=1
-  fi
-  result[$s]="${result[$s]} ($(( $(date +%s) - start )) s)"
+  if [ "$JOBS" -ge 2 ] && [ ${#suites[@]} -gt 1 ] && [[ " $LANE " == *" $s "* ]]; then lane+=("$s"); else fore+=("$s"); fi
 done
+
+# run_suite NAME: set up and test one suite; its result line goes to $logs/NAME.result
+run_suite() {
+  local s=$1 start=$(date +%s) r
+  echo "=== $s"
+  if scripts/setup.sh $(setup_for "$s") && "test_$s"; then r="passed"; else r="FAILED"; fi
+  echo "$r ($(( $(date +%s) - start )) s)" >"$logs/$s.result"
+}
+
+lane_pid=""
+if [ ${#lane[@]} -gt 0 ]; then
+  # their set-up (apt, pip) first and in the foreground: two package managers must not run at once
+  echo "=== setting up ${lane[*]} (they then run beside the other suites)"
+  scripts/setup.sh python "${lane[@]}" || exit 1
+  ( for s in "${lane[@]}"; do run_suite "$s" >"$logs/$s.log" 2>&1; done ) &
+  lane_pid=$!
+fi
+wait_lane() {
+  [ -n "$lane_pid" ] || return 0
+  wait "$lane_pid"
+  lane_pid=""
+  for s in "${lane[@]}"; do cat "$logs/$s.log"; done
+}
+for s in "${fore[@]}"; do
+  [ "$s" = cross ] && wait_lane
+  run_suite "$s"
+done
+wait_lane
+
 echo "=== summary"
 [ -n "${CCACHE_DIR:-}" ] && ccache --show-stats 2>/dev/null | grep -iE "hits|misses" | head -4
-for s in "${suites[@]}"; do printf '%-8s %s\n' "$s" "${result[$s]}"; done
+failed=0
+for s in "${suites[@]}"; do
+  r=$(cat "$logs/$s.result" 2>/dev/null || echo "FAILED (no result)")
+  [[ "$r" == passed* ]] || failed=1
+  printf '%-8s %s\n' "$s" "$r"
+done
 exit $failed

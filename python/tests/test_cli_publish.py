@@ -1,5 +1,5 @@
 """Publishing a run's output (spec/CLI.md "Publishing output"), process by process: a signal
-during a long run, concurrent runs into one folder, a full disk, a folder that is not flexarm's,
+while the files are written, concurrent runs into one folder (with and without plots), a full disk, a folder that is not flexarm's,
 stale plots, and a stopped run (exit 3 publishes its trace and summary)."""
 
 from __future__ import annotations
@@ -48,11 +48,18 @@ def consistent(folder: pathlib.Path) -> dict:
     return summary
 
 
-@pytest.fixture
-def earlier_run(tmp_path) -> pathlib.Path:
-    """out/ holding a short earlier run, trace, summary and plots."""
-    p = run("run", "--set", "sim.t_final=0.05", "--out", "out", cwd=tmp_path)
+@pytest.fixture(scope="module")
+def _earlier_run_once(tmp_path_factory) -> pathlib.Path:
+    folder = tmp_path_factory.mktemp("earlier")
+    p = run("run", "--set", "sim.t_final=0.05", "--out", "out", cwd=folder)
     assert p.returncode == 0, p.stderr
+    return folder / "out"
+
+
+@pytest.fixture
+def earlier_run(tmp_path, _earlier_run_once) -> pathlib.Path:
+    """out/ holding a short earlier run, trace, summary and plots (one run, copied for each test)."""
+    shutil.copytree(_earlier_run_once, tmp_path / "out")
     return tmp_path / "out"
 
 
@@ -97,20 +104,8 @@ def test_a_signal_while_writing_publishes_nothing_and_leaves_no_temporary_folder
     pytest.fail("in three attempts the signal never came before the run had published")
 
 
-def test_a_signal_while_simulating_publishes_nothing(tmp_path):
-    proc = subprocess.Popen(cmd("run", "--set", "sim.t_final=2000", "--out", "out", "--no-plots"), cwd=tmp_path,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    try:
-        time.sleep(3.0)
-        assert proc.poll() is None, proc.stderr.read()
-        proc.send_signal(signal.SIGTERM)
-        rc = proc.wait(timeout=120)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-    assert rc == 143, proc.stderr.read()
-    time.sleep(0.5)
-    assert not (tmp_path / "out").exists() and leftovers(tmp_path) == []
+# A signal while simulating: tests/cross_language/test_cli_contract.py sends SIGTERM, SIGINT and a
+# process group's SIGINT to every command line, this one included.
 
 
 def test_concurrent_runs_into_one_folder_leave_one_whole_run(tmp_path, earlier_run):

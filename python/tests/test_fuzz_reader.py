@@ -11,10 +11,11 @@ be invalid (a wrong type, a duplicate, an unknown key, ...) must be refused.
 
 A sample of the same documents goes through ``python -m flexarm scenario validate`` (exit 0 and
 "SCENARIO: valid", or exit 2 and one line naming the key the in-process reader named). When it is
-built, the C++ reader's harness ``cpp/build/fuzz_reader`` takes 10,000 of the documents (each must
-be a scenario or an error naming a key) and 10,000 ``--set`` texts (each must have Python's outcome).
+built, the C++ reader's harness ``cpp/build/fuzz_reader`` takes 2,000 of the documents (each must
+be a scenario or an error naming a key) and 2,000 ``--set`` texts (each must have Python's outcome).
 
-The runs are derandomized (the same examples every time) and keep no example database.
+The runs are derandomized (the same examples every time) and keep no example database. The counts
+here are those of the test suite (depth 1); ``make fuzz`` runs five times as many (FLEXARM_FUZZ_DEPTH=5).
 """
 
 from __future__ import annotations
@@ -60,6 +61,12 @@ _FUZZ = settings(deadline=None, derandomize=True, database=None, print_blob=Fals
                 phases=[Phase.explicit, Phase.generate, Phase.shrink],
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                        HealthCheck.filter_too_much, HealthCheck.large_base_example])
+
+
+# Fuzz depth: the test suite draws DEPTH = 1, a fifth of what `make fuzz` draws (FLEXARM_FUZZ_DEPTH=5,
+# the budgets this suite had before); the same derandomized strategies at either depth, so a failure
+# found by `make fuzz` reproduces there.
+DEPTH = int(os.environ.get("FLEXARM_FUZZ_DEPTH", "1"))
 
 
 def fuzz(examples: int) -> settings:
@@ -448,7 +455,7 @@ def check(text: str, kind: str, doc: Doc, invalid: bool, path: pathlib.Path) -> 
 
 
 # --------------------------------------------------------------------------------------------
-# in-process fuzzing: 2,600 documents, each in four formats (10,400 texts), and 2,000 --set values
+# in-process fuzzing: 520 documents a depth, each in four formats (2,080 texts), and 400 --set values
 
 
 @pytest.fixture(scope="module")
@@ -456,7 +463,7 @@ def fuzz_dir(tmp_path_factory) -> pathlib.Path:
     return tmp_path_factory.mktemp("fuzz")
 
 
-DOCUMENTS = 2600  # generated documents; each is read in the four formats: 10,400 texts
+DOCUMENTS = 520 * DEPTH  # generated documents; each is read in the four formats: 2,080 texts a depth
 
 
 def test_every_document_reads_as_a_scenario_or_an_error_naming_a_key(fuzz_dir):
@@ -475,9 +482,10 @@ def test_every_document_reads_as_a_scenario_or_an_error_naming_a_key(fuzz_dir):
             seen["scenario"] += out.key == "scenario"
 
     run()
-    # at least 10,000 texts, and the generator reaches every kind of outcome
-    assert seen["texts"] >= 10_000, seen
-    assert seen["ok"] >= 200 and seen["error"] >= 4000 and seen["scenario"] >= 200 and seen["invalid"] >= 2000, seen
+    # at least 2,000 texts a depth, and the generator reaches every kind of outcome
+    assert seen["texts"] >= 2000 * DEPTH, seen
+    assert (seen["ok"] >= 40 * DEPTH and seen["error"] >= 800 * DEPTH and seen["scenario"] >= 40 * DEPTH
+            and seen["invalid"] >= 400 * DEPTH), seen
 
 
 set_keys = st.one_of(st.sampled_from(sorted(TABLE_KEYS)), st.sampled_from(SECTION_NAMES),
@@ -494,7 +502,7 @@ set_values = st.one_of(
 )
 
 
-@fuzz(2000)
+@fuzz(400 * DEPTH)
 @given(set_keys, set_values, st.sampled_from(["", " ", "  "]))
 def test_every_set_value_reads_as_a_scenario_or_an_error_naming_its_key(key, value, pad):
     text = f"{pad}{key}{pad}={pad}{value}{pad}"
@@ -549,7 +557,7 @@ def _sample(n: int) -> list[tuple[str, str, Doc, bool]]:
 
 @pytest.fixture(scope="module")
 def cli_sample():
-    return _sample(200)
+    return _sample(40 * DEPTH)
 
 
 def _validate(path: pathlib.Path, cwd: pathlib.Path) -> subprocess.CompletedProcess:
@@ -559,7 +567,7 @@ def _validate(path: pathlib.Path, cwd: pathlib.Path) -> subprocess.CompletedProc
 
 @pytest.mark.parametrize("batch", range(4))
 def test_the_command_line_agrees_with_the_reader(tmp_path, cli_sample, batch):
-    """50 documents a batch (200 in all): exit 0 and "SCENARIO: valid", or exit 2 and one line that
+    """10 documents a batch a depth (40 in all): exit 0 and "SCENARIO: valid", or exit 2 and one line that
     names the key the in-process reader names."""
     cases = cli_sample[batch::4]
     jobs = []
@@ -591,7 +599,7 @@ FUZZ_READER = ROOT / "cpp" / "build" / "fuzz_reader"
 @pytest.mark.skipif(not (FUZZ_READER.is_file() and os.access(FUZZ_READER, os.X_OK)),
                     reason="cpp/build/fuzz_reader is not built (the C++ reader's fuzz harness)")
 def test_the_cpp_reader_gives_every_document_an_outcome_that_names_a_key(tmp_path):
-    sample = _sample(10_000)
+    sample = _sample(2000 * DEPTH)
     names: dict[str, tuple[str, str, Doc]] = {}
     for i, (kind, text, doc, _invalid) in enumerate(sample):
         name = f"case{i:04d}.{kind}"
@@ -621,13 +629,13 @@ def test_the_cpp_reader_gives_every_document_an_outcome_that_names_a_key(tmp_pat
         assert name in message or key in keys or (written and all(part in flat_text for part in written)), what
 
 
-SET_TEXTS = 10_000
+SET_TEXTS = 2000 * DEPTH
 
 
 @pytest.mark.skipif(not (FUZZ_READER.is_file() and os.access(FUZZ_READER, os.X_OK)),
                     reason="cpp/build/fuzz_reader is not built (the C++ reader's fuzz harness)")
 def test_the_cpp_reader_takes_every_set_value_as_python_does():
-    """10,000 --set texts through the C++ command line's --set path in-process (one harness call):
+    """2,000 --set texts a depth through the C++ command line's --set path in-process (one harness call):
     each is a scenario or an error naming the key given, and accepted by C++ exactly when Python
     accepts it, both naming the same key when they refuse."""
     texts: list[str] = []
@@ -669,4 +677,4 @@ def test_the_cpp_reader_takes_every_set_value_as_python_does():
         refused += 1
         cpp_key = cpp[len("invalid "):].partition(": ")[0]
         assert cpp_key == py_key.translate(flat), what + f", Python names {py_key!r}"
-    assert accepted >= 500 and refused >= 5000, (accepted, refused)
+    assert accepted >= 100 * DEPTH and refused >= 1000 * DEPTH, (accepted, refused)

@@ -49,7 +49,7 @@ fz = _load_generators()
 
 CORE_PROFILE = {"python", "cpp"}
 PROFILE_RULE = "supported by the C++ and Python implementations only (this one runs the one-joint profile)"
-FILES = 300  # fuzzed scenario files, each through every tool
+FILES = 60 * fz.DEPTH  # fuzzed scenario files, each through every tool (300 at `make fuzz`'s depth 5)
 SETS = {"python": 30, "cpp": 40, "java": 30, "octave": 20, "wolfram": 4}  # fuzzed --set values, one process each
 #: --set values on which TOML readers part ways (each is read as the value of "v = VALUE"); the
 #: first SPECIAL_FOR[impl] of them go through each tool too, before the fuzzed ones.
@@ -313,7 +313,7 @@ def test_fuzzed_files_through_the_command_line(sample, python_lines, impl):
             assert message.endswith(PROFILE_RULE) and key in CORE, f"refused without the profile message of a core key: {what}"
     print(f"cli fuzz: {impl}: {counts}")
     # the sample reaches every kind of outcome
-    assert counts["valid"] >= 40 and counts["invalid"] >= 100, counts
+    assert counts["valid"] >= 8 * fz.DEPTH and counts["invalid"] >= 20 * fz.DEPTH, counts
     if impl not in CORE_PROFILE:
         assert counts["profile"] >= 5, counts
 

@@ -294,7 +294,8 @@ def _maps(table, x: str, y: str | None, grid_keys: Sequence[str]) -> tuple[list[
             good = ok & np.isfinite(rms) & (rms > 0)
             from matplotlib.colors import LogNorm
 
-            sc = ax.scatter(xv[good], yv[good], c=rms[good], s=14, cmap="viridis", norm=LogNorm())
+            lo, hi = (float(rms[good].min()), float(rms[good].max())) if good.any() else (1e-3, 1.0)
+            sc = ax.scatter(xv[good], yv[good], c=rms[good], s=14, cmap="viridis", norm=LogNorm(lo, max(hi, lo * 1.0001)))
             fig.colorbar(sc, ax=ax).set_label("RMS error [rad]")
         else:
             ax.scatter(xv[ok], yv[ok], s=14, color="tab:green", label="ok")
