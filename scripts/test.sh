@@ -39,28 +39,42 @@ test_cpp() {
 }
 
 test_python() { "$PYTHON" -m pytest -q -n "$JOBS" python/tests; }
-test_java() { java/test.sh; }
-test_octave() { octave/test.sh; }
-test_wolfram() { wolfram/test.sh; }
+# A port's suite ends with its slice of the contract suite: tests/cross_language's command-line files
+# for that tool alone (the cross suite then leaves it out; its agreement file compares every tool).
+contract_slice() {
+  echo "--- $1: its slice of the contract suite (tests/cross_language)"
+  FLEXARM_TOOLS=$1 "$PYTHON" -m pytest -q -p no:cacheprovider tests/cross_language/test_cli_contract.py tests/cross_language/test_cli_fuzz.py
+}
+test_java() { java/test.sh && contract_slice java; }
+test_octave() { octave/test.sh && contract_slice octave; }
+test_wolfram() { wolfram/test.sh && contract_slice wolfram; }
 test_dist() { scripts/dist.sh; }
 test_fmu() {
   cmake -S fmu -B fmu/build -DCMAKE_BUILD_TYPE=Release >/dev/null &&
   cmake --build fmu/build -j "$JOBS" &&
   "$PYTHON" -m pytest -q fmu/tests
 }
-test_cross() { "$PYTHON" -m pytest -q -n "$JOBS" tests/cross_language; }
+test_cross() {
+  local tools=python,cpp lang
+  for lang in java octave wolfram; do
+    [ -x "$lang/test.sh" ] && [[ " ${suites[*]} " != *" $lang "* ]] && tools+=",$lang"
+  done
+  echo "--- the agreement of every tool, and the contract suite for $tools"
+  FLEXARM_TOOLS=$tools "$PYTHON" -m pytest -q -n "$JOBS" --dist loadgroup tests/cross_language
+}
 
 setup_for() {
   case "$1" in
     python) echo python browser ;;
     spec|cross|dist) echo python ;;
+    java|octave|wolfram) echo python "$1" ;;  # the contract slice drives the tool from Python
     *) echo "$1" ;;
   esac
 }
 
-# Java, Octave and Wolfram each run on one core: on a machine of two or more cores they run one after
-# another beside the other suites (their output is printed when they end), so both cores stay busy.
-# The cross-language suite needs all of them built and waits for them. LANE="" runs every suite in turn.
+# Java, Octave and Wolfram (each with its contract slice) run on one core: with JOBS >= 2 they run one
+# after another beside the other suites (their output is printed when they end), so both cores stay
+# busy. The cross-language suite needs them built and waits for them. LANE="" runs every suite in turn.
 LANE=${LANE-java octave wolfram}
 logs=$(mktemp -d)
 trap 'rm -rf "$logs"' EXIT
@@ -70,19 +84,28 @@ for s in "${suites[@]}"; do
   if [ "$JOBS" -ge 2 ] && [ ${#suites[@]} -gt 1 ] && [[ " $LANE " == *" $s "* ]]; then lane+=("$s"); else fore+=("$s"); fi
 done
 
-# run_suite NAME: set up and test one suite; its result line goes to $logs/NAME.result
+# run_suite NAME: test one suite (set up before); its result goes to $logs/NAME.result
 run_suite() {
   local s=$1 start=$(date +%s) r
   echo "=== $s"
-  if scripts/setup.sh $(setup_for "$s") && "test_$s"; then r="passed"; else r="FAILED"; fi
+  if "test_$s"; then r="passed"; else r="FAILED"; fi
   echo "$r ($(( $(date +%s) - start )) s)" >"$logs/$s.result"
 }
 
+# Every suite's set-up first, once: two package managers must not run at once, nor may the Python
+# package be reinstalled while a suite beside imports it.
+targets=()
+for s in "${suites[@]}"; do
+  for t in $(setup_for "$s"); do [[ " ${targets[*]} " == *" $t "* ]] || targets+=("$t"); done
+done
+echo "=== setup: ${targets[*]}"
+start=$(date +%s)
+scripts/setup.sh "${targets[@]}" || { echo "test: scripts/setup.sh ${targets[*]} failed" >&2; exit 1; }
+setup_time=$(( $(date +%s) - start ))
+
 lane_pid=""
 if [ ${#lane[@]} -gt 0 ]; then
-  # their set-up (apt, pip) first and in the foreground: two package managers must not run at once
-  echo "=== setting up ${lane[*]} (they then run beside the other suites)"
-  scripts/setup.sh python "${lane[@]}" || exit 1
+  echo "=== ${lane[*]}: one after another beside the other suites (their output comes when they end)"
   ( for s in "${lane[@]}"; do run_suite "$s" >"$logs/$s.log" 2>&1; done ) &
   lane_pid=$!
 fi
@@ -101,6 +124,7 @@ wait_lane
 echo "=== summary"
 [ -n "${CCACHE_DIR:-}" ] && ccache --show-stats 2>/dev/null | grep -iE "hits|misses" | head -4
 failed=0
+printf '%-8s %s\n' setup "done ($setup_time s)"
 for s in "${suites[@]}"; do
   r=$(cat "$logs/$s.result" 2>/dev/null || echo "FAILED (no result)")
   [[ "$r" == passed* ]] || failed=1

@@ -20,6 +20,10 @@ import sys
 import numpy as np
 import pytest
 
+# On several pytest-xdist workers (scripts/test.sh runs --dist loadgroup) this file's tests run on one
+# worker, so that each (tool, scenario) run of the `runs` fixture is made once.
+pytestmark = pytest.mark.xdist_group("agreement")
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SPEC = ROOT / "spec"
 SEED = ["t", "q", "q_ref", "theta", "J_hat", "b_hat", "error"]
@@ -52,6 +56,13 @@ def _present(impl: str) -> bool:
 
 FULL = [i for i in ("python", "cpp", "java", "octave") if _present(i)]
 ALL = FULL + [i for i in ("wolfram",) if _present(i)]
+# The contract files (test_cli_contract.py, test_cli_fuzz.py) run the tools of FLEXARM_TOOLS (a comma
+# list; default every tool): scripts/test.sh runs a port's slice with its own suite. This file always
+# runs every tool, since its tests compare them.
+_TOOLS = [t for t in os.environ.get("FLEXARM_TOOLS", "").split(",") if t]
+if set(_TOOLS) - {"python", "cpp", "java", "octave", "wolfram"}:
+    raise RuntimeError(f"FLEXARM_TOOLS={os.environ['FLEXARM_TOOLS']!r}: the tools are python, cpp, java, octave, wolfram")
+CONTRACT = [i for i in ALL if not _TOOLS or i in _TOOLS]
 
 
 def _scenario_arg(impl: str, name: str) -> str:

@@ -17,7 +17,7 @@ import time
 
 import pytest
 
-from test_agreement import ALL, ROOT, SPEC, _cli
+from test_agreement import CONTRACT, ROOT, SPEC, _cli
 
 CASES = json.loads((SPEC / "invalid" / "cli_cases.json").read_text())["cases"]
 TOML_READERS = {"python", "cpp", "java"}
@@ -64,7 +64,7 @@ def _run(impl: str, args: list[str], cwd: pathlib.Path, **kw) -> subprocess.Comp
 
 
 @pytest.mark.parametrize("case", CASES, ids=[f"{c['class']}-{c['name']}" for c in CASES])
-@pytest.mark.parametrize("impl", ALL)
+@pytest.mark.parametrize("impl", CONTRACT)
 def test_cli_case(tmp_path, impl, case):
     files = tmp_path / "files"
     files.mkdir()
@@ -90,7 +90,7 @@ def test_cli_case(tmp_path, impl, case):
         assert (out / "trace.csv").is_file() and (out / "summary.json").is_file()
 
 
-@pytest.mark.parametrize("impl", ALL)
+@pytest.mark.parametrize("impl", CONTRACT)
 def test_the_trace_has_the_profile_columns(tmp_path, impl):
     import flexarm
 
@@ -107,7 +107,7 @@ def _leftovers(folder: pathlib.Path) -> list[str]:
 @pytest.mark.parametrize("sig, code, to", [(signal.SIGTERM, 143, "process"), (signal.SIGINT, 130, "process"),
                                           (signal.SIGINT, 130, "group")],
                          ids=["SIGTERM", "SIGINT", "SIGINT-to-the-process-group"])
-@pytest.mark.parametrize("impl", ALL)
+@pytest.mark.parametrize("impl", CONTRACT)
 def test_a_signal_publishes_nothing_and_leaves_no_temporary_file(tmp_path, impl, sig, code, to):
     """The signal sent to the tool (a wrapper hands it on), or to its process group as a terminal's
     Ctrl-C is: exit 128 + signal, nothing published, no temporary file, no process left running."""
@@ -137,7 +137,7 @@ def test_a_signal_publishes_nothing_and_leaves_no_temporary_file(tmp_path, impl,
     assert _leftovers(tmp_path) == [], f"{impl}: left {_leftovers(tmp_path)}"
 
 
-@pytest.mark.parametrize("impl", ALL)
+@pytest.mark.parametrize("impl", CONTRACT)
 def test_concurrent_runs_into_one_folder_leave_one_whole_run(tmp_path, impl):
     out = tmp_path / "out"
     procs = [subprocess.Popen(_cli(impl) + ["run", "--set", f"plant.stiffness={k}", "--set", f"sim.t_final={SHORT_T[impl]}", "--out", str(out),
@@ -160,7 +160,7 @@ def _can_mount() -> bool:
 
 
 @pytest.mark.skipif(not _can_mount(), reason="mounting a small tmpfs needs root on Linux")
-@pytest.mark.parametrize("impl", ALL)
+@pytest.mark.parametrize("impl", CONTRACT)
 def test_a_full_disk_fails_and_publishes_nothing(tmp_path, impl):
     disk = tmp_path / "disk"
     disk.mkdir()
@@ -176,7 +176,7 @@ def test_a_full_disk_fails_and_publishes_nothing(tmp_path, impl):
         subprocess.run(["umount", str(disk)], capture_output=True)
 
 
-@pytest.mark.parametrize("impl", ALL)
+@pytest.mark.parametrize("impl", CONTRACT)
 def test_a_folder_holding_other_files_is_refused(tmp_path, impl):
     out = tmp_path / "mine"
     out.mkdir()
@@ -220,7 +220,7 @@ KILLED_T = {"python": 100, "cpp": 100, "java": 100, "octave": 100, "wolfram": 20
 
 
 @pytest.mark.skipif(not pathlib.Path("/proc/self/stat").exists(), reason="finds a run's processes in /proc")
-@pytest.mark.parametrize("impl", ALL)
+@pytest.mark.parametrize("impl", CONTRACT)
 def test_a_sigkilled_runs_folder_is_removed_by_the_next_run(tmp_path, impl):
     """spec/CLI.md: SIGKILL leaves .DIRNAME.tmp-PID-RANDOM behind; the next run into DIR removes it
     (its PID is gone) and publishes, and leaves alone a live run's folder, a link, and a folder

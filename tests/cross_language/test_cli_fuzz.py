@@ -29,7 +29,7 @@ import time
 
 import pytest
 
-from test_agreement import ALL, ROOT, SPEC, _cli
+from test_agreement import CONTRACT, ROOT, SPEC, _cli
 
 pytest.importorskip("hypothesis")
 from hypothesis import given  # noqa: E402
@@ -46,6 +46,9 @@ def _load_generators():
 
 
 fz = _load_generators()
+# On several pytest-xdist workers (--dist loadgroup) this file's tests share one worker, so the fuzzed
+# files are drawn and read by Python once.
+pytestmark = pytest.mark.xdist_group("cli_fuzz")
 
 CORE_PROFILE = {"python", "cpp"}
 PROFILE_RULE = "supported by the C++ and Python implementations only (this one runs the one-joint profile)"
@@ -278,7 +281,7 @@ def _expected_valid(impl: str, python_valid: bool, changes: list[str]) -> bool:
     return python_valid and (impl in CORE_PROFILE or not changes)
 
 
-@pytest.mark.parametrize("impl", ALL)
+@pytest.mark.parametrize("impl", CONTRACT)
 def test_fuzzed_files_through_the_command_line(sample, python_lines, impl):
     folder, files = sample
     names = sorted(files)
@@ -315,7 +318,7 @@ def test_fuzzed_files_through_the_command_line(sample, python_lines, impl):
     # the sample reaches every kind of outcome
     assert counts["valid"] >= 8 * fz.DEPTH and counts["invalid"] >= 20 * fz.DEPTH, counts
     if impl not in CORE_PROFILE:
-        assert counts["profile"] >= 5, counts
+        assert counts["profile"] >= fz.DEPTH, counts
 
 
 # --------------------------------------------------------------------------------------------
@@ -381,7 +384,7 @@ def _set_one(impl: str, text: str, cwd: pathlib.Path) -> subprocess.CompletedPro
                           capture_output=True, timeout=TIMEOUT.get(impl, 120))
 
 
-@pytest.mark.parametrize("impl", ALL)
+@pytest.mark.parametrize("impl", CONTRACT)
 def test_fuzzed_set_values_through_the_command_line(tmp_path, set_values, impl):
     (tmp_path / "base.json").write_text("{}\n")
     # One value known to be valid first, so that both outcomes are exercised whatever the sample holds.
@@ -416,8 +419,10 @@ def test_fuzzed_set_values_through_the_command_line(tmp_path, set_values, impl):
     assert outcomes["invalid"] >= 1 and outcomes["valid"] >= 1, outcomes
 
 
-def test_report_times():
-    """Prints how long each tool took (run with -s to see it)."""
+@pytest.fixture(scope="module", autouse=True)
+def _print_times():
+    """Prints how long each tool took, when the module ends (run with -s to see it)."""
+    yield
     for impl, t in sorted(TIMES.items()):
         print(f"cli fuzz: {impl}: {FILES} files in {t.get('files', 0):.1f} s, "
               f"{SPECIAL_FOR[impl] + SETS[impl]} --set values in {t.get('sets', 0):.1f} s")
