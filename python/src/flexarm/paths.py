@@ -23,7 +23,7 @@ import secrets
 import stat
 from typing import IO, Callable, Iterable, Iterator
 
-from .scenario import ScenarioError
+from .errors import ScenarioError
 
 __all__ = ["PathError", "NAME_MAX", "check_name", "kind_of", "check_output_file", "write_file", "write_in",
            "temp_name_pattern", "remove_own", "open_folder", "entry_kind", "read_inside", "open_inside"]

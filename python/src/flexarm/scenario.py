@@ -28,6 +28,9 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
 from . import _core
+from .errors import ScenarioError
+from .paths import check_name
+from .urdf import beside
 
 __all__ = [
     "Scenario", "ScenarioError", "Plant", "Controller", "Gains", "Adaptation", "Initial", "Reference", "Actuator",
@@ -41,15 +44,6 @@ _DATA = resources.files("flexarm") / "data"
 TABLE: tuple[dict, ...] = tuple(_core.describe())
 #: (name, description, core) of each section, in schema order.
 SECTIONS: tuple[tuple[str, str, bool], ...] = tuple(tuple(s) for s in _core.sections())
-
-
-class ScenarioError(ValueError):
-    """An invalid scenario: ``key`` is the dotted key, ``rule`` the rule it breaks."""
-
-    def __init__(self, key: str, rule: str):
-        super().__init__(f"{key}: {rule}")
-        self.key = key
-        self.rule = rule
 
 
 def _field_name(section: str, key: str) -> str:
@@ -261,8 +255,6 @@ class Scenario:
         broken = _core.check(self.to_dict())
         if broken is not None:
             raise ScenarioError(*broken)
-        from .paths import check_name
-
         check_name("name", self.name)  # the core checks the letters; this adds the length (spec/CLI.md)
 
     def to_dict(self, profile_only: bool = False) -> dict:
@@ -788,8 +780,6 @@ def _urdf_beside(raw: Any, path: pathlib.Path) -> Any:
     urdf = arm.get("urdf") if isinstance(arm, Mapping) else None
     if not isinstance(urdf, str):
         return raw
-    from .urdf import beside
-
     found = beside(urdf, path)
     if found == urdf:
         return raw

@@ -27,7 +27,8 @@ import xml.etree.ElementTree as ET
 import xml.parsers.expat
 from typing import Any, Iterator
 
-from .scenario import ScenarioError
+from .errors import ScenarioError
+from .paths import kind_of
 
 __all__ = ["MAX_URDF_BYTES", "locate", "beside", "check_urdf", "check_text", "console_captured"]
 
@@ -82,8 +83,6 @@ def locate(urdf: str) -> str:
 
 
 def _kind(mode: int) -> str:
-    from .paths import kind_of
-
     return kind_of(mode)
 
 
