@@ -184,7 +184,7 @@ def _print_summary(result, out_dir: pathlib.Path, overrides: Sequence[str] = ())
     if s.composite_index is not None:  # a flexible link: the estimates stand for M_qq and b_h; omega_1 on the hub
         import numpy as np
 
-        from .link import link_model
+        from .beam import link_model
 
         m = link_model(result.scenario, exact_modes=1, points=2)
         w1 = s.first_mode_frequency

@@ -39,9 +39,12 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from . import beam
+from .numerics import plant_jacobian, reference_derivatives
 from .scenario import Scenario, ScenarioError, load_scenario
 
-__all__ = ["linearize", "loop_gain", "margins", "loop_margins", "Margins", "bandwidth", "frequency_response", "WHAT"]
+__all__ = ["linearize", "loop_gain", "margins", "loop_margins", "Margins", "bandwidth", "frequency_response", "WHAT",
+           "margins_or_reason", "margin_label", "margins_lines"]
 
 WHAT = ("plant", "controller", "loop")
 
@@ -111,8 +114,6 @@ def _joint_point(sc: Scenario, x: Sequence[float] | None) -> tuple[np.ndarray, f
 
 def _joint_plant(sc: Scenario, x4: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     """(A, B over [u, d_l, d_m], output rows by name) of the one-joint plant about x4."""
-    from .analysis import plant_jacobian
-
     p = sc.plant
     A = plant_jacobian(sc, x4)
     B = np.zeros((4, 3))
@@ -150,8 +151,6 @@ def _controller_rows(sc: Scenario, J_hat: float, b_hat: float) -> dict[str, np.n
 
 
 def _reference_now(sc: Scenario, t: float) -> np.ndarray:
-    from .analysis import reference_derivatives
-
     a, b, c = reference_derivatives(sc, np.array([t]))
     return np.array([a[0], b[0], c[0]])
 
@@ -309,11 +308,9 @@ def _joint(sc: Scenario, what: str, t: float, x, inputs, outputs):
 
 def _link_notch(sc: Scenario, r: int) -> tuple[float, float, float] | None:
     """(w, zeta_z, zeta_p) of the link's notch on the command, or None (as analyze_link reads it)."""
-    from . import link as fl
-
     if sc.link.notch == "none":
         return None
-    return (sc.link.notch_frequency or float(fl.link_model(sc.with_overrides({"plant.modes": sc.link.design_modes or r}),
+    return (sc.link.notch_frequency or float(beam.link_model(sc.with_overrides({"plant.modes": sc.link.design_modes or r}),
                                                            exact_modes=1, points=2).first_frequency),
             sc.link.notch_zero_damping, sc.link.notch_pole_damping)
 
@@ -322,14 +319,12 @@ def _link_loop_gain(sc: Scenario):
     """The link's loop gain broken at the drive's input: u = -F x (link.link_feedback), through the notch when it
     is on (states z1, z2: z' = [[0, 1], [-w^2, -2 zeta_p w]] z + [0, 1] v, v = -F x, u = v + 2 (zeta_z - zeta_p) w z2);
     L's output is -u, so that closing it with u_in = -L gives link.frozen_loop_matrix. Continuous control only."""
-    from . import link as fl
-
     if sc.sampled:
         raise ScenarioError("controller.sample_period", "the flexible link's loop gain is linearised for continuous "
                                                         "control (sample_period = 0) only")
-    m = fl.link_model(sc, exact_modes=1, points=2)
-    A, B, _ = fl.input_output(m, sc, sc.link.measurement)
-    F = fl.link_feedback(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement)
+    m = beam.link_model(sc, exact_modes=1, points=2)
+    A, B, _ = beam.input_output(m, sc, sc.link.measurement)
+    F = beam.link_feedback(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement)
     N = A.shape[0]
     notch = _link_notch(sc, m.r)
     P = linearize(sc)  # the plant's state names and units
@@ -356,13 +351,11 @@ def _link_loop_gain(sc: Scenario):
 
 
 def _link(sc: Scenario, what: str, t: float, x, inputs, outputs):
-    from . import link as fl
-
-    m = fl.link_model(sc, exact_modes=1, points=2)
+    m = beam.link_model(sc, exact_modes=1, points=2)
     r = m.r
     n = r + 1 + (1 if m.elastic else 0)
-    A, B, C_hub = fl.input_output(m, sc, "hub")
-    _, _, C_tip = fl.input_output(m, sc, "tip")
+    A, B, C_hub = beam.input_output(m, sc, "hub")
+    _, _, C_tip = beam.input_output(m, sc, "tip")
     defl = np.zeros(2 * n)
     defl[1:r + 1] = m.phi_tip
     rows = {"q": C_hub, "tip_angle": C_tip, "tip_deflection": defl}
@@ -396,9 +389,9 @@ def _link(sc: Scenario, what: str, t: float, x, inputs, outputs):
         raise ScenarioError("controller.sample_period", "the flexible link's frozen loop is linearised for continuous "
                                                         "control (sample_period = 0) only")
     notch = _link_notch(sc, r)
-    Acl = fl.frozen_loop_matrix(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement, notch)
+    Acl = beam.frozen_loop_matrix(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement, notch)
     N = Acl.shape[0]
-    M, _, _ = fl._mass_stiffness_damping(m, sc)
+    M, _, _ = beam._mass_stiffness_damping(m, sc)
     Bd = np.zeros(N)
     Bd[n:2 * n] = np.linalg.inv(M)[:, 0]  # a torque on the hub
     if N > 2 * n:
@@ -580,6 +573,31 @@ def loop_margins(scenario: Any = None, *, overrides: Mapping[str, Any] | None = 
     else:
         out["continuous"] = margins(sc)
     return out
+
+
+def margins_or_reason(sc: Scenario) -> tuple[dict, str]:
+    """(loop_margins of the scenario, "") or ({}, why not) when its loop cannot be linearised (the analyses' form)."""
+    try:
+        return loop_margins(sc), ""
+    except ScenarioError as e:
+        return {}, str(e)
+
+
+def margin_label(sc: Scenario, name: str) -> str:
+    """What a margins entry describes: the continuous loop, or the sampled one with its period and delay."""
+    if name == "sampled":
+        T, d = _sample(sc)
+        return f"sampled (T = {T:g} s, {d} sample(s) of delay; as run)"
+    return "continuous" + (" (the same gains without sampling)" if sc.sampled else "")
+
+
+def margins_lines(sc: Scenario, margins: Mapping[str, Any], reason: str) -> list[str]:
+    """The text report's lines for the loop margins (the numbers as Margins.report prints them)."""
+    lines = ["loop margins (loop gain broken at the plant input, at the initial state and estimates; "
+             "flexarm.linear.margins)"]
+    if not margins:
+        return lines + [f"  not linearised: {reason}"]
+    return lines + [f"  {margin_label(sc, k)}: {m.report()}" for k, m in margins.items()]
 
 
 def bandwidth(sys, dbdrop: float = -3.0) -> float:

@@ -5,11 +5,18 @@ from __future__ import annotations
 import pathlib
 from typing import IO, Callable, Iterator
 
+import numpy as np
+
 from matplotlib.figure import Figure
 
+from .beam import link_model, mode_shape_figure
 from .io import atomic_write
+from .linear import linear_figure
+from .numerics import regressor, rk4_step_limit
+from .scenario import ScenarioError
 
-__all__ = ["overview_figure", "save_plots", "write_plots", "plain_ticks", "png_writer", "PANELS"]
+__all__ = ["overview_figure", "save_plots", "write_plots", "plain_ticks", "png_writer", "PANELS", "analysis_figures",
+           "save_analysis_plots"]
 
 
 def _series(r, base: str) -> list[tuple[str, "object"]]:
@@ -58,8 +65,6 @@ def _estimates(ax, r):
         ax.set_ylabel("estimate [kg, kg·m, kg·m², N·m·s/rad]")
         return
     if _is_link(r):  # the estimates stand for the rigid-body inertia and the hub friction
-        from .link import link_model
-
         J, b = link_model(r.scenario, exact_modes=1, points=2).M_qq, r.scenario.plant.hub_damping
         names = (r"$\hat J$", r"$\hat b$", rf"$M_{{qq}}$ = {J:.4g}", rf"$b_h$ = {b:g}")
         ax.set_title("Estimates against the rigid-body inertia and the hub damping")
@@ -337,8 +342,6 @@ def _figures(result) -> Iterator[tuple[str, Figure]]:
         _finish(ax)
         yield f"{stem}.png", fig
     if _is_link(result):
-        from .link import link_model, mode_shape_figure
-
         yield "mode_shapes.png", mode_shape_figure(link_model(result.scenario))
 
 
@@ -359,3 +362,82 @@ def save_plots(result, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
     """Write overview.png and one PNG per panel into ``out_dir`` (each atomically); returns the paths."""
     out = pathlib.Path(out_dir)
     return [atomic_write(out / name, _png(fig)) for name, fig in _figures(result)]
+
+
+# --------------------------------------------------------------------------------------------
+# The analysis figures (flexarm.analysis: Analysis.plot, flexarm analyze --out)
+# --------------------------------------------------------------------------------------------
+
+def analysis_figures(a) -> dict[str, Figure]:
+    """The figures of a one-joint Analysis by file stem (Lyapunov, bounds, excitation, step, and the linear one)."""
+    r, b, ly, ex, st = a.result, a.bounds, a.lyapunov, a.excitation, a.step
+    figs = {}
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    ax1.plot(ly.t, ly.V, label="V(t)")
+    ax1.set_yscale("log")
+    ax1.set_ylabel("V")
+    ax1.set_title("Lyapunov function")
+    if ly.applicable:
+        ax2.plot(ly.t, ly.Vdot, label="dV/dt (from the trace)")
+        ax2.plot(ly.t, ly.identity, "--", label=r"$-(k_s+b_\ell)s^2 + s\varepsilon_\tau$")
+        ax2.set_ylim(np.percentile(ly.identity, 0.5) * 1.2, max(np.percentile(ly.identity, 99.5) * 1.2, 1e-12))
+    ax2.set_ylabel("dV/dt")
+    figs["analysis_lyapunov"] = fig
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    ax1.plot(r.t, a.torque_error, lw=0.8)
+    ax1.set_ylabel(r"$\varepsilon_\tau = \tau_s - \tau_{s,d}$ [N·m]")
+    ax1.set_ylim(-3 * b.eps_bar_t0, 3 * b.eps_bar_t0)
+    ax1.set_title("Torque-realisation error (clipped to 3 eps_bar after t0)")
+    _, _, s = regressor(r)
+    ax2.plot(r.t, np.abs(s), lw=0.8, label="|s|")
+    ax2.axhline(b.lesson_radius, color="tab:red", ls="--", label=f"lesson radius {b.lesson_radius:.3g}")
+    ax2.axhline(b.pointwise_radius, color="tab:green", ls="--", label=f"with parameter error {b.pointwise_radius:.3g}")
+    ax2.axvline(b.t0, color="0.5", ls=":")
+    ax2.set_ylim(0, 2 * max(b.max_s_t0, b.pointwise_radius))
+    ax2.set_ylabel("|s| [rad/s]")
+    ax2.set_title("Problem 3: ultimate bounds on |s|")
+    figs["analysis_bounds"] = fig
+    fig = Figure(figsize=(8, 4), layout="constrained")
+    ax = fig.subplots()
+    ax.plot(ex.t, ex.lambda_min, label="run: [q_r'', q_r']")
+    ax.plot(ex.t, ex.lambda_min_reference, "--", label="closed form: [q_d'', q_d']")
+    ax.axhline(ex.lambda_min_long_window, color="0.5", ls=":", label="long-window limit")
+    ax.set_ylabel(r"$\lambda_{min}$ of the windowed Gram matrix")
+    ax.set_title(f"Excitation (W = {ex.window:.3g} s)")
+    figs["analysis_excitation"] = fig
+    fig = Figure(figsize=(8, 4), layout="constrained")
+    ax = fig.subplots()
+    theta = np.linspace(0, 2 * np.pi, 721)
+    rr = np.array([rk4_step_limit(complex(np.cos(x), np.sin(x))) if np.cos(x) <= 0 else np.nan for x in theta])
+    ax.plot(rr * np.cos(theta), rr * np.sin(theta), color="0.3", label="RK4 stability boundary")
+    z = np.array(st.eigenvalues_initial) * st.dt
+    ax.plot(z.real, z.imag, "x", color="tab:red", label=f"lambda dt at t = 0 (dt = {st.dt:g} s)")
+    ax.set_xlabel("Re z")
+    ax.set_ylabel("Im z")
+    ax.set_aspect("equal")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small")
+    ax.set_title(f"Step-size stability: largest stable dt {st.dt_max:.3g} s")
+    figs["analysis_step"] = fig
+    for f in figs.values():
+        for ax in f.axes:
+            ax.grid(True, alpha=0.4)
+            if ax.get_legend_handles_labels()[0] and ax.get_legend() is None:
+                ax.legend(loc="best", fontsize="small")
+        f.axes[-1].set_xlabel("time [s]" if f is not figs["analysis_step"] else "Re z")
+    try:  # Bode, margins, poles and zeros (flexarm.linear); a loop linearize cannot read gets no figure
+        figs["analysis_linear"] = linear_figure(r.scenario)
+    except ScenarioError:
+        pass
+    return figs
+
+
+def save_analysis_plots(a, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
+    """Write the analysis figures as PNG files into ``out_dir``; returns their paths."""
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for stem, fig in analysis_figures(a).items():
+        paths.append(atomic_write(out / f"{stem}.png", png_writer(fig, 100)))
+    return paths

@@ -19,6 +19,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .scenario import Scenario, ScenarioError, builtin_scenarios, load_scenario
+from .simulation import LINK_FIGURES, Result, Summary, simulate, trace_columns
 
 __all__ = ["RunFolderError", "read_run", "read_trace", "read_trace_parquet"]
 
@@ -122,16 +123,12 @@ def run_scenario(run_dir: pathlib.Path, summary: Mapping[str, Any], scenario: An
 
 def summary_object(d: Mapping[str, Any], sc: Scenario):
     """A :class:`~flexarm.Summary` from a summary.json mapping (figures it lacks become nan)."""
-    from .simulation import Summary
-
     fields = Summary.__dataclass_fields__
     kw = {k: (math.nan if d.get(k) is None and k not in ("status", "reason", "scenario") else d.get(k)) for k in fields
           if k != "warnings"}
     kw["elastic_frequency"] = sc.elastic_frequency
     if d.get("first_mode_frequency") is not None:  # a flexible link: its first mode on the hub
         kw["elastic_frequency"] = d["first_mode_frequency"]
-    from .simulation import LINK_FIGURES
-
     for k in LINK_FIGURES:
         kw[k] = d.get(k)
     kw["scenario"] = sc.name
@@ -145,8 +142,6 @@ def summary_object(d: Mapping[str, Any], sc: Scenario):
 def _check_summary_types(d: Mapping[str, Any], shown: str) -> None:
     """Each figure of summary.json a number or null, the texts strings, warnings a list of
     {key, message} objects: anything else is an error naming the field."""
-    from .simulation import Summary
-
     for k in Summary.__dataclass_fields__:
         v = d.get(k)
         if k in ("scenario", "status", "reason"):
@@ -168,8 +163,6 @@ def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
 
     The trace must fit the scenario: as many samples as its steps (or fewer, for a stopped run).
     """
-    from .simulation import Result
-
     run_dir = pathlib.Path(run_dir)
     trace_path, summary_path = _trace_file(run_dir), run_dir / "summary.json"
     if trace_path is None or not summary_path.is_file():
@@ -206,8 +199,6 @@ def _check_same_run(run_dir: pathlib.Path, result, source: str) -> None:
     """A folder without its scenario (another CLI's, or an older flexarm's) is read with the built-in
     scenario its summary names only when the trace is that scenario's run: a run with ``--set``
     overrides is refused, never described as the built-in."""
-    from .simulation import simulate
-
     ref = simulate(result.scenario)
     n = min(len(ref), len(result))
     for c in [c for c in ref.columns if c in ("q", "theta", "J_hat", "b_hat") or c.startswith(("q_", "theta_"))]:
@@ -225,8 +216,6 @@ def _check_columns(path: pathlib.Path, columns: Mapping[str, np.ndarray], sc: Sc
     """The trace has exactly the columns a run of its scenario writes, in order; its t the
     run's sample times (t_0, t_e, t_2e, ..., rising, finite); and in a run that finished, the
     columns the analyses read are finite. Else an error naming the file and the column."""
-    from .simulation import trace_columns
-
     want, _ = trace_columns(sc)
     have = list(columns)
     if have != want:

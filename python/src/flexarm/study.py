@@ -36,7 +36,9 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from .analysis import analyze, gram_closed_form, regressor
+from . import linear
+from .analysis import SEPARATION_MARGINAL, SEPARATION_OK, analyze, closed_loop_jacobian, elastic_frequency, gram_closed_form
+from .beam import frozen_loop_matrix, link_model
 from .scenario import Scenario, ScenarioError, load_scenario, parse_override
 from .simulation import simulate
 
@@ -241,8 +243,6 @@ def _stiffness(base: Scenario, values: Sequence[float] = (40.0, 30.0, 20.0, 15.0
 
 
 def _motor_inertia(base: Scenario, values: Sequence[float] = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4), **_) -> Study:
-    from .analysis import closed_loop_jacobian
-
     rows, series = [], {}
     for Jm in values:
         sc = base.with_overrides({"plant.motor_inertia": float(Jm)})
@@ -393,8 +393,6 @@ def _shaping(name: str, w1: float) -> dict:
 def _spillover(base: Scenario, design_modes: int = 1, plant_modes: int = 5, t_final: float = 3.0, **_) -> Study:
     if base.plant.kind != "flexible_link":
         base = base.with_overrides(LINK_BASE)
-    from .link import link_model
-
     common = {"plant.modes": plant_modes, "link.design_modes": design_modes, "sim.dt": 2.5e-4, "sim.t_final": float(t_final)}
     w1 = link_model(base.with_overrides({"plant.modes": design_modes}), exact_modes=1, points=2).omega_model_hub[0]
     rows, series = [], {}
@@ -464,7 +462,6 @@ def _spillover(base: Scenario, design_modes: int = 1, plant_modes: int = 5, t_fi
     facts["least_tip_step"], facts["least_Jc_step"] = least_tip, least_Jc
     # Why the notch leaves more vibration: the frozen loop (initial estimates) with and without it; the least
     # damping ratio of its poles below 2 omega_1 (the first mode's, and what the notch adds there).
-    from .link import frozen_loop_matrix
     sc5 = base.with_overrides({**common, "plant.modes": P})
     m5 = link_model(sc5, exact_modes=1, points=2)
     for key, nt in (("damping_mode1_loop", None), ("damping_mode1_notch", (w1, sc5.link.notch_zero_damping,
@@ -529,9 +526,6 @@ def _bandwidth(base: Scenario, key: str = "controller.lambda", factors: Sequence
     (-3 dB of q/q_d, linear.bandwidth), the loop gain's margins (linear.margins, broken at u), and the lesson's
     separation omega_e / bandwidth against the rule's omega_e / max(lambda, (k_s + b_l)/J_l). No simulation."""
     import dataclasses
-
-    from . import linear
-    from .analysis import SEPARATION_MARGINAL, SEPARATION_OK, elastic_frequency
 
     if key not in linear.LOCUS_KEYS:
         raise ScenarioError("--gain", f"must be one of {', '.join(linear.LOCUS_KEYS)} (got {key!r})")
