@@ -43,7 +43,8 @@ test_python() { "$PYTHON" -m pytest -q -n "$JOBS" python/tests; }
 # for that tool alone (the cross suite then leaves it out; its agreement file compares every tool).
 contract_slice() {
   echo "--- $1: its slice of the contract suite (tests/cross_language)"
-  FLEXARM_TOOLS=$1 "$PYTHON" -m pytest -q -p no:cacheprovider tests/cross_language/test_cli_contract.py tests/cross_language/test_cli_fuzz.py
+  FLEXARM_TOOLS=$1 "$PYTHON" -m pytest -q -p no:cacheprovider -n "$JOBS" --dist loadgroup \
+    tests/cross_language/test_cli_contract.py tests/cross_language/test_cli_fuzz.py
 }
 test_java() { java/test.sh && contract_slice java; }
 test_octave() { octave/test.sh && contract_slice octave; }
@@ -74,7 +75,7 @@ setup_for() {
 
 # Java, Octave and Wolfram (each with its contract slice) run on one core: with JOBS >= 2 they run one
 # after another beside the other suites (their output is printed when they end), so both cores stay
-# busy. The cross-language suite needs them built and waits for them. LANE="" runs every suite in turn.
+# busy. The cross-language suite waits for the Java and Octave builds. LANE="" runs every suite in turn.
 LANE=${LANE-java octave wolfram}
 logs=$(mktemp -d)
 trap 'rm -rf "$logs"' EXIT
@@ -115,8 +116,17 @@ wait_lane() {
   lane_pid=""
   for s in "${lane[@]}"; do cat "$logs/$s.log"; done
 }
+# The cross suite needs the Java and Octave builds (their suites make them); Wolfram needs no build,
+# so the cross suite runs beside the Wolfram suite.
+wait_for_builds() {
+  local s
+  for s in java octave; do
+    [[ " ${lane[*]} " == *" $s "* ]] || continue
+    while [ ! -e "$logs/$s.result" ] && kill -0 "$lane_pid" 2>/dev/null; do sleep 2; done
+  done
+}
 for s in "${fore[@]}"; do
-  [ "$s" = cross ] && wait_lane
+  [ "$s" = cross ] && [ -n "$lane_pid" ] && wait_for_builds
   run_suite "$s"
 done
 wait_lane
