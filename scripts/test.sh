@@ -111,6 +111,7 @@ if [ ${#lane[@]} -gt 0 ]; then
   lane_pid=$!
 fi
 wait_lane() {
+  local s
   [ -n "$lane_pid" ] || return 0
   wait "$lane_pid"
   lane_pid=""
