@@ -366,13 +366,18 @@ def set_values():
     return out
 
 
-def _set_reference(text: str):
-    """The Python reader's outcome of ``--set TEXT`` on the benchmark: (valid, key or changed core keys)."""
+def _set_reference(text: str, impl: str):
+    """The Python reader's outcome of ``--set TEXT`` on the benchmark: (valid, key or changed core keys).
+    For the Python tool, whose `scenario validate` checks what a run checks before it allocates (an
+    arm's URDF and model, the trace size: spec/CLI.md), those checks too."""
     from flexarm.scenario import ScenarioError, load_scenario, parse_override
+    from flexarm.simulation import check_run
 
     try:
         key, value = parse_override(text)
-        load_scenario(None, [(key, value)])
+        scenario = load_scenario(None, [(key, value)])
+        if impl == "python":
+            check_run(scenario)
     except ScenarioError as exc:
         return False, exc.key, []
     changes = core_changes({key.partition(".")[0]: {key.partition(".")[2]: value}} if "." in key else {key: value})
@@ -400,7 +405,7 @@ def test_fuzzed_set_values_through_the_command_line(tmp_path, set_values, impl):
         what = f"{impl} --set={text!r}: exit {p.returncode}\nstdout: {stdout[-500:]}\nstderr: {stderr[-500:]}"
         assert p.returncode in (0, 2), what
         assert "Traceback" not in stderr and "terminate called" not in stderr, what
-        valid, key, changes = _set_reference(text)
+        valid, key, changes = _set_reference(text, impl)
         if _expected_valid(impl, valid, changes):
             assert p.returncode == 0 and stdout.startswith("base.json: valid") and stderr == "", what
             outcomes["valid"] += 1
