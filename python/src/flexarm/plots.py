@@ -19,6 +19,28 @@ __all__ = ["overview_figure", "save_plots", "write_plots", "plain_ticks", "png_w
            "save_analysis_plots"]
 
 
+_MAX_POINTS = 4000  # points drawn per line; more do not show at these sizes
+
+
+def _thin(t, y):
+    """(t, y) with at most about _MAX_POINTS points: each bucket of samples keeps its minimum and
+    maximum, in time order, so peaks and the envelope stay as they are; the first and the last
+    sample are always kept, so every line starts and ends where its signal does."""
+    n = len(t)
+    if n <= _MAX_POINTS:
+        return t, y
+    k = -(-n // (_MAX_POINTS // 2))
+    m = n // k * k
+    lo = np.where(np.isnan(y), np.inf, y)  # a gap is no extreme
+    hi = np.where(np.isnan(y), -np.inf, y)
+    base = np.arange(0, m, k)
+    idx = [[0, n - 1], base + lo[:m].reshape(-1, k).argmin(axis=1), base + hi[:m].reshape(-1, k).argmax(axis=1)]
+    if m < n:  # the samples after the last full bucket: one bucket more
+        idx += [[m + lo[m:].argmin(), m + hi[m:].argmax()]]
+    idx = np.unique(np.concatenate(idx))
+    return t[idx], y[idx]
+
+
 def _series(r, base: str) -> list[tuple[str, "object"]]:
     """(suffix, column) of a signal: the column itself, or one column a joint (``q_1 ... q_n``)."""
     if base in r.columns:
@@ -42,11 +64,11 @@ _THETA = r"\theta"
 
 def _tracking(ax, r):
     for sfx, col in _series(r, "q_ref"):
-        ax.plot(r.t, col, "--", color="0.3", label=_sym("q", sfx, "d"))
+        ax.plot(*_thin(r.t, col), "--", color="0.3", label=_sym("q", sfx, "d"))
     for sfx, col in _series(r, "q"):
-        ax.plot(r.t, col, label=_sym("q", sfx) + " (link)")
+        ax.plot(*_thin(r.t, col), label=_sym("q", sfx) + " (link)")
     for sfx, col in _series(r, "theta"):
-        ax.plot(r.t, col, alpha=0.75, label=_sym(_THETA, sfx) + " (motor)")
+        ax.plot(*_thin(r.t, col), alpha=0.75, label=_sym(_THETA, sfx) + " (motor)")
     ax.set_ylabel("angle [rad]")
     ax.set_title("Tracking")
 
@@ -60,7 +82,7 @@ def _estimates(ax, r):
     each against its true value (dotted) in its line's colour."""
     if "J_hat" not in r.columns:  # an arm: every estimate column (its own plots have one axis per unit)
         for name in [c for c in r.columns if "_hat" in c][:12]:
-            ax.plot(r.t, r.columns[name], label=name)
+            ax.plot(*_thin(r.t, r.columns[name]), label=name)
         ax.set_title("Parameter estimates (the first 12)")
         ax.set_ylabel("estimate [kg, kg·m, kg·m², N·m·s/rad]")
         return
@@ -73,8 +95,8 @@ def _estimates(ax, r):
         names = (r"$\hat J_\ell$", r"$\hat b_\ell$", rf"$J_\ell$ = {J:g}", rf"$b_\ell$ = {b:g}")
         ax.set_title("Parameter estimates against the true values")
     twin = ax.twinx()
-    (lj,) = ax.plot(r.t, r.J_hat, color="tab:blue", label=names[0])
-    (lb,) = twin.plot(r.t, r.b_hat, color="tab:orange", label=names[1])
+    (lj,) = ax.plot(*_thin(r.t, r.J_hat), color="tab:blue", label=names[0])
+    (lb,) = twin.plot(*_thin(r.t, r.b_hat), color="tab:orange", label=names[1])
     tj = ax.axhline(J, ls=":", color="tab:blue", label=names[2])
     tb = twin.axhline(b, ls=":", color="tab:orange", label=names[3])
     ax.set_ylabel("inertia [kg·m²]", color="tab:blue")
@@ -84,19 +106,19 @@ def _estimates(ax, r):
 
 def _error(ax, r):
     for sfx, col in _series(r, "error"):
-        ax.plot(r.t, col, label=f"{_sym('e', sfx)} = {_sym('q', sfx)} − {_sym('q', sfx, 'd')}")
+        ax.plot(*_thin(r.t, col), label=f"{_sym('e', sfx)} = {_sym('q', sfx)} − {_sym('q', sfx, 'd')}")
     ax.set_ylabel("error [rad]")
     ax.set_title(f"Tracking error (RMS {r.summary.rms_error:.6f} rad)")
 
 
 def _deflection(ax, r):
     if _is_link(r):
-        ax.plot(r.t, r.tip_deflection * 1e3, label="w(L) (tip)")
+        ax.plot(*_thin(r.t, r.tip_deflection * 1e3), label="w(L) (tip)")
         ax.set_ylabel("deflection [mm]")
         ax.set_title("Tip deflection")
         return
     for (sfx, q), (_, th) in zip(_series(r, "q"), _series(r, "theta")):
-        ax.plot(r.t, th - q, label=f"{_sym(_THETA, sfx)} − {_sym('q', sfx)}")
+        ax.plot(*_thin(r.t, th - q), label=f"{_sym(_THETA, sfx)} − {_sym('q', sfx)}")
     limit = r.scenario.limits.max_deflection
     if limit > 0:
         for sign in (1, -1):
@@ -107,15 +129,15 @@ def _deflection(ax, r):
 
 def _torque(ax, r):
     if _is_link(r):
-        ax.plot(r.t, r.motor_torque, label="u (hub)")
-        ax.plot(r.t, r.elastic_torque, alpha=0.8, label="EI w''(0) (root moment)")
+        ax.plot(*_thin(r.t, r.motor_torque), label="u (hub)")
+        ax.plot(*_thin(r.t, r.elastic_torque), alpha=0.8, label="EI w''(0) (root moment)")
         ax.set_ylabel("torque [N·m]")
         ax.set_title("Hub torque and root bending moment")
         return
     for sfx, col in _series(r, "motor_torque"):
-        ax.plot(r.t, col, label=_sym("u", sfx) + " (motor)")
+        ax.plot(*_thin(r.t, col), label=_sym("u", sfx) + " (motor)")
     for sfx, col in _series(r, "elastic_torque"):
-        ax.plot(r.t, col, alpha=0.8, label=_sym(r"\tau", sfx, "s") + " (elastic)")
+        ax.plot(*_thin(r.t, col), alpha=0.8, label=_sym(r"\tau", sfx, "s") + " (elastic)")
     ax.set_ylabel("torque [N·m]")
     ax.set_title("Motor and elastic torque")
 
@@ -156,27 +178,6 @@ def png_writer(fig: Figure, dpi: int = 110) -> Callable[[IO[bytes]], None]:
 
 def _is_arm(r) -> bool:
     return r.scenario.plant.kind == "flexible_joint"
-
-
-_MAX_POINTS = 4000  # points drawn per line; more do not show at these sizes
-
-
-def _thin(t, y):
-    """(t, y) with at most about _MAX_POINTS points: each bucket of samples keeps its minimum and
-    maximum, in time order, so peaks and the envelope stay as they are."""
-    import numpy as np
-
-    n = len(t)
-    if n <= _MAX_POINTS:
-        return t, y
-    k = -(-n // (_MAX_POINTS // 2))
-    m = n // k * k
-    b = y[:m].reshape(-1, k)
-    base = np.arange(0, m, k)
-    idx = np.sort(np.concatenate([base + np.nanargmin(np.where(np.isnan(b), np.inf, b), axis=1),
-                                  base + np.nanargmax(np.where(np.isnan(b), -np.inf, b), axis=1),
-                                  np.arange(m, n)]))
-    return t[idx], y[idx]
 
 
 def _joint_labels(r) -> list[str]:
