@@ -73,9 +73,9 @@ setup_for() {
   esac
 }
 
-# Java, Octave and Wolfram (each with its contract slice) run on one core: with JOBS >= 2 they run one
-# after another beside the other suites (their output is printed when they end), so both cores stay
-# busy. The cross-language suite waits for the Java and Octave builds. LANE="" runs every suite in turn.
+# The Java, Octave and Wolfram suites run on one core each: with JOBS >= 2 they (and their contract
+# slices) run one after another beside the other suites (their output is printed when they end), so
+# both cores stay busy. The cross-language suite waits for the Java and Octave builds. LANE="" runs every suite in turn.
 LANE=${LANE-java octave wolfram}
 logs=$(mktemp -d)
 trap 'rm -rf "$logs"' EXIT
