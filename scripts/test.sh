@@ -43,7 +43,8 @@ test_python() { "$PYTHON" -m pytest -q -n "$JOBS" python/tests; }
 # for that tool alone (the cross suite then leaves it out; its agreement file compares every tool).
 contract_slice() {
   echo "--- $1: its slice of the contract suite (tests/cross_language)"
-  FLEXARM_TOOLS=$1 "$PYTHON" -m pytest -q -p no:cacheprovider -n "$JOBS" --dist loadgroup \
+  # one worker: on two, a Wolfram case failed beside the cross suite (not yet known which)
+  FLEXARM_TOOLS=$1 "$PYTHON" -m pytest -q -p no:cacheprovider \
     tests/cross_language/test_cli_contract.py tests/cross_language/test_cli_fuzz.py
 }
 test_java() { java/test.sh && contract_slice java; }
