@@ -249,6 +249,12 @@ def _col(rows, name):
     (lambda r: r[3].__setitem__(_col(r, "t"), r[2][_col(r, "t")]), ["column t: sample 2"]),
     (lambda r: r[7].__setitem__(_col(r, "q_dot"), "nan"), ["column q_dot: sample 6 is nan"]),
     (lambda r: r[9].__setitem__(_col(r, "elastic_torque"), "inf"), ["column elastic_torque: sample 8 is inf"]),
+    (lambda r: r[7].__setitem__(_col(r, "q_dot"), repr(float(r[7][_col(r, "q_dot")]) + 1e-6)),
+     ["not the run of the scenario", "column q_dot: sample 6 differs by 1e-06"]),
+    (lambda r: [row.__setitem__(_col(r, "q_dot"), repr(1.01 * float(row[_col(r, "q_dot")]))) for row in r[1:]],
+     ["column q_dot: sample 1 differs by"]),
+    (lambda r: r[9].__setitem__(_col(r, "elastic_torque"), repr(float(r[9][_col(r, "elastic_torque")]) * (1 + 1e-6))),
+     ["column elastic_torque: sample 8 is", "not the elastic torque 40 x (theta - q)"]),
     (lambda r: [row.pop(_col(r, "q_dot")) for row in r[::-1]], ["lacks the column q_dot"]),
     (lambda r: [row.__setitem__(slice(None), row[:1] + row[2:] + row[1:2]) for row in r], ["in another order"]),
     (lambda r: [row.append("extra" if i == 0 else "1") for i, row in enumerate(r)], ["column 'extra' no run writes"]),
@@ -260,6 +266,29 @@ def test_analyze_refuses_a_trace_whose_columns_were_altered(run_folder, tmp_path
     rc = analysis.main([str(d), "--t0", "0.1"])
     assert rc == 2
     _one_line_error(capsys.readouterr().err, "trace.csv", *words)
+
+
+@pytest.mark.parametrize("name", ["quanser_flexible_link", "link_on_elastic_joint",
+                                  pytest.param("two_link_planar", marks=needs_arm)])
+def test_a_run_folder_whose_elastic_torque_breaks_the_spring_law_is_refused(tmp_path, name):
+    # read back as report reads it: each kind's law (a joint's K, D; a rigid link drive's EI w''(0))
+    from flexarm.rundir import RunFolderError, read_run
+
+    d = tmp_path / "r"
+    assert cli.main(["run", name, "--set", "sim.t_final=0.02", "--out", str(d), "--no-plots"]) == 0
+    read_run(d)  # the run as written satisfies it
+    col = "elastic_torque_2" if name == "two_link_planar" else "elastic_torque"
+    _altered_in_place(d, lambda r: r[5].__setitem__(_col(r, col), repr(float(r[5][_col(r, col)]) + 1e-3)))
+    with pytest.raises(RunFolderError) as e:
+        read_run(d)
+    assert e.value.key.endswith("trace.csv") and f"column {col}: sample 4 is" in e.value.rule, e.value.rule
+
+
+def _altered_in_place(d, edit) -> None:
+    rows = list(csv.reader(open(d / "trace.csv", newline="")))
+    edit(rows)
+    with open(d / "trace.csv", "w", newline="") as fh:
+        csv.writer(fh).writerows(rows)
 
 
 def test_the_unaltered_run_folder_is_read(run_folder, capsys):

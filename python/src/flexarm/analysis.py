@@ -101,14 +101,19 @@ def _from_run_folder(folder: pathlib.Path, scenario: Any) -> Result:
     missing = [c for c in need if c not in result.columns]
     if missing:
         raise RunFolderError(str(folder / "trace.csv"), f"lacks the columns {', '.join(missing)}")
-    # The trace must be the scenario's run: the same samples, within the five implementations' agreement.
+    # The trace must be the scenario's run: the same samples, within the five implementations' agreement
+    # (the goldens' trace tolerance), in every column the analyses read.
     ref = simulate(sc)
     n = min(len(ref), len(result))
-    for c in [c for c in ("q", "theta", "J_hat", "b_hat") if c in ref.columns]:
-        d = float(np.max(np.abs(result.columns[c][:n] - ref.columns[c][:n]))) if n else 0.0
-        if not d <= 1e-9:
-            raise RunFolderError(str(folder), f"its trace is not the run of the scenario ({source}): {c} differs by "
-                                 f"{d:.3g}; pass the run's scenario with --scenario")
+    read = ("q", "theta", "J_hat", "b_hat", "q_dot", "theta_dot", "elastic_torque")
+    for c in [c for c in read if c in ref.columns and c in result.columns]:
+        diff = np.abs(result.columns[c][:n] - ref.columns[c][:n])
+        bad = ~(diff <= 1e-9)
+        if bad.any():
+            i = int(np.argmax(bad))
+            trace = next((folder / f for f in ("trace.csv", "trace.parquet") if (folder / f).is_file()), folder)
+            raise RunFolderError(str(trace), f"its trace is not the run of the scenario ({source}): column {c}: "
+                                 f"sample {i} differs by {float(diff[i]):.3g}; pass the run's scenario with --scenario")
     return result
 
 

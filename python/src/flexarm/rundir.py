@@ -192,6 +192,7 @@ def read_run(run_dir: str | pathlib.Path, scenario: Any = None):
     result = Result(scenario=sc, columns=columns, summary=summary_object(summary, sc))
     if source.startswith("the built-in scenario"):
         _check_same_run(run_dir, result, source)
+    _check_elastic_torque(trace_path, columns, sc, source)
     return result, summary, source
 
 
@@ -245,3 +246,47 @@ def _check_columns(path: pathlib.Path, columns: Mapping[str, np.ndarray], sc: Sc
                 i = int(np.argmax(~np.isfinite(columns[c])))
                 raise RunFolderError(str(path), f"column {c}: sample {i} is {float(columns[c][i])!r} in a run that "
                                                 f"finished (status ok)")
+
+
+def _elastic_torque_laws(sc: Scenario) -> list[tuple[str, str, str, str, str, float, float]]:
+    """(elastic torque, q, q_dot, theta, theta_dot, K, D) of each spring whose torque the trace
+    records: tau_s = K (theta - q) + D (theta' - q') of a linear joint (the one-joint plant, each
+    joint of an arm, a link's elastic drive). A link on a rigid drive records its root moment instead
+    (EI w''(0)): (elastic_torque, root_curvature, EI)."""
+    kind = sc.plant.kind
+    if kind == "flexible_joint_1" or (kind == "flexible_link" and sc.plant.drive == "elastic"):
+        return [("elastic_torque", "q", "q_dot", "theta", "theta_dot", sc.plant.stiffness, sc.plant.joint_damping)]
+    if kind == "flexible_link":
+        return [("elastic_torque", "root_curvature", "", "", "", sc.plant.beam_EI, 0.0)]
+    K, D = tuple(sc.arm.stiffness), tuple(sc.arm.joint_damping)
+    laws = []
+    for j in range(1, len(K) + 1):
+        d = D[j - 1] if len(D) == len(K) else 0.0 if not D else math.nan
+        laws.append((f"elastic_torque_{j}", f"q_{j}", f"q_dot_{j}", f"theta_{j}", f"theta_dot_{j}", K[j - 1], d))
+    return laws
+
+
+def _check_elastic_torque(path: pathlib.Path, columns: Mapping[str, np.ndarray], sc: Scenario, source: str) -> None:
+    """Each elastic-torque column is what its scenario's spring law makes of the trace's own
+    positions and velocities (:func:`_elastic_torque_laws`), to 1e-9 of the terms' size: a column
+    altered to other finite values is refused, naming it and the first sample that breaks the law.
+    Samples where a term is not finite (a run that diverged) are not compared."""
+    for tau, a, ad, b, bd, k, d in _elastic_torque_laws(sc):
+        if tau not in columns or a not in columns or not math.isfinite(k) or not math.isfinite(d):
+            continue
+        with np.errstate(all="ignore"):
+            if b:
+                spring, damper = k * (columns[b] - columns[a]), d * (columns[bd] - columns[ad])
+                law = f"{k:g} x ({b} - {a})" + (f" + {d:g} x ({bd} - {ad})" if d else "")
+            else:
+                spring, damper = k * columns[a], np.zeros_like(columns[a])
+                law = f"{k:g} x {a}"
+            want = spring + damper
+            have = columns[tau]
+            ok = np.abs(have - want) <= 1e-9 * (np.abs(spring) + np.abs(damper) + np.abs(have)) + 1e-300
+            ok |= ~np.isfinite(want)
+        if not ok.all():
+            i = int(np.argmax(~ok))
+            raise RunFolderError(str(path), f"column {tau}: sample {i} is {float(have[i])!r}, not the elastic torque "
+                                            f"{law} = {float(want[i])!r} N·m of the trace's own columns and the scenario "
+                                            f"({source}); pass the run's scenario with --scenario")
