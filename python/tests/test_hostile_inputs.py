@@ -322,3 +322,30 @@ def test_a_sweep_refuses_a_variant_whose_trace_does_not_fit_before_any_runs(monk
     with pytest.raises(SweepError) as e:
         run_sweep(sw, progress=False)
     assert e.value.key == "sim.t_final" and "variant 1" in e.value.rule and "148 columns" in e.value.rule
+
+
+# ------------------------------------------------------------------------------------------------
+# study options: counts, ranges and types checked before anything runs
+
+@pytest.mark.parametrize("name, kwargs, key, words", [
+    ("stiffness", {"values": list(range(1, 1002))}, "values", "1 to 100 numbers (got 1,001)"),
+    ("stiffness", {"values": [40.0, -1.0]}, "values", "entry 1 must be a finite number > 0"),
+    ("stiffness", {"values": [40.0, "30"]}, "values", "entry 1 must be a number (got '30')"),
+    ("stiffness", {"values": "40"}, "values", "must be a list of numbers"),
+    ("stiffness", {"values": [1e300]}, "values", "entry 0 (1e+300): sim.dt"),
+    ("motor_inertia", {"values": [float("nan")]}, "values", "finite number > 0"),
+    ("adaptation_gain", {"factors": [1.0, 1e9]}, "factors", "must lie in [1e-06, 1e+06]"),
+    ("bandwidth", {"factors": []}, "factors", "1 to 100 numbers (got 0)"),
+    ("stiffness", {"value": [10.0]}, "value", "is not an option of the stiffness study (it takes: values)"),
+])
+def test_study_options_are_checked_before_any_run(monkeypatch, name, kwargs, key, words):
+    from flexarm import study as study_mod
+
+    def never(*a, **k):
+        raise AssertionError("a study ran before its options were checked")
+
+    monkeypatch.setattr(study_mod, "_run_row", never)
+    monkeypatch.setattr(study_mod.linear, "linearize", never)
+    with pytest.raises(ScenarioError) as e:
+        study_mod.study(name, **kwargs)
+    assert e.value.key == key and words in e.value.rule, str(e.value)

@@ -611,6 +611,53 @@ STUDIES: dict[str, Callable[..., Study]] = {
 }
 
 
+#: A study's ``values`` or ``factors`` hold at most this many entries (each one a run or a linearisation).
+MAX_STUDY_VALUES = 100
+#: A study's ``factors`` lie in [1/MAX_FACTOR, MAX_FACTOR] (a gain scaled further is no longer a finite number
+#: the loop can use).
+MAX_FACTOR = 1e6
+#: The scenario key each study's ``values`` set, and the keys its ``factors`` scale.
+_VALUE_KEYS = {"stiffness": "plant.stiffness", "motor_inertia": "plant.motor_inertia"}
+
+
+def _check_options(name: str, sc: Scenario, options: Mapping[str, Any]) -> None:
+    """Every option of a study, before anything runs: a name the study takes; ``values``/``factors`` a
+    list of 1 to :data:`MAX_STUDY_VALUES` real numbers, factors within [1/MAX_FACTOR, MAX_FACTOR], and
+    each entry one that gives a valid scenario. An error names the option and the entry."""
+    import inspect
+
+    takes = [p for p in inspect.signature(STUDIES[name]).parameters.values()
+             if p.kind == p.POSITIONAL_OR_KEYWORD and p.name != "base"]
+    known = [p.name for p in takes]
+    for k in options:
+        if k not in known:
+            raise ScenarioError(str(k), f"is not an option of the {name} study (it takes: {', '.join(known) or 'none'})")
+    for k in ("values", "factors"):
+        if k not in options:
+            continue
+        v = options[k]
+        if isinstance(v, (str, bytes, Mapping)) or not hasattr(v, "__len__") or getattr(v, "ndim", 1) != 1:
+            raise ScenarioError(k, f"must be a list of numbers (got {type(v).__name__})")
+        if not 1 <= len(v) <= MAX_STUDY_VALUES:
+            raise ScenarioError(k, f"must hold 1 to {MAX_STUDY_VALUES} numbers (got {len(v):,}): each one is a run")
+        for i, x in enumerate(v):
+            if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)):
+                raise ScenarioError(k, f"entry {i} must be a number (got {x!r})")
+            x = float(x)
+            if not math.isfinite(x) or x <= 0:
+                raise ScenarioError(k, f"entry {i} must be a finite number > 0 (got {x!r})")
+            if k == "factors" and not 1 / MAX_FACTOR <= x <= MAX_FACTOR:
+                raise ScenarioError(k, f"entry {i} must lie in [{1 / MAX_FACTOR:g}, {MAX_FACTOR:g}] (got {x!r})")
+            try:
+                if k == "values":
+                    sc.with_overrides({_VALUE_KEYS[name]: x})
+                elif name == "adaptation_gain":
+                    sc.with_overrides({"adaptation.gamma_J": sc.adaptation.gamma_J * x,
+                                       "adaptation.gamma_b": sc.adaptation.gamma_b * x})
+            except ScenarioError as exc:
+                raise ScenarioError(k, f"entry {i} ({x!r}): {exc.key}: {exc.rule}") from None
+
+
 def study(name: str, *, base: Scenario | str | None = None, overrides: Mapping[str, Any] | None = None,
           out_dir: str | pathlib.Path | None = None, **options: Any) -> Study:
     """Run the study ``name`` (one of :data:`STUDIES`) on ``base`` (default: the benchmark).
@@ -626,6 +673,7 @@ def study(name: str, *, base: Scenario | str | None = None, overrides: Mapping[s
     sc = base if isinstance(base, Scenario) else load_scenario(base, dict(overrides or {}))
     if isinstance(base, Scenario) and overrides:
         sc = base.with_overrides(dict(overrides))
+    _check_options(name, sc, options)
     if "t_final" in options:
         t = options["t_final"]
         least = 2.0 if name == "spillover" else 12.0
