@@ -349,3 +349,20 @@ def test_study_options_are_checked_before_any_run(monkeypatch, name, kwargs, key
     with pytest.raises(ScenarioError) as e:
         study_mod.study(name, **kwargs)
     assert e.value.key == key and words in e.value.rule, str(e.value)
+
+
+def test_a_sweep_counts_the_columns_of_each_variant_when_a_swept_key_adds_columns(monkeypatch):
+    # the base (one mode) keeps 7,000,001 samples of 18 columns, which fits; three modes write 22, which do not
+    from flexarm import sweep as sweep_mod
+    from flexarm.sweep import Sweep, SweepError, run_sweep
+
+    def never(*a, **k):
+        raise AssertionError("a variant ran before the trace sizes were checked")
+
+    monkeypatch.setattr(sweep_mod, "run_chunk", never)
+    sw = Sweep("quanser_flexible_link", overrides={"plant.modes": 1, "sim.t_final": 3500.0},
+               grid={"plant.modes": [1, 3]})
+    with pytest.raises(SweepError) as e:
+        run_sweep(sw, progress=False)
+    assert e.value.key == "plant.modes", str(e.value)
+    assert "variant 1 (plant.modes = 3)" in e.value.rule and "7,000,001 samples of 22 columns" in e.value.rule

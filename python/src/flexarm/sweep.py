@@ -673,15 +673,27 @@ def run_sweep(sweep: Sweep, out: str | pathlib.Path | None = None, *, threads: i
 _SIM_KEYS = ("sim.t_final", "sim.dt", "sim.record_every")
 
 
+#: Keys whose value may change a run's columns by any amount (another plant, another robot).
+_STRUCTURE_KEYS = ("plant.kind", "arm.urdf", "arm.locked_joints")
+#: A variant of at most MAX_TRACE_VALUES // _SAFE_COLUMNS samples fits with any plant of at most this many
+#: columns (a 7-joint arm writes 148): its own columns are counted only above it, or when a structure key is swept.
+_SAFE_COLUMNS = 1000
+
+
 def _check_trace_sizes(sweep: Sweep, variants: Sequence[Mapping[str, Any]]) -> None:
-    """Each variant's trace fits the trace-size rule (spec/CLI.md), counted with the base's real
-    columns (a run of one controller sample of the base) before any variant runs."""
-    from .simulation import MAX_TRACE_VALUES, check_run
+    """Each variant's trace fits the trace-size rule (spec/CLI.md) with the columns that variant
+    writes, before any variant runs: a swept key that changes the columns (``plant.modes``, a sensing
+    option, ``arm.urdf``, ...) is counted with a run of one controller sample of that variant (once for
+    each combination of the swept keys other than sim.t_final, sim.dt, sim.record_every)."""
+    from .simulation import MAX_TRACE_VALUES, check_run, trace_columns
 
     names, _ = check_run(sweep.scenario)
     swept = [k for k in _SIM_KEYS if k in sweep.keys]
-    if not swept:
+    other = [k for k in sweep.keys if k not in _SIM_KEYS]
+    if not swept and not other:
         return
+    structural = any(k in _STRUCTURE_KEYS for k in other)
+    columns: dict[tuple, int] = {}
     sim = sweep.scenario.sim
     for i, v in enumerate(variants):
         t_final, dt = v.get("sim.t_final", sim.t_final), v.get("sim.dt", sim.dt)
@@ -690,10 +702,23 @@ def _check_trace_sizes(sweep: Sweep, variants: Sequence[Mapping[str, Any]]) -> N
             continue  # the core refuses it, naming its key, when the variant runs
         n = round(t_final / dt)
         rows = n // every + 1 + (1 if n % every else 0)
-        if rows * len(names) > MAX_TRACE_VALUES:
-            raise SweepError(swept[0], f"variant {i} ({', '.join(f'{k} = {v[k]!r}' for k in swept)}) would keep a "
-                                       f"trace of {rows:,} samples of {len(names)} columns; at most "
-                                       f"{MAX_TRACE_VALUES:,} values are recorded")
+        cols = len(names)
+        if other and (structural or rows > MAX_TRACE_VALUES // _SAFE_COLUMNS):
+            key = tuple(repr(v[k]) for k in other)
+            if key not in columns:
+                try:
+                    columns[key] = len(trace_columns(sweep.scenario.with_overrides(dict(v)))[0])
+                except ScenarioError:
+                    continue  # an invalid variant: it fails when it runs, naming its key
+            cols = columns[key]
+        if rows * cols > MAX_TRACE_VALUES:
+            # the sim key when the base's columns alone do not fit, else the key that adds the columns
+            key = swept[0] if swept and rows * len(names) > MAX_TRACE_VALUES else other[0]
+            shown = [k for k in sweep.keys if k in swept or cols != len(names)]
+            raise SweepError(key,
+                             f"variant {i} ({', '.join(f'{k} = {v[k]!r}' for k in shown)}) would keep a "
+                             f"trace of {rows:,} samples of {cols} columns; at most "
+                             f"{MAX_TRACE_VALUES:,} values are recorded")
 
 
 def _check_arguments(sweep, out, threads, chunk_size, executor, scheduler, progress, fresh) -> None:
