@@ -5,7 +5,9 @@
 // Exit status: 0 ok, 1 environment failure, 2 invalid input or usage, 3 run stopped,
 // 130/143 interrupted by SIGINT/SIGTERM (output_folder.hpp says how nothing is left behind).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <new>
 #include <string>
@@ -195,21 +197,57 @@ std::string joined(const std::vector<std::string>& v) {
 
 /// The document SCENARIO names: a file if one of that name exists (a folder of a built-in's name,
 /// such as out/benchmark seen from out/, does not hide the built-in), else a built-in scenario.
-json scenario_document(const std::string& arg) {
+json scenario_document(const std::string& arg, bool* from_file = nullptr) {
     if (arg.empty()) return builtin_document("benchmark");
     struct stat st {};
     const bool exists = ::lstat(arg.c_str(), &st) == 0;
     const bool builtin = arg.find('/') == std::string::npos && is_builtin(arg);
+    if (from_file) *from_file = exists && !(builtin && is_dir(arg));
     if (exists && !(builtin && is_dir(arg))) return flexarm::cli::read_scenario_file(arg, arg);
     if (builtin) return builtin_document(arg);
     if (flexarm::cli::file_kind(arg)) return flexarm::cli::read_scenario_file(arg, arg);  // names the missing file
     throw ValidationError(arg, "is neither a scenario file (.toml or .json) nor a built-in scenario (built-in: " + joined(builtin_names()) + ")");
 }
 
+/// A relative arm.urdf read from a scenario file names the file beside that scenario file when there
+/// is one (spec/CLI.md "URDF files"): the document then holds its absolute path. Otherwise, and for a
+/// value given by --set, the name is looked up as before (the working folder, $FLEXARM_URDF_PATH, ...).
+void urdf_beside(json& doc, const std::string& file) {
+    namespace fs = std::filesystem;
+    if (!doc.is_object()) return;
+    const auto arm = doc.find("arm");
+    if (arm == doc.end() || !arm->is_object()) return;
+    const auto urdf = arm->find("urdf");
+    if (urdf == arm->end() || !urdf->is_string()) return;
+    const std::string name = urdf->get<std::string>();
+    if (name.empty() || name[0] == '/' || name.find('\0') != std::string::npos) return;
+    const fs::path candidate = fs::path(file).parent_path() / name;
+    struct stat st {};
+    if (::stat(candidate.c_str(), &st) != 0) return;
+    std::error_code ec;
+    const fs::path full = fs::absolute(candidate, ec);
+    if (!ec) *urdf = full.lexically_normal().string();
+}
+
 flexarm::Scenario load(const std::string& scenario, const std::vector<std::string>& sets) {
-    json doc = scenario_document(scenario);
+    bool from_file = false;
+    json doc = scenario_document(scenario, &from_file);
+    if (from_file) urdf_beside(doc, scenario);
     for (const auto& s : sets) flexarm::cli::apply_set(doc, s);
     return flexarm::cli::scenario_from(doc);
+}
+
+/// What a run checks before it allocates, without running it (scenario validate checks a scenario as
+/// run does): the model built from the scenario (an arm's URDF and per-joint lists, a link's rules),
+/// with a run of one controller sample, and the trace size with the columns that run writes.
+void check_as_run(const flexarm::Scenario& sc) {
+    flexarm::Scenario one = sc;
+    const long long per_sample = std::max<long long>(1, std::llround(sc.controller.sample_period / sc.sim.dt));
+    one.sim.t_final = std::min(sc.sim.t_final, static_cast<double>(per_sample) * sc.sim.dt);
+    one.sim.record_every = 1;
+    const flexarm::Result first = flexarm::simulate(one);
+    const long long n = sc.steps(), every = sc.sim.record_every;
+    flexarm::check_trace_size(n / every + 1 + (n % every != 0 ? 1 : 0), static_cast<long long>(first.trace.names.size()), every);
 }
 
 flexarm::Scenario load(const Args& a) { return load(a.scenario, a.sets); }
@@ -243,7 +281,7 @@ int run(const Args& a) {
         int status = kExitOk;
         for (const auto& name : all) {
             try {
-                (void)load(name, a.sets);
+                check_as_run(load(name, a.sets));
                 std::printf("%s\n", one_line(name + ": valid").c_str());
             } catch (const ValidationError& e) {
                 std::printf("%s\n", one_line(name + ": invalid: " + e.what()).c_str());
@@ -258,6 +296,7 @@ int run(const Args& a) {
         return finish_stdout(kExitOk);
     }
     if (a.command == Command::validate) {
+        check_as_run(sc);
         std::printf("%s: valid\n", a.scenario.c_str());
         return finish_stdout(kExitOk);
     }

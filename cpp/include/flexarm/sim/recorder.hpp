@@ -10,9 +10,44 @@
 #include <string>
 #include <vector>
 
+#include <cstdio>
+
+#include "../core/error.hpp"
+#include "../core/parameters.hpp"
 #include "signals.hpp"
 
 namespace flexarm {
+
+/// The most values a trace holds (spec/CLI.md "trace size"): 10,000,001 samples of the one-joint
+/// profile's 13 columns, about 1.04 GB of doubles.
+constexpr long long kMaxTraceValues = kMaxSamples * 13;
+
+namespace detail {
+/// 1234567 => "1,234,567".
+inline std::string with_commas(long long v) {
+    std::string digits = std::to_string(v < 0 ? -v : v), out;
+    for (std::size_t i = 0; i < digits.size(); ++i) {
+        if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+        out += digits[i];
+    }
+    return (v < 0 ? "-" : "") + out;
+}
+}  // namespace detail
+
+/// The trace-size rule with a run's real columns: `rows` kept samples of `columns` columns at the
+/// stride `every` hold at most kMaxTraceValues values, else a ValidationError of sim.t_final naming
+/// the sim.record_every that fits (the same words as the Python tool's).
+inline void check_trace_size(long long rows, long long columns, long long every) {
+    if (rows <= 0 || columns <= 0 || rows <= kMaxTraceValues / columns) return;
+    const double values = static_cast<double>(rows) * static_cast<double>(columns);
+    const long long need = static_cast<long long>(std::ceil(values * static_cast<double>(every) / static_cast<double>(kMaxTraceValues))) + 1;
+    char gb[32];
+    std::snprintf(gb, sizeof gb, "%.3g", values * 8.0 / 1e9);
+    throw ValidationError("sim.t_final", "the trace would hold " + detail::with_commas(rows) + " samples of " + std::to_string(columns) +
+                                             " columns (" + gb + " GB); at most " + detail::with_commas(kMaxTraceValues) +
+                                             " values are recorded: shorten sim.t_final, raise sim.dt or keep every k-th sample with "
+                                             "sim.record_every = " + std::to_string(need));
+}
 
 /// Recorded columns of a run.
 struct Trace {
@@ -67,6 +102,7 @@ public:
         for (std::size_t i = 0; i < layout.size(); ++i)
             if (!taken[i]) slots_.push_back(i);
         const std::size_t rows = recorded_rows(samples, every_);
+        check_trace_size(static_cast<long long>(rows), static_cast<long long>(slots_.size()), static_cast<long long>(every_));
         for (std::size_t i : slots_) {
             trace_.names.push_back(layout.names()[i]);
             trace_.units.push_back(layout.units()[i]);
