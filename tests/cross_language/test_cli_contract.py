@@ -100,6 +100,25 @@ def test_the_trace_has_the_profile_columns(tmp_path, impl):
     assert header == list(flexarm.PROFILE_COLUMNS)
 
 
+@pytest.mark.parametrize("command", ["run", "validate"])
+def test_the_trace_size_rule_counts_the_columns_of_the_plant_alike(tmp_path, command):
+    """A flexible link's 22 columns (not the profile's 13) are counted, before anything is allocated,
+    by every tool that runs the core profile, with the same words; scenario validate says it as run
+    does, and nothing is written."""
+    args = ["--set", 'plant.kind="flexible_link"', "--set", "sim.t_final=3500"]
+    errors = {}
+    for impl in sorted(CORE_PROFILE & set(CONTRACT)):
+        out = tmp_path / f"out-{impl}"
+        argv = ["run", "benchmark", *args, "--out", str(out), "--no-plots"] if command == "run" else \
+            ["scenario", "validate", "benchmark", *args]
+        p = _run(impl, argv, tmp_path)
+        assert p.returncode == 2 and p.stderr.count("\n") == 1, f"{impl}: exit {p.returncode}: {p.stderr}"
+        assert not out.exists()
+        errors[impl] = p.stderr.partition("sim.t_final: ")[2]
+    assert all("7,000,001 samples of 22 columns" in e and "sim.record_every = 3" in e for e in errors.values()), errors
+    assert len(set(errors.values())) == 1, errors
+
+
 def _leftovers(folder: pathlib.Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if ".tmp" in p.name)
 
