@@ -621,7 +621,7 @@ def read_results(path: str | pathlib.Path):
                 return pq.read_table(fh).replace_schema_metadata(None)
         except PathError as exc:
             raise SweepError(exc.key, exc.rule) from None
-        except pa.ArrowException as exc:
+        except (pa.ArrowException, OSError) as exc:  # a corrupt file is an OSError of pyarrow's (thrift, page headers)
             raise SweepError(str(folder / name), f"is not a Parquet file flexarm can read ({type(exc).__name__})") from None
 
     if os.path.lexists(path / RESULTS_FILE):
