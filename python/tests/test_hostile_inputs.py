@@ -366,3 +366,16 @@ def test_a_sweep_counts_the_columns_of_each_variant_when_a_swept_key_adds_column
         run_sweep(sw, progress=False)
     assert e.value.key == "plant.modes", str(e.value)
     assert "variant 1 (plant.modes = 3)" in e.value.rule and "7,000,001 samples of 22 columns" in e.value.rule
+
+
+@pytest.mark.parametrize("u", [float("nan"), float("inf"), -float("inf")])
+def test_a_controller_command_that_is_not_finite_is_refused(u):
+    sc = load_scenario(None, {"controller.sample_period": 1e-3, "sim.t_final": 0.01})
+    calls = []
+
+    def controller(t, m, r, s):
+        calls.append(t)
+        return (0.0 if len(calls) < 3 else u), None
+
+    with pytest.raises(ValueError, match=r"u must be a finite number \(got (nan|inf|-inf) at t = 0.002 s\)"):
+        flexarm.simulate(sc, controller=controller)

@@ -272,7 +272,10 @@ def _run_own_controller(scenario: Scenario, controller: Callable) -> tuple:
         if isinstance(state, Mapping):
             recorded = [_real(state[k], f"state[{k!r}]", t) if k in state else nan
                         for k in ("J_hat", "b_hat", "filtered_error", "desired_torque")]
-        run.advance(_real(u, "u", t), *recorded)
+        u = _real(u, "u", t)
+        if not math.isfinite(u):  # a command no motor can give: refused, not integrated into a diverged run
+            raise ValueError(f"{_CALL}: u must be a finite number (got {u!r} at t = {t:.17g} s)")
+        run.advance(u, *recorded)
     return run.finish()
 
 
