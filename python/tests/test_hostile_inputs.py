@@ -379,3 +379,26 @@ def test_a_controller_command_that_is_not_finite_is_refused(u):
 
     with pytest.raises(ValueError, match=r"u must be a finite number \(got (nan|inf|-inf) at t = 0.002 s\)"):
         flexarm.simulate(sc, controller=controller)
+
+
+# ------------------------------------------------------------------------------------------------
+# a path that loops or whose name is too long is bad input (exit 2, one line), not an internal error
+
+@pytest.mark.parametrize("argv", [
+    ["report", "{loop}"], ["report", "{long}"], ["analyze", "{long}"], ["sweep", "{long}.toml", "--no-progress"],
+    ["sweep", "--grid", "plant.stiffness=[20]", "--out", "{long}", "--no-progress"],
+    ["scenario", "validate", "two_link_planar", "--set", 'arm.urdf="{loop}"'],
+])
+def test_a_path_that_loops_or_is_too_long_is_bad_input(tmp_path, monkeypatch, capsys, argv):
+    monkeypatch.chdir(tmp_path)
+    os.symlink("b", tmp_path / "a")
+    os.symlink("a", tmp_path / "b")
+    paths = {"{loop}": str(tmp_path / "a"), "{long}": "y" * 5000}
+    args = [next((a.replace(k, v) for k, v in paths.items() if k in a), a) for a in argv]
+    if args[0] == "scenario" and not arm.available:
+        pytest.skip("flexarm built without Pinocchio")
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err
+    _one_line_error(err)
+    assert "Too many levels of symbolic links" in err or "File name too long" in err, err
+    assert "internal error" not in err

@@ -425,6 +425,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         except KeyboardInterrupt:
             _error(f"{args[0]}: interrupted by SIGINT")
             return 130
+        except OSError as exc:
+            from .paths import input_path_error
+
+            said = input_path_error(exc)
+            if said is None:
+                _error(f"{args[0]}: {type(exc).__name__}: {exc}")
+                return EXIT_FAILURE
+            _error(f"{args[0]}: invalid input: {said}")
+            return EXIT_INVALID
         except Exception as exc:  # noqa: BLE001 - never a traceback (spec/CLI.md)
             _error(f"{args[0]}: internal error: {type(exc).__name__}: {exc}")
             return EXIT_FAILURE
@@ -479,6 +488,12 @@ def _main(argv: Sequence[str] | None) -> int:
                "nothing published")
         return EXIT_FAILURE
     except OSError as exc:
+        from .paths import input_path_error
+
+        said = input_path_error(exc)
+        if said is not None:
+            _error(f"invalid input: {said}; nothing written")
+            return EXIT_INVALID
         where = f"{exc.filename}: " if exc.filename else ""
         _error(f"{where}{exc.strerror or exc}; nothing published")
         return EXIT_FAILURE

@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import pathlib
 import re
@@ -220,3 +221,18 @@ def read_inside(folder: str | os.PathLike | int, name: str, limit: int, shown: s
     if len(data) > limit:
         raise PathError(shown or name, f"is larger than {limit:,} bytes")
     return data
+
+
+#: errno values of an OSError that a path given by the user caused (a link loop, a name too long, a
+#: file where a folder must be, ...): input errors (exit 2), not failures of the environment.
+INPUT_ERRNOS = frozenset({errno.ELOOP, errno.ENAMETOOLONG, errno.ENOTDIR, errno.EISDIR, errno.EEXIST})
+
+
+def input_path_error(exc: BaseException) -> str | None:
+    """The one-line message of an OSError that the path given caused (see INPUT_ERRNOS), else None."""
+    if isinstance(exc, OSError) and exc.errno in INPUT_ERRNOS:
+        name = exc.filename if isinstance(exc.filename, str) else ""
+        shown = name if len(name) <= 200 else name[:100] + "..." + name[-20:]
+        return f"{shown + ': ' if shown else ''}{exc.strerror}"
+    return None
+

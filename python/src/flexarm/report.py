@@ -505,8 +505,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"flexarm report: invalid input: {exc}", file=sys.stderr)
         return EXIT_INVALID
     except OSError as exc:
-        print(f"flexarm report: {exc}", file=sys.stderr)
-        return EXIT_FAILURE
+        from .paths import input_path_error
+
+        said = input_path_error(exc)
+        print(f"flexarm report: {'invalid input: ' + said if said else exc}", file=sys.stderr)
+        return EXIT_FAILURE if said is None else EXIT_INVALID
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -944,8 +944,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("flexarm sweep: interrupted; the chunks written so far are kept, rerun to resume", file=sys.stderr)
         return 128 + int(sig)
     except OSError as exc:
-        print(f"flexarm sweep: {exc}", file=sys.stderr)
-        return EXIT_FAILURE
+        from .paths import input_path_error
+
+        said = input_path_error(exc)
+        print(f"flexarm sweep: {'invalid sweep: ' + said if said else exc}", file=sys.stderr)
+        return EXIT_FAILURE if said is None else EXIT_INVALID
     except Exception as exc:  # noqa: BLE001 - a failed task or worker, reported in one line
         print(f"flexarm sweep: failed: {type(exc).__name__}: {exc}; the chunks written so far are kept", file=sys.stderr)
         return EXIT_FAILURE

@@ -73,7 +73,10 @@ def locate(urdf: str) -> str:
     except ImportError:  # built without Pinocchio: the search path this package knows
         _pinocchio = None
     if _pinocchio is not None:
-        return str(_pinocchio.locate_urdf(urdf))
+        try:
+            return str(_pinocchio.locate_urdf(urdf))
+        except RuntimeError:  # the path cannot be looked at (a link loop, a name too long): read names why
+            return urdf
     if os.path.exists(urdf) or os.path.isabs(urdf):
         return urdf
     for d in _search_dirs():
