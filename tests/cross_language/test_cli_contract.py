@@ -119,6 +119,23 @@ def test_the_trace_size_rule_counts_the_columns_of_the_plant_alike(tmp_path, com
     assert len(set(errors.values())) == 1, errors
 
 
+def test_a_relative_arm_urdf_names_the_file_beside_the_scenario_file_alike(tmp_path):
+    """In every tool that reads an arm (spec/CLI.md "URDF files"): a relative arm.urdf read from a
+    scenario file names the file beside it, whatever the working folder; a value given by --set is
+    looked up as before."""
+    robots, work = tmp_path / "robots", tmp_path / "work"
+    robots.mkdir()
+    work.mkdir()
+    (robots / "mine.urdf").write_text((SPEC / "urdf" / "two_link_planar.urdf").read_text())
+    (robots / "arm.toml").write_text('name = "arm"\n[plant]\nkind = "flexible_joint"\n[arm]\nurdf = "mine.urdf"\n')
+    for impl in sorted(CORE_PROFILE & TOML_READERS & set(CONTRACT)):
+        p = _run(impl, ["scenario", "show", str(robots / "arm.toml")], work)
+        assert p.returncode == 0, f"{impl}: {p.stderr}"
+        assert f'urdf = "{robots / "mine.urdf"}"' in p.stdout.splitlines(), f"{impl}: {p.stdout[-600:]}"
+        p = _run(impl, ["scenario", "show", str(robots / "arm.toml"), "--set", 'arm.urdf="two_link_planar.urdf"'], work)
+        assert 'urdf = "two_link_planar.urdf"' in p.stdout.splitlines(), f"{impl}: {p.stdout[-600:]} {p.stderr}"
+
+
 def _leftovers(folder: pathlib.Path) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if ".tmp" in p.name)
 
