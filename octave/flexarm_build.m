@@ -30,6 +30,18 @@ clear('flexarm_simulate_oct', 'flexarm_simulate_mex');   % unload before overwri
 old = pwd();
 cleanup = onCleanup(@() cd(old));
 cd(here);   % mkoctfile and mex leave object files in the working folder
+% The core's simulation loops and decompositions are compiled once (cpp/src/compiled_core.cpp) and
+% linked into each gateway, which sees them as declarations (FLEXARM_COMPILED_CORE): compiling the
+% header-only core into every gateway cost most of the build.
+core_src = fullfile(here, '..', 'cpp', 'src', 'compiled_core.cpp');
+core_obj = fullfile(here, 'flexarm_simulate_core.o');
+flags = {'-O2', '-DFLEXARM_COMPILED_CORE', ['-I' inc], ['-I' eigen]};
+if is_octave
+    [output, status] = mkoctfile('-c', flags{:}, '-o', core_obj, core_src);
+    if status ~= 0
+        error('flexarm:build', 'flexarm_build: compiling %s failed:\n%s', core_src, output);
+    end
+end
 for i = 1:numel(targets)
     switch targets{i}
         case 'oct'
@@ -38,18 +50,18 @@ for i = 1:numel(targets)
             end
             src = fullfile(here, 'flexarm_simulate_oct.cc');
             out = fullfile(here, 'flexarm_simulate_oct.oct');
-            [output, status] = mkoctfile('-O2', '-s', ['-I' inc], ['-I' eigen], '-o', out, src);
+            [output, status] = mkoctfile(flags{:}, '-s', '-o', out, src, core_obj);
         case 'mex'
             src = fullfile(here, 'flexarm_simulate_mex.cpp');
             if is_octave
                 out = fullfile(here, 'flexarm_simulate_mex.mex');
-                [output, status] = mkoctfile('--mex', '-O2', '-s', ['-I' inc], ['-I' eigen], '-o', out, src);
+                [output, status] = mkoctfile('--mex', flags{:}, '-s', '-o', out, src, core_obj);
             else
                 out = fullfile(here, ['flexarm_simulate_mex.' mexext()]);
                 output = '';
                 status = 0;
                 try
-                    mex(['-I' inc], ['-I' eigen], 'CXXFLAGS=$CXXFLAGS -std=c++17', '-outdir', here, src);
+                    mex('-DFLEXARM_COMPILED_CORE', ['-I' inc], ['-I' eigen], 'CXXFLAGS=$CXXFLAGS -std=c++17', '-outdir', here, src, core_src);
                 catch err
                     output = err.message;
                     status = 1;
@@ -64,7 +76,7 @@ for i = 1:numel(targets)
     built{end + 1} = out; %#ok<AGROW>
     fprintf('flexarm_build: built %s\n', out);
 end
-objs = dir(fullfile(here, 'flexarm_simulate_*.o'));
+objs = dir(fullfile(here, 'flexarm_simulate_*.o'));   % the gateways' and the core's
 for i = 1:numel(objs)
     delete(fullfile(here, objs(i).name));
 end

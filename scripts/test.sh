@@ -50,6 +50,21 @@ contract_slice() {
 test_java() { java/test.sh && contract_slice java; }
 test_octave() { octave/test.sh && contract_slice octave; }
 test_wolfram() { wolfram/test.sh && contract_slice wolfram; }
+# In the lane, Wolfram's work is three jobs of one core each (its own suite, the command-line cases
+# of the contract, the rest of its slice), so the foreground can take one when it is done first.
+jobs_of() { case "$1" in wolfram) echo wolfram wolfram_cases wolfram_rest ;; *) echo "$1" ;; esac; }
+job_java() { test_java; }
+job_octave() { test_octave; }
+job_wolfram() { wolfram/test.sh; }
+job_wolfram_cases() {
+  echo "--- wolfram: the command-line cases of the contract suite"
+  FLEXARM_TOOLS=wolfram "$PYTHON" -m pytest -q -p no:cacheprovider tests/cross_language/test_cli_contract.py -k test_cli_case
+}
+job_wolfram_rest() {
+  echo "--- wolfram: the rest of its slice of the contract suite"
+  FLEXARM_TOOLS=wolfram "$PYTHON" -m pytest -q -p no:cacheprovider tests/cross_language/test_cli_fuzz.py \
+    tests/cross_language/test_cli_contract.py -k "not test_cli_case"
+}
 test_dist() { scripts/dist.sh; }
 test_fmu() {
   cmake -S fmu -B fmu/build -DCMAKE_BUILD_TYPE=Release >/dev/null &&
@@ -74,16 +89,22 @@ setup_for() {
   esac
 }
 
-# The Java, Octave and Wolfram suites run on one core each: with JOBS >= 2 they (and their contract
-# slices) run one after another beside the other suites (their output is printed when they end), so
-# both cores stay busy. The cross-language suite waits for the Java and Octave builds. LANE="" runs every suite in turn.
+# The Java, Octave and Wolfram suites run on one core each: with JOBS >= 2 their jobs (jobs_of, with
+# their contract slices) run one after another beside the other suites (their output is printed when
+# they end), so both cores stay busy; when the other suites are done, the foreground takes the lane's
+# jobs not yet begun. The cross-language suite waits for the Java and Octave builds. LANE="" runs
+# every suite in turn.
 LANE=${LANE-java octave wolfram}
 logs=$(mktemp -d)
 trap 'rm -rf "$logs"' EXIT
-lane=() fore=()
+lane=() fore=() lane_jobs=()
 for s in "${suites[@]}"; do
   if ! declare -F "test_$s" >/dev/null; then echo "test: unknown suite '$s'" >&2; exit 2; fi
-  if [ "$JOBS" -ge 2 ] && [ ${#suites[@]} -gt 1 ] && [[ " $LANE " == *" $s "* ]]; then lane+=("$s"); else fore+=("$s"); fi
+  if [ "$JOBS" -ge 2 ] && [ ${#suites[@]} -gt 1 ] && [[ " $LANE " == *" $s "* ]]; then
+    lane+=("$s"); lane_jobs+=($(jobs_of "$s"))
+  else
+    fore+=("$s")
+  fi
 done
 
 # run_suite NAME: test one suite (set up before); its result goes to $logs/NAME.result
@@ -105,18 +126,38 @@ start=$(date +%s)
 scripts/setup.sh "${targets[@]}" || { echo "test: scripts/setup.sh ${targets[*]} failed" >&2; exit 1; }
 setup_time=$(( $(date +%s) - start ))
 
+# run_job JOB: one of the lane's jobs, if no one has claimed it yet (mkdir is atomic); its output goes
+# to $logs/JOB.log, its result to $logs/JOB.result
+run_job() {
+  local j=$1 start r
+  mkdir "$logs/claim.$j" 2>/dev/null || return 0
+  start=$(date +%s)
+  { echo "=== $j"; if "job_$j"; then r="passed"; else r="FAILED"; fi; } >"$logs/$j.log" 2>&1
+  echo "$r ($(( $(date +%s) - start )) s)" >"$logs/$j.result"
+}
 lane_pid=""
 if [ ${#lane[@]} -gt 0 ]; then
-  echo "=== ${lane[*]}: one after another beside the other suites (their output comes when they end)"
-  ( for s in "${lane[@]}"; do run_suite "$s" >"$logs/$s.log" 2>&1; done ) &
+  echo "=== ${lane_jobs[*]}: one after another beside the other suites (their output comes when they end)"
+  ( for j in "${lane_jobs[@]}"; do run_job "$j"; done ) &
   lane_pid=$!
 fi
+# wait_lane: take the lane's jobs not yet begun, wait for the lane, print its output, and give each
+# lane suite its result (passed if each of its jobs passed; the time is the sum)
 wait_lane() {
-  local s
+  local s j r t
   [ -n "$lane_pid" ] || return 0
+  for j in "${lane_jobs[@]}"; do run_job "$j"; done
   wait "$lane_pid"
   lane_pid=""
-  for s in "${lane[@]}"; do cat "$logs/$s.log"; done
+  for j in "${lane_jobs[@]}"; do cat "$logs/$j.log"; done
+  for s in "${lane[@]}"; do
+    r=passed t=0
+    for j in $(jobs_of "$s"); do
+      [[ "$(cat "$logs/$j.result" 2>/dev/null)" == passed* ]] || r=FAILED
+      t=$(( t + $(sed -n 's/.*(\([0-9]*\) s)/\1/p' "$logs/$j.result" 2>/dev/null || echo 0) ))
+    done
+    echo "$r ($t s)" >"$logs/$s.result"
+  done
 }
 # The cross suite needs the Java and Octave builds (their suites make them); Wolfram needs no build,
 # so the cross suite runs beside the Wolfram suite.

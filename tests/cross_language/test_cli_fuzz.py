@@ -66,7 +66,7 @@ SPECIAL_SETS = [
 ]
 SPECIAL_FOR = {"python": len(SPECIAL_SETS), "cpp": len(SPECIAL_SETS), "java": len(SPECIAL_SETS),
                "octave": len(SPECIAL_SETS), "wolfram": 5}
-TIMEOUT = {"wolfram": 600}
+TIMEOUT = {"wolfram": 1200}  # a hang guard: two Mathics3 processes validate 30 files each, slower on a loaded machine
 WORKERS = 2
 #: Seconds each tool took for the files and for its --set values (printed at the end with -s).
 TIMES: dict[str, dict[str, float]] = {}
