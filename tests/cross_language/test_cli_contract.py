@@ -110,8 +110,15 @@ def _leftovers(folder: pathlib.Path) -> list[str]:
 @pytest.mark.parametrize("impl", CONTRACT)
 def test_a_signal_publishes_nothing_and_leaves_no_temporary_file(tmp_path, impl, sig, code, to):
     """The signal sent to the tool (a wrapper hands it on), or to its process group as a terminal's
-    Ctrl-C is: exit 128 + signal, nothing published, no temporary file, no process left running."""
+    Ctrl-C is: exit 128 + signal, nothing published, no temporary file, no process left running. With
+    SIGTERM an earlier run is in the folder first: it is left exactly as it was."""
     out = tmp_path / "out"
+    earlier = {}
+    if sig == signal.SIGTERM:
+        p = _run(impl, ["run", "--set", f"sim.t_final={SHORT_T[impl] / 10}", "--out", str(out), "--no-plots"], tmp_path)
+        assert p.returncode == 0, f"{impl}: the earlier run: exit {p.returncode}\n{p.stderr[-800:]}"
+        earlier = {f.name: f.read_bytes() for f in out.iterdir()}
+        assert set(earlier) >= {"trace.csv", "summary.json"}, f"{impl}: {sorted(earlier)}"
     proc = subprocess.Popen(_cli(impl) + ["run", "--set", "sim.t_final=2000", "--out", str(out), "--no-plots"],
                             cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
@@ -133,7 +140,10 @@ def test_a_signal_publishes_nothing_and_leaves_no_temporary_file(tmp_path, impl,
     assert rc == code, f"{impl}: exit {rc} after {sig.name}"
     assert left_running == [], f"{impl}: {left_running} still running after the tool exited"
     assert "Traceback" not in proc.stderr.read()
-    assert not out.exists(), f"{impl}: published after {sig.name}"
+    if earlier:
+        assert {f.name: f.read_bytes() for f in out.iterdir()} == earlier, f"{impl}: the earlier run changed after {sig.name}"
+    else:
+        assert not out.exists(), f"{impl}: published after {sig.name}"
     assert _leftovers(tmp_path) == [], f"{impl}: left {_leftovers(tmp_path)}"
 
 
