@@ -3,6 +3,8 @@
 // the energy rate of the open-loop elastic arm; the errors that name a key.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,8 @@
 #include <iterator>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -762,6 +766,129 @@ TEST(ArmTransmissions, EveryMissingOrInvalidValueNamesTheJoint) {
     expect_transmission_error("arm.urdf", "joint 'elbow' has two transmissions", elbow + elbow + transmission("shoulder", full), none);
     expect_transmission_error("arm.urdf", "names joint 'wrist'", transmission("wrist", full) + elbow + transmission("shoulder", full), none);
     expect_transmission_error("arm.urdf", "names no joint", "<transmission name=\"lost\"><actuator name=\"m\"/></transmission>", none);
+}
+
+
+// ---- The URDF file checked before the model is built, in the Python tool's words (spec/CLI.md "URDF files").
+
+std::string one_link_text() {
+    return "<robot name=\"one\"><link name=\"base\"/><link name=\"link\"><inertial><origin xyz=\"0 0 0\"/>"
+           "<mass value=\"1.0\"/><inertia ixx=\"0.2\" ixy=\"0\" ixz=\"0\" iyy=\"0.2\" iyz=\"0\" izz=\"0.35\"/></inertial></link>"
+           "<joint name=\"joint\" type=\"revolute\"><parent link=\"base\"/><child link=\"link\"/><axis xyz=\"0 0 1\"/>"
+           "<limit lower=\"-100\" upper=\"100\" effort=\"1\" velocity=\"1\"/></joint></robot>";
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    if (at == std::string::npos) ADD_FAILURE() << "no " << from;
+    else text.replace(at, from.size(), to);
+    return text;
+}
+
+Scenario one_link_arm(const std::string& urdf) {
+    Scenario sc = two_link();
+    sc.arm.urdf = urdf;
+    sc.arm.stiffness = {40.0};
+    sc.arm.motor_inertia = {0.05};
+    sc.arm.motor_damping = {0.05};
+    sc.arm.joint_damping = {0.0};
+    sc.arm.initial_q = {};
+    sc.arm.gravity = 0.0;
+    sc.sim.t_final = 0.01;
+    return sc;
+}
+
+/// The arm.urdf error of a run of `urdf` (a path), with what the run printed on stderr.
+std::pair<std::string, std::string> urdf_error(const std::string& urdf) {
+    testing::internal::CaptureStderr();
+    std::string rule = "no error";
+    try {
+        flexarm::simulate(one_link_arm(urdf));
+    } catch (const flexarm::ValidationError& e) {
+        rule = e.key() + ": " + e.rule();
+    }
+    return {rule, testing::internal::GetCapturedStderr()};
+}
+
+std::string urdf_file(const std::string& name, const std::string& text) {
+    const auto dir = std::filesystem::temp_directory_path() / "flexarm-arm-tests";
+    std::filesystem::create_directories(dir);
+    const auto path = (dir / name).string();
+    std::ofstream(path) << text;
+    return path;
+}
+
+TEST(ArmUrdf, InertiasNoRigidBodyHasAreNamedWithTheLinkAndTheRule) {
+    const std::string base = one_link_text();
+    const std::string inertia = "<inertia ixx=\"0.2\" ixy=\"0\" ixz=\"0\" iyy=\"0.2\" iyz=\"0\" izz=\"0.35\"/>";
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {replaced(base, "<mass value=\"1.0\"/>", "<mass value=\"nan\"/>"), ": link 'link': <mass value> must be finite (got 'nan')"},
+        {replaced(base, "<mass value=\"1.0\"/>", "<mass value=\"-1\"/>"), ": link 'link': mass must be >= 0 (got -1)"},
+        {replaced(base, "<mass value=\"1.0\"/>", "<mass value=\"0\"/>"), ": link 'link': a mass of 0 needs an inertia of 0 (a massless frame); got ixx=0.2 iyy=0.2 izz=0.35"},
+        {replaced(base, "izz=\"0.35\"", "izz=\"0.5\""), ": link 'link': the inertia breaks the triangle inequality ixx + iyy >= izz (0.2 + 0.2 < 0.5); no rigid body has it"},
+        {replaced(base, "ixy=\"0\"", "ixy=\"0.3\""), ": link 'link': the inertia must be positive semi-definite"},
+        {replaced(base, "ixx=\"0.2\"", "ixx=\"abc\""), ": link 'link': <inertia ixx> must be a number (got 'abc')"},
+        {replaced(replaced(base, "<mass value=\"1.0\"/>", "<mass value=\"0\"/>"), inertia,
+                  "<inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/>"),
+         ": joint 'joint' moves link 'link', which has no mass (a moving joint must carry a mass > 0, or be in arm.locked_joints)"},
+        {replaced(base, "name=\"link\"", "name=\"li&#x9;nk\""), ": the link name 'li\\tnk' must not hold control characters"},
+        {replaced(base, "</robot>", ""), "' is not well-formed XML: "},
+        {"<notrobot/>", "' is not a URDF file (its root element is <notrobot>, not <robot>)"},
+    };
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+        const auto path = urdf_file("bad_" + std::to_string(i) + ".urdf", cases[i].first);
+        const auto [rule, printed] = urdf_error(path);
+        EXPECT_EQ(rule.rfind("arm.urdf: ", 0), 0u) << rule;
+        EXPECT_NE(rule.find(cases[i].second), std::string::npos) << rule;
+        EXPECT_EQ(rule.find('\n'), std::string::npos) << rule;
+        EXPECT_EQ(printed, "") << rule;
+    }
+    EXPECT_EQ(urdf_error(urdf_file("good.urdf", base)).first, "no error");
+}
+
+TEST(ArmUrdf, SpecialFilesTooLargeFilesAndControlCharactersAreRefusedUnread) {
+    const auto dir = std::filesystem::temp_directory_path() / "flexarm-arm-tests";
+    std::filesystem::create_directories(dir);
+    const auto fifo = (dir / "pipe.urdf").string();
+    std::filesystem::remove(fifo);
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    EXPECT_EQ(urdf_error(fifo).first, "arm.urdf: '" + fifo + "' must be a regular file (it is a FIFO)");  // without waiting for a writer
+    EXPECT_EQ(urdf_error(dir.string()).first, "arm.urdf: '" + dir.string() + "' must be a regular file (it is a folder)");
+    const auto big = (dir / "big.urdf").string();
+    { std::ofstream(big) << ""; }
+    std::filesystem::resize_file(big, (16u << 20) + 1);  // sparse: nothing to read, and nothing is read
+    EXPECT_EQ(urdf_error(big).first, "arm.urdf: '" + big + "' is larger than 16,777,216 bytes (16,777,217), the largest URDF file read");
+    const auto loop_a = (dir / "loop_a.urdf").string(), loop_b = (dir / "loop_b.urdf").string();
+    std::filesystem::remove(loop_a);
+    std::filesystem::remove(loop_b);
+    std::filesystem::create_symlink(loop_b, loop_a);
+    std::filesystem::create_symlink(loop_a, loop_b);
+    EXPECT_EQ(urdf_error(loop_a).first, "arm.urdf: cannot read '" + loop_a + "': Too many levels of symbolic links");
+    EXPECT_EQ(urdf_error(std::string("one\x01link.urdf")).first, "arm.urdf: must not hold control characters (got '\\x01' in 'one\\x01link.urdf')");
+    EXPECT_EQ(urdf_error(std::string("one_link.urdf\0junk", 18)).first.rfind("arm.urdf: must not hold control characters (got '\\x00'", 0), 0u);
+}
+
+TEST(ArmUrdf, TheUrdfParsersOutputIsFoldedIntoTheOneErrorLine) {
+    const auto path = urdf_file("nochild.urdf", replaced(one_link_text(), "<child link=\"link\"/>", ""));
+    const auto [rule, printed] = urdf_error(path);
+    EXPECT_NE(rule.find("(the URDF parser: "), std::string::npos) << rule;
+    EXPECT_NE(rule.find("missing a parent and/or child link"), std::string::npos) << rule;
+    EXPECT_EQ(rule.find('\n'), std::string::npos) << rule;
+    EXPECT_EQ(printed, "");
+}
+
+TEST(ArmTraceSize, TheArmsRealColumnsAreCountedBeforeTheTraceIsAllocated) {
+    Scenario sc = two_link();
+    sc.sim.t_final = 400.0;  // 4,000,001 samples: within the sample cap, but of 43 columns
+    try {
+        flexarm::simulate(sc);
+        ADD_FAILURE() << "no error";
+    } catch (const flexarm::ValidationError& e) {
+        EXPECT_EQ(e.key(), "sim.t_final");
+        EXPECT_NE(e.rule().find("the trace would hold 4,000,001 samples of 43 columns (1.38 GB); at most 130,000,013 values"), std::string::npos)
+            << e.what();
+        EXPECT_NE(e.rule().find("sim.record_every = 3"), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace

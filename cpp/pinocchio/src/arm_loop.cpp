@@ -5,6 +5,11 @@
 #include "flexarm/arm/arm_loop.hpp"
 
 #include <dlfcn.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <tinyxml2.h>
 
 #include <Eigen/Eigenvalues>
 
@@ -12,7 +17,10 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <cctype>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -63,7 +71,8 @@ std::filesystem::path own_folder() {
 std::string locate_urdf(const std::string& name) {
     namespace fs = std::filesystem;
     if (name.empty()) throw ValidationError("arm.urdf", "must name a URDF file when plant.kind = flexible_joint");
-    if (fs::exists(name) || fs::path(name).is_absolute()) return name;
+    std::error_code ec;  // a name that cannot be looked at (a link loop, too long) is returned as given: reading it says why
+    if (fs::path(name).is_absolute() || fs::exists(name, ec) || (ec && ec != std::errc::no_such_file_or_directory)) return name;
     std::vector<fs::path> dirs;
     if (const char* env = std::getenv("FLEXARM_URDF_PATH")) {
         std::stringstream in(env);
@@ -79,11 +88,277 @@ std::string locate_urdf(const std::string& name) {
     dirs.emplace_back(FLEXARM_ROBOTS_DIR);
 #endif
     for (const auto& d : dirs)
-        if (fs::exists(d / name)) return (d / name).string();
+        if (fs::exists(d / name, ec)) return (d / name).string();
     return name;  // ArmModel reports it cannot be read
 }
 
 namespace {
+
+// ---- The URDF file checked before a model is built (spec/CLI.md "URDF files"), in the words of the
+// Python tool's flexarm/urdf.py: "arm.urdf: FILE: link 'NAME': RULE".
+
+constexpr long long kMaxUrdfBytes = 16LL << 20;  ///< 16,777,216 bytes, the largest URDF file read
+constexpr double kInertiaTol = 1e-6;               ///< relative tolerance of the inertia rules
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+/// Python's ascii() of a text: control characters and bytes above 0x7e as escapes.
+std::string ascii_repr(const std::string& s) {
+    std::string out = "'";
+    for (unsigned char c : s) {
+        char buf[8];
+        if (c == '\t') out += "\\t";
+        else if (c == '\n') out += "\\n";
+        else if (c == '\r') out += "\\r";
+        else if (c == '\\') out += "\\\\";
+        else if (c == '\'') out += "\\'";
+        else if (c < 0x20 || c >= 0x7f) {
+            std::snprintf(buf, sizeof buf, "\\x%02x", c);
+            out += buf;
+        } else out += static_cast<char>(c);
+    }
+    return out + "'";
+}
+
+bool has_control(const std::string& s) {
+    return std::any_of(s.begin(), s.end(), [](char ch) {
+        const auto c = static_cast<unsigned char>(ch);
+        return c < 0x20 || c == 0x7f;
+    });
+}
+
+void check_text(const std::string& key, const std::string& text) {
+    const auto bad = std::find_if(text.begin(), text.end(), [](char ch) {
+        const auto c = static_cast<unsigned char>(ch);
+        return c < 0x20 || c == 0x7f;
+    });
+    if (bad != text.end())
+        throw ValidationError(key, "must not hold control characters (got " + ascii_repr(std::string(1, *bad)) + " in " +
+                                       ascii_repr(text.substr(0, 60)) + ")");
+}
+
+std::string commas(long long v) {
+    std::string d = std::to_string(v), out;
+    for (std::size_t i = 0; i < d.size(); ++i) {
+        if (i > 0 && (d.size() - i) % 3 == 0) out += ',';
+        out += d[i];
+    }
+    return out;
+}
+
+std::string g(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
+
+const char* kind_of(mode_t m) {
+    if (S_ISLNK(m)) return "a symbolic link";
+    if (S_ISDIR(m)) return "a folder";
+    if (S_ISFIFO(m)) return "a FIFO";
+    if (S_ISCHR(m)) return "a character device";
+    if (S_ISBLK(m)) return "a block device";
+    if (S_ISSOCK(m)) return "a socket";
+    return "not a regular file";
+}
+
+/// The bytes of a URDF file: a regular file (opened without blocking: a FIFO or device is never
+/// read) of at most kMaxUrdfBytes.
+std::string read_urdf(const std::string& path, const std::string& shown) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) {
+        if (errno == ENOENT)
+            throw ValidationError("arm.urdf", "no URDF file " + quoted(shown) +
+                                                  " (as given, nor in $FLEXARM_URDF_PATH, the shipped URDFs or example-robot-data's robots folder)");
+        throw ValidationError("arm.urdf", "cannot read " + quoted(shown) + ": " + std::strerror(errno));
+    }
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) throw ValidationError("arm.urdf", "cannot read " + quoted(shown) + ": " + std::strerror(errno));
+    if (!S_ISREG(st.st_mode)) throw ValidationError("arm.urdf", quoted(shown) + " must be a regular file (it is " + kind_of(st.st_mode) + ")");
+    if (st.st_size > kMaxUrdfBytes)
+        throw ValidationError("arm.urdf", quoted(shown) + " is larger than " + commas(kMaxUrdfBytes) + " bytes (" + commas(st.st_size) +
+                                              "), the largest URDF file read");
+    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    std::string data;
+    char buf[1 << 16];
+    while (static_cast<long long>(data.size()) <= kMaxUrdfBytes) {
+        const ssize_t n = ::read(fd, buf, sizeof buf);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            throw ValidationError("arm.urdf", "cannot read " + quoted(shown) + ": " + std::strerror(errno));
+        }
+        if (n == 0) break;
+        data.append(buf, static_cast<std::size_t>(n));
+    }
+    if (static_cast<long long>(data.size()) > kMaxUrdfBytes)
+        throw ValidationError("arm.urdf", quoted(shown) + " is larger than " + commas(kMaxUrdfBytes) + " bytes, the largest URDF file read");
+    return data;
+}
+
+/// A finite number from an attribute's text (nullptr: none given).
+double urdf_number(const char* text, const std::string& where) {
+    if (!text) throw ValidationError("arm.urdf", where + " must be a number (got None)");
+    const std::string t(text);
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(t.c_str(), &end);
+    const char* rest = end;
+    const bool blank_after = rest && std::all_of(rest, t.c_str() + t.size(), [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; });
+    if (t.empty() || end == t.c_str() || !blank_after) throw ValidationError("arm.urdf", where + " must be a number (got " + quoted(t) + ")");
+    if (!std::isfinite(v)) throw ValidationError("arm.urdf", where + " must be finite (got " + quoted(t) + ")");
+    return v;
+}
+
+/// The link's mass, after checking its <inertial>: one a rigid body can have.
+double check_inertial(const std::string& link, const tinyxml2::XMLElement* inertial, const std::string& shown) {
+    const std::string where = shown + ": link " + quoted(link);
+    const auto* m_el = inertial->FirstChildElement("mass");
+    const double mass = urdf_number(m_el ? m_el->Attribute("value") : nullptr, where + ": <mass value>");
+    if (mass < 0) throw ValidationError("arm.urdf", where + ": mass must be >= 0 (got " + g(mass) + ")");
+    const auto* i_el = inertial->FirstChildElement("inertia");
+    auto at = [&](const char* n) {
+        const char* t = i_el ? i_el->Attribute(n) : nullptr;
+        return urdf_number(t ? t : "0", where + ": <inertia " + n + ">");
+    };
+    const double xx = at("ixx"), xy = at("ixy"), xz = at("ixz"), yy = at("iyy"), yz = at("iyz"), zz = at("izz");
+    const double scale = std::max({std::fabs(xx), std::fabs(xy), std::fabs(xz), std::fabs(yy), std::fabs(yz), std::fabs(zz)});
+    if (mass == 0) {
+        if (scale != 0)
+            throw ValidationError("arm.urdf", where + ": a mass of 0 needs an inertia of 0 (a massless frame); got ixx=" + g(xx) + " iyy=" + g(yy) +
+                                                  " izz=" + g(zz));
+        return 0.0;
+    }
+    Eigen::Matrix3d I;
+    I << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    const double low = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I, Eigen::EigenvaluesOnly).eigenvalues()[0];
+    const double slack = kInertiaTol * scale + 1e-12;
+    if (!(low >= -slack)) {
+        char buf[48];
+        std::snprintf(buf, sizeof buf, "%.6g", low);
+        throw ValidationError("arm.urdf", where + ": the inertia must be positive semi-definite (its smallest principal moment is " + buf +
+                                              " kg\u00b7m\u00b2); no rigid body has it");
+    }
+    const struct { double a, b, c; const char *an, *bn, *cn; } sides[] = {
+        {xx, yy, zz, "ixx", "iyy", "izz"}, {yy, zz, xx, "iyy", "izz", "ixx"}, {xx, zz, yy, "ixx", "izz", "iyy"}};
+    for (const auto& t : sides)
+        if (t.a + t.b < t.c - slack)
+            throw ValidationError("arm.urdf", where + ": the inertia breaks the triangle inequality " + t.an + " + " + t.bn + " >= " + t.cn + " (" +
+                                                  g(t.a) + " + " + g(t.b) + " < " + g(t.c) + "); no rigid body has it");
+    return mass;
+}
+
+/// The checks of spec/CLI.md "URDF files" on the text of a URDF file.
+void check_urdf_text(const std::string& data, const std::string& shown, const std::vector<std::string>& locked) {
+    tinyxml2::XMLDocument doc;
+    if (doc.Parse(data.data(), data.size()) != tinyxml2::XML_SUCCESS)
+        throw ValidationError("arm.urdf", quoted(shown) + " is not well-formed XML: " + std::string(doc.ErrorStr() ? doc.ErrorStr() : "parse error"));
+    const auto* root = doc.RootElement();
+    if (!root) throw ValidationError("arm.urdf", quoted(shown) + " is not well-formed XML: no element found");
+    if (std::string(root->Name()) != "robot")
+        throw ValidationError("arm.urdf", quoted(shown) + " is not a URDF file (its root element is <" + root->Name() + ">, not <robot>)");
+    auto check_name = [&](const tinyxml2::XMLElement* el) {
+        if (const char* n = el->Attribute("name"); n && has_control(n))
+            throw ValidationError("arm.urdf", shown + ": the " + el->Name() + " name " + ascii_repr(n) + " must not hold control characters");
+    };
+    check_name(root);
+    std::map<std::string, double> masses;
+    std::vector<std::string> order;
+    for (const auto* link = root->FirstChildElement("link"); link; link = link->NextSiblingElement("link")) {
+        check_name(link);
+        const std::string name = link->Attribute("name") ? link->Attribute("name") : "";
+        const auto* inertial = link->FirstChildElement("inertial");
+        masses[name] = inertial ? check_inertial(name, inertial, shown) : 0.0;
+    }
+    struct Joint { std::string name, type, child; bool has_child; };
+    std::vector<Joint> joints;
+    std::map<std::string, std::vector<std::string>> children;
+    for (const auto* j = root->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+        check_name(j);
+        const auto* parent = j->FirstChildElement("parent");
+        const auto* child = j->FirstChildElement("child");
+        const std::string c = child && child->Attribute("link") ? child->Attribute("link") : "";
+        if (parent && child) children[parent->Attribute("link") ? parent->Attribute("link") : ""].push_back(c);
+        joints.push_back({j->Attribute("name") ? j->Attribute("name") : "", j->Attribute("type") ? j->Attribute("type") : "", c, child != nullptr});
+    }
+    auto carried = [&](const std::string& start) {
+        std::vector<std::string> stack{start};
+        std::map<std::string, bool> seen;
+        double total = 0.0;
+        while (!stack.empty()) {
+            const std::string x = stack.back();
+            stack.pop_back();
+            if (seen[x]) continue;
+            seen[x] = true;
+            if (const auto it = masses.find(x); it != masses.end()) total += it->second;
+            if (const auto it = children.find(x); it != children.end()) stack.insert(stack.end(), it->second.begin(), it->second.end());
+        }
+        return total;
+    };
+    for (const auto& j : joints) {
+        const bool moving = j.type != "fixed" && j.type != "floating" && j.type != "planar";
+        const bool is_locked = std::find(locked.begin(), locked.end(), j.name) != locked.end();
+        if (moving && !is_locked && j.has_child && !(carried(j.child) > 0))
+            throw ValidationError("arm.urdf", shown + ": joint " + quoted(j.name) + " moves link " + quoted(j.child) +
+                                                  ", which has no mass (a moving joint must carry a mass > 0, or be in arm.locked_joints)");
+    }
+}
+
+/// What the URDF parser (urdfdom, through console_bridge) prints on the standard error stream while `f`
+/// runs is captured, not shown: its first line is added to an arm.urdf error, so the error is one line.
+template <typename F>
+auto with_console_captured(F&& f) -> decltype(f()) {
+    std::fflush(stderr);
+    const int saved = ::dup(2);
+    std::FILE* tmp = saved >= 0 ? std::tmpfile() : nullptr;
+    if (!tmp) {
+        if (saved >= 0) ::close(saved);
+        return f();
+    }
+    ::dup2(::fileno(tmp), 2);
+    auto restore = [&]() -> std::string {
+        std::fflush(stderr);
+        ::dup2(saved, 2);
+        ::close(saved);
+        std::rewind(tmp);
+        char line[1024];
+        std::string first;
+        while (first.empty() && std::fgets(line, sizeof line, tmp)) {
+            std::string l(line);
+            const auto a = l.find_first_not_of(" \t\r\n"), b = l.find_last_not_of(" \t\r\n");
+            if (a == std::string::npos) continue;
+            l = l.substr(a, b - a + 1);
+            if (l.rfind("at line ", 0) != 0) first = l;
+        }
+        std::fclose(tmp);
+        return first;
+    };
+    try {
+        auto out = f();
+        (void)restore();
+        return out;
+    } catch (const ValidationError& e) {
+        const std::string said = restore();
+        if (said.empty() || e.key() != "arm.urdf") throw;
+        throw ValidationError(e.key(), e.rule() + " (the URDF parser: " + said + ")");
+    } catch (...) {
+        (void)restore();
+        throw;
+    }
+}
+
+/// The arm's model from its checked URDF file (spec/CLI.md "URDF files").
+ArmModel build_arm(const Scenario& sc) {
+    check_text("arm.urdf", sc.arm.urdf);
+    check_text("arm.locked_joints", sc.arm.locked_joints);
+    const auto locked = split_names(sc.arm.locked_joints);
+    const std::string path = locate_urdf(sc.arm.urdf);
+    check_urdf_text(read_urdf(path, sc.arm.urdf), sc.arm.urdf, locked);
+    return with_console_captured([&] { return ArmModel({path, locked, sc.arm.gravity}); });
+}
 
 /// A per-joint list: n entries, or the default when empty (and one is allowed).
 VectorXd per_joint(const std::vector<double>& v, int n, const char* key, const ArmModel& arm, bool required, double fallback) {
@@ -156,7 +431,7 @@ std::vector<std::string> arm_estimate_names(int n) {
 }
 
 ArmLoopModel::ArmLoopModel(const Scenario& sc)
-    : ArmLoopModel(ArmModel({locate_urdf(sc.arm.urdf), split_names(sc.arm.locked_joints), sc.arm.gravity}), sc) {}
+    : ArmLoopModel(build_arm(sc), sc) {}
 
 ArmLoopModel::ArmLoopModel(ArmModel model, const Scenario& sc)
     : arm(std::move(model)), n(arm.n()), na((kBodyParameters + 1) * arm.n()), lambda(sc.controller.lambda), k_s(sc.controller.k_s),
