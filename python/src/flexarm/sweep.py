@@ -683,8 +683,10 @@ _SAFE_COLUMNS = 1000
 def _check_trace_sizes(sweep: Sweep, variants: Sequence[Mapping[str, Any]]) -> None:
     """Each variant's trace fits the trace-size rule (spec/CLI.md) with the columns that variant
     writes, before any variant runs: a swept key that changes the columns (``plant.modes``, a sensing
-    option, ``arm.urdf``, ...) is counted with a run of one controller sample of that variant (once for
-    each combination of the swept keys other than sim.t_final, sim.dt, sim.record_every)."""
+    option, ``arm.urdf``, ...) is counted with a run of one controller sample of that variant, once for
+    each combination of the swept keys other than sim.t_final, sim.dt, sim.record_every. A variant of at
+    most MAX_TRACE_VALUES // _SAFE_COLUMNS samples fits whatever its columns, unless a structure key
+    (another plant or robot) is swept: then its columns are counted for each value of those keys."""
     from .simulation import MAX_TRACE_VALUES, check_run, trace_columns
 
     names, _ = check_run(sweep.scenario)
@@ -703,11 +705,16 @@ def _check_trace_sizes(sweep: Sweep, variants: Sequence[Mapping[str, Any]]) -> N
         n = round(t_final / dt)
         rows = n // every + 1 + (1 if n % every else 0)
         cols = len(names)
-        if other and (structural or rows > MAX_TRACE_VALUES // _SAFE_COLUMNS):
-            key = tuple(repr(v[k]) for k in other)
+        long = rows > MAX_TRACE_VALUES // _SAFE_COLUMNS
+        if other and (structural or long):
+            # a long variant is counted with all its values (its check costs a few percent of its run); a short
+            # one only with its structure keys, which alone can add more than _SAFE_COLUMNS columns
+            counted = other if long else [k for k in other if k in _STRUCTURE_KEYS]
+            key = tuple(repr(v[k]) for k in counted)
             if key not in columns:
                 try:
-                    columns[key] = len(trace_columns(sweep.scenario.with_overrides(dict(v)))[0])
+                    values = {k: v[k] for k in [*swept, *counted]}  # sim.dt decides whether the variant is valid
+                    columns[key] = len(trace_columns(sweep.scenario.with_overrides(values))[0])
                 except ScenarioError:
                     continue  # an invalid variant: it fails when it runs, naming its key
             cols = columns[key]
