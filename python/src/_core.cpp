@@ -239,6 +239,9 @@ class PySampledRun {
 public:
     explicit PySampledRun(const nb::dict& d) : sc_(to_scenario(d)) {
         sc_.validate();
+        if (sc_.plant.kind != "flexible_joint_1")  // the loop below is the one-joint plant's: another kind would run as it, silently
+            throw flexarm::ValidationError("plant.kind", "a controller of your own runs the one-joint plant (flexible_joint_1) only (got '" +
+                                                             sc_.plant.kind + "')");
         if (sc_.controller.sample_period <= 0.0)
             throw flexarm::ValidationError("controller.sample_period", "must be > 0 for a controller of your own (it runs sampled)");
         model_ = std::make_unique<flexarm::LoopModel>(sc_);
@@ -255,6 +258,8 @@ public:
         return {r.q, r.q_dot, r.q_ddot};
     }
     void advance(double u, double J_hat, double b_hat, double filtered_error, double desired_torque) {
+        if (run_->done()) throw flexarm::ValidationError("advance", "the run is done: call finish()");
+        if (!std::isfinite(u)) throw flexarm::ValidationError("u", "must be a finite number (got " + flexarm::detail::show(u) + ")");
         flexarm::ExternalSignals s;
         s.J_hat = J_hat;
         s.b_hat = b_hat;
@@ -263,6 +268,9 @@ public:
         run_->advance(u, s);
     }
     nb::tuple finish() {
+        if (!run_->done()) throw flexarm::ValidationError("finish", "the run is not done: advance it until done()");
+        if (finished_) throw flexarm::ValidationError("finish", "called twice: the run's result was returned already");
+        finished_ = true;
         auto res = run_->finish();
         res.warnings = flexarm::warnings(sc_);
         return result_to_python(std::move(res));
@@ -272,6 +280,7 @@ private:
     flexarm::Scenario sc_;
     std::unique_ptr<flexarm::LoopModel> model_;
     std::unique_ptr<flexarm::SampledRun> run_;
+    bool finished_{false};
 };
 
 }  // namespace
