@@ -43,3 +43,23 @@ def record_figures(monkeypatch) -> list:
 
     monkeypatch.setattr(plots, "png_writer", writer)
     return seen
+
+
+def marks_spread(ax) -> float:
+    """How far apart the marks of ``ax`` (its lines drawn with markers and no line) lie, as the
+    larger of their x and y extents in fractions of the axis (0: all on one spot)."""
+    import numpy as np
+
+    pts = [np.column_stack([line.get_xdata(), line.get_ydata()]) for line in ax.lines
+           if line.get_linestyle() in ("None", "none", "", " ") and line.get_marker() not in (None, "None", "none", "")]
+    if not pts:
+        return 0.0
+    frac = ax.transLimits.transform(np.concatenate(pts).astype(float))  # data -> axes fractions
+    return float(np.max(np.ptp(frac, axis=0)))
+
+
+def check_pole_map(fig, what: str) -> None:
+    """Some axis of ``fig`` shows its marks (eigenvalues, poles) spread over at least a quarter of
+    its width or height: a map whose marks all sit on one spot tells nothing."""
+    spreads = [marks_spread(ax) for ax in fig.axes]
+    assert spreads and max(spreads) >= 0.25, f"{what}: every mark sits on one spot (spread {max(spreads, default=0):.3f} of the axis)"

@@ -8,6 +8,7 @@ import pytest
 
 import flexarm
 import flexarm.analysis as fa
+from figure_checks import check_figure, check_pole_map, marks_spread, record_figures
 
 
 @pytest.fixture(scope="module")
@@ -158,13 +159,20 @@ def test_to_dict_is_json(bench):
     assert "lesson's radius" in bench.report()
 
 
-def test_command_line(tmp_path, capsys):
+def test_command_line(tmp_path, capsys, monkeypatch):
+    figures = record_figures(monkeypatch)
     assert fa.main(["soft_joint", "--out", str(tmp_path), "--points", "3"]) == 0
     out = capsys.readouterr().out
     assert "analysis of soft_joint" in out
     for f in ("analysis.json", "analysis.txt", "analysis_bounds.png", "analysis_lyapunov.png",
               "analysis_excitation.png", "analysis_step.png"):
         assert (tmp_path / f).stat().st_size > 0
+    assert len(figures) == len(list(tmp_path.glob("analysis_*.png")))
+    for fig in figures:  # V, dV/dt, lambda_min, Re/Im: every axis with its unit, no offset text
+        check_figure(fig, "flexarm analyze")
+    step = [f for f in figures if "Step-size stability" in " ".join([f.get_suptitle()] + [ax.get_title() for ax in f.axes])]
+    assert len(step) == 1
+    check_pole_map(step[0], "analysis_step.png")  # not every eigenvalue at the origin
     assert fa.main(["--set", "plant.stiffness=-1"]) == 2
     assert "plant.stiffness" in capsys.readouterr().err
     assert fa.main(["--t0", "99"]) == 2
@@ -173,3 +181,21 @@ def test_command_line(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         fa.main(["--points", "x"])
     assert e.value.code == 2
+
+
+def test_the_step_figure_is_a_readable_pole_map(bench):
+    """At the benchmark's dt every lambda*dt lies within 0.03 of the origin beside an RK4 region 2.8
+    wide: the figure also shows lambda itself [1/s], where the eigenvalues are apart, and lambda*dt at
+    the largest stable step, which puts the limiting eigenvalue on the region's boundary."""
+    import io
+
+    from flexarm import plots
+
+    fig = plots._step_figure(bench.step)
+    plots.png_writer(fig, 100)(io.BytesIO())
+    pole_map = next(ax for ax in fig.axes if ax.get_xlabel() == "Re λ [1/s]")
+    assert marks_spread(pole_map) >= 0.25
+    z = next(ax for ax in fig.axes if ax.get_xlabel() == "Re λ·dt [-]")
+    at_limit = next(line for line in z.lines if "largest stable" in line.get_label())
+    radius = np.abs(at_limit.get_xdata() + 1j * at_limit.get_ydata()).max()
+    assert 2.5 < radius < 3.0  # on the boundary, not at the origin

@@ -1,7 +1,7 @@
 """Every shipped scenario (spec/scenarios/**/*.toml: a new file is covered by itself) goes through
 ``flexarm run`` with its plots, ``flexarm analyze`` on the run folder and ``flexarm report`` on it:
 exit 0 (3 for a run that stops), never a traceback, no plot is blank, and every axis of the run's
-plots is labelled with its unit and shows no offset text.
+and the analysis's plots is labelled with its unit and shows no offset text.
 
 Each run is cut to a short horizon with ``--set sim.t_final=...``, and the commands run in this process
 (``flexarm.cli.main``, output captured at the file descriptors), so the whole file stays cheap: about
@@ -81,6 +81,7 @@ def test_run_with_plots_analyze_and_report(path, tmp_path, capfd, monkeypatch):
     for fig in figures:  # every axis labelled with its unit, no offset text
         check_figure(fig, path.name)
 
+    del figures[:]
     p = _cli(capfd, "analyze", "run", "--t0", str(horizon / 4), "--out", "run")
     _clean(p, "analyze")
     if sc.plant.kind == "flexible_joint":  # documented: an arm is not analysed, in one line naming its kind
@@ -90,6 +91,9 @@ def test_run_with_plots_analyze_and_report(path, tmp_path, capfd, monkeypatch):
         assert (run / "analysis.txt").is_file() and p.stdout.startswith("analysis of ")
         for png in run.glob("analysis_*.png"):
             _not_blank(png)
+        assert len(figures) == len(list(run.glob("analysis_*.png")))
+        for fig in figures:  # the analysis figures too: every axis with its unit, no offset text
+            check_figure(fig, f"{path.name} analyze")
 
     p = _cli(capfd, "report", "run")
     _clean(p, "report")

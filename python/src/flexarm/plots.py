@@ -12,7 +12,7 @@ from matplotlib.figure import Figure
 from .beam import link_model, mode_shape_figure
 from .io import atomic_write
 from .linear import linear_figure
-from .numerics import regressor, rk4_step_limit
+from .numerics import regressor
 from .scenario import ScenarioError
 
 __all__ = ["overview_figure", "save_plots", "write_plots", "plain_ticks", "png_writer", "PANELS", "analysis_figures",
@@ -377,13 +377,13 @@ def analysis_figures(a) -> dict[str, Figure]:
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     ax1.plot(ly.t, ly.V, label="V(t)")
     ax1.set_yscale("log")
-    ax1.set_ylabel("V")
+    ax1.set_ylabel("V [J]")
     ax1.set_title("Lyapunov function")
     if ly.applicable:
         ax2.plot(ly.t, ly.Vdot, label="dV/dt (from the trace)")
         ax2.plot(ly.t, ly.identity, "--", label=r"$-(k_s+b_\ell)s^2 + s\varepsilon_\tau$")
         ax2.set_ylim(np.percentile(ly.identity, 0.5) * 1.2, max(np.percentile(ly.identity, 99.5) * 1.2, 1e-12))
-    ax2.set_ylabel("dV/dt")
+    ax2.set_ylabel("dV/dt [W]")
     figs["analysis_lyapunov"] = fig
     fig = Figure(figsize=(8, 6), layout="constrained")
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
@@ -405,33 +405,86 @@ def analysis_figures(a) -> dict[str, Figure]:
     ax.plot(ex.t, ex.lambda_min, label="run: [q_r'', q_r']")
     ax.plot(ex.t, ex.lambda_min_reference, "--", label="closed form: [q_d'', q_d']")
     ax.axhline(ex.lambda_min_long_window, color="0.5", ls=":", label="long-window limit")
-    ax.set_ylabel(r"$\lambda_{min}$ of the windowed Gram matrix")
+    ax.set_ylabel(r"$\lambda_{min}$ of the windowed Gram matrix [SI units of $\varphi\varphi^T$]")
     ax.set_title(f"Excitation (W = {ex.window:.3g} s)")
     figs["analysis_excitation"] = fig
-    fig = Figure(figsize=(8, 4), layout="constrained")
-    ax = fig.subplots()
-    theta = np.linspace(0, 2 * np.pi, 721)
-    rr = np.array([rk4_step_limit(complex(np.cos(x), np.sin(x))) if np.cos(x) <= 0 else np.nan for x in theta])
-    ax.plot(rr * np.cos(theta), rr * np.sin(theta), color="0.3", label="RK4 stability boundary")
-    z = np.array(st.eigenvalues_initial) * st.dt
-    ax.plot(z.real, z.imag, "x", color="tab:red", label=f"lambda dt at t = 0 (dt = {st.dt:g} s)")
-    ax.set_xlabel("Re z")
-    ax.set_ylabel("Im z")
-    ax.set_aspect("equal")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small")
-    ax.set_title(f"Step-size stability: largest stable dt {st.dt_max:.3g} s")
-    figs["analysis_step"] = fig
+    figs["analysis_step"] = _step_figure(st)
     for f in figs.values():
         for ax in f.axes:
             ax.grid(True, alpha=0.4)
             if ax.get_legend_handles_labels()[0] and ax.get_legend() is None:
                 ax.legend(loc="best", fontsize="small")
-        f.axes[-1].set_xlabel("time [s]" if f is not figs["analysis_step"] else "Re z")
+        if f is not figs["analysis_step"]:  # the step figure labels its own axes
+            f.axes[-1].set_xlabel("time [s]")
     try:  # Bode, margins, poles and zeros (flexarm.linear); a loop linearize cannot read gets no figure
         figs["analysis_linear"] = linear_figure(r.scenario)
     except ScenarioError:
         pass
     return figs
+
+
+def _rk4_boundary(points: int = 361, reach: float = 3.0, grid: int = 1500) -> np.ndarray:
+    """The RK4 stability boundary |1 + z + z²/2 + z³/6 + z⁴/24| = 1 in the left half-plane (complex z):
+    along each ray from the origin, the first |z| where |R(z)| exceeds 1 (as
+    flexarm.numerics.rk4_step_limit does for one ray; here every ray at once), refined by bisection."""
+    def amplification(z):  # rk4_amplification by Horner's rule: the same polynomial, fewer operations
+        return np.abs(1 + z * (1 + z * (0.5 + z * (1 / 6 + z / 24))))
+
+    u = np.exp(1j * np.linspace(0.5 * np.pi, 1.5 * np.pi, points))[:, None]
+    r = np.linspace(reach / grid, reach, grid)
+    amp = amplification(u * r)
+    first = np.argmax(amp > 1.0 + 1e-12, axis=1)  # every ray leaves the region before |z| = 3
+    lo, hi = r[np.maximum(first - 1, 0)], r[first]
+    lo[first == 0] = 0.0
+    u = u[:, 0]
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        out = amplification(u * mid) > 1.0 + 1e-12
+        hi, lo = np.where(out, mid, hi), np.where(out, lo, mid)
+    return 0.5 * (lo + hi) * u
+
+
+def _step_figure(st) -> Figure:
+    """Step-size stability in two panels: the frozen loop's eigenvalues at t = 0 in the λ-plane [1/s],
+    where a pole map is readable, and the RK4 stability region in z = λ·dt, with λ·dt at the run's dt
+    and at the largest stable dt at t = 0 (the limiting eigenvalue then sits on the boundary).
+
+    At the run's dt every λ·dt is a few hundredths from the origin beside a region about 2.8 wide, so
+    the z-plane alone would show every eigenvalue at the origin."""
+    fig = Figure(figsize=(10, 4.4), layout="constrained")
+    ax_l, ax_z = fig.subplots(1, 2)
+    lam = np.array(st.eigenvalues_initial, dtype=complex)
+    if lam.size:
+        ax_l.plot(lam.real, lam.imag, "x", color="tab:red", ms=8, mew=1.5, label="eigenvalues λ at t = 0")
+        span = max(np.max(np.abs(lam)), 1e-12)
+        ax_l.set_xlim(min(lam.real.min(), 0.0) - 0.12 * span, max(lam.real.max(), 0.0) + 0.12 * span)
+        tall = max(0.6 * span, 1.15 * float(np.abs(lam.imag).max()))
+        ax_l.set_ylim(-tall, tall)
+    ax_l.axvline(0.0, color="0.5", lw=0.8)
+    ax_l.set_xlabel("Re λ [1/s]")
+    ax_l.set_ylabel("Im λ [rad/s]")
+    ax_l.set_title("Frozen closed loop at t = 0")
+    edge = _rk4_boundary()
+    ax_z.plot(edge.real, edge.imag, color="0.3", label="RK4 stability boundary")
+    z = lam * st.dt
+    ax_z.plot(z.real, z.imag, "x", color="tab:red", ms=8, mew=1.5, label=f"λ·dt at the run's dt = {st.dt:g} s")
+    if np.isfinite(st.dt_max_initial) and st.dt_max_initial > 0:
+        zm = lam * st.dt_max_initial
+        ax_z.plot(zm.real, zm.imag, "o", mfc="none", color="tab:blue",
+                  label=f"λ·dt at the largest stable dt = {st.dt_max_initial:.3g} s")
+    # the region (about 2.8 wide) in full, and every λ·dt, also one outside it (a dt too large)
+    reach = np.abs(z[np.isfinite(z)]) if z.size else np.zeros(1)
+    r = max(3.2, 1.1 * float(reach.max(initial=0.0)))
+    ax_z.set_xlim(-r, max(0.6, 1.1 * float(z.real.max(initial=0.0))))
+    ax_z.set_ylim(-r, r)
+    ax_z.set_aspect("equal")
+    ax_z.set_xlabel("Re λ·dt [-]")
+    ax_z.set_ylabel("Im λ·dt [-]")
+    ax_z.set_title("RK4 stability region")
+    for ax in (ax_l, ax_z):  # below each panel, clear of the marks
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize="small", frameon=False)
+    fig.suptitle(f"Step-size stability: largest stable dt {st.dt_max:.3g} s along the run")
+    return fig
 
 
 def save_analysis_plots(a, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
