@@ -7,12 +7,16 @@ not the absolute times):
   (bench/lab.py; skipped with a note where the text is absent), in interleaved rounds;
 - the cost per call of a controller written in Python (flexarm.simulate(..., controller=fn));
 - a sweep of 1,024 variants through flexarm.sweep against the same runs one by one in a Python loop;
+- `flexarm run benchmark` on the command line with its plots against `--no-plots`, in interleaved rounds
+  (wall and CPU time of the command, the spread over the rounds, the load beside them; target: with
+  plots <= 2 s on a 2-core machine); `python bench/bench.py --cli` runs this row alone;
 - the 7-joint Panda arm (spec/scenarios/core/panda_elastic.toml, 10 s, 50,000 RK4 steps) from Python,
   continuous and sampled at 1 kHz, against Pinocchio's own Python bindings inside scipy's solve_ivp on
   the same model and controller, and one controller update (regressor + law) timed in C++
   (skipped with a note when flexarm is built without Pinocchio or `pin` is missing); single-thread
   code on a shared machine, so compared by CPU time, wall time beside it.
-Writes bench/results/latest.json. `python bench/bench.py --arm` runs the arm rows alone.
+Writes bench/results/latest.json. `python bench/bench.py --arm` runs the arm rows alone, `--cli` the
+command-line row alone.
 """
 
 from __future__ import annotations
@@ -235,6 +239,51 @@ def bench_sweep(n_side: int = 32) -> dict:
     return out
 
 
+def bench_cli_run(rounds: int = 7) -> dict:
+    """`flexarm run benchmark` as a user runs it (a new interpreter each time), with its plots and with
+    --no-plots, in interleaved rounds so that a change of load hits both alike. Each command's wall time
+    and CPU time (its own and its children's, from the OS); median and spread (min, max) over the rounds.
+    The commands run the flexarm this interpreter imports."""
+    import resource
+    import tempfile
+
+    kinds = {"with plots": [], "--no-plots": []}
+    per = {k: {"wall_s": [], "cpu_s": []} for k in kinds}
+    loads = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(rounds + 1):  # the first round warms the file cache and is not counted
+            for kind in kinds:
+                cmd = [sys.executable, "-m", "flexarm", "run", "benchmark", "--out", str(pathlib.Path(tmp) / kind.strip("-"))]
+                if kind == "--no-plots":
+                    cmd.append("--no-plots")
+                before = resource.getrusage(resource.RUSAGE_CHILDREN)
+                t0 = time.perf_counter()
+                subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
+                wall = time.perf_counter() - t0
+                after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                if i:
+                    per[kind]["wall_s"].append(wall)
+                    per[kind]["cpu_s"].append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+            if i and hasattr(os, "getloadavg"):
+                loads.append(os.getloadavg()[0])
+    out = {"rounds": rounds, "load_average": {"min": min(loads, default=float("nan")), "max": max(loads, default=float("nan"))}}
+    for kind, v in per.items():
+        out[kind] = {m: {"median": statistics.median(x), "min": min(x), "max": max(x)} for m, x in v.items()}
+    out["plots_wall_s"] = statistics.median(a - b for a, b in zip(per["with plots"]["wall_s"], per["--no-plots"]["wall_s"]))
+    out["plots_cpu_s"] = statistics.median(a - b for a, b in zip(per["with plots"]["cpu_s"], per["--no-plots"]["cpu_s"]))
+    return out
+
+
+def print_cli_run(c: dict) -> None:
+    print(f"\n`flexarm run benchmark` from the command line ({c['rounds']} interleaved rounds; load average "
+          f"{c['load_average']['min']:.1f} to {c['load_average']['max']:.1f}; target with plots <= 2 s on 2 idle cores):")
+    for kind in ("with plots", "--no-plots"):
+        w, u = c[kind]["wall_s"], c[kind]["cpu_s"]
+        print(f"  {kind:<12} wall {w['median']:6.2f} s (min {w['min']:.2f}, max {w['max']:.2f})   "
+              f"CPU {u['median']:6.2f} s (min {u['min']:.2f}, max {u['max']:.2f})")
+    print(f"  the plots' share: {c['plots_wall_s']:.2f} s wall, {c['plots_cpu_s']:.2f} s CPU (median per-round difference)")
+
+
 PANDA = ROOT / "spec" / "scenarios" / "core" / "panda_elastic.toml"
 
 
@@ -370,6 +419,9 @@ def main() -> int:
     if sys.argv[1:] == ["--arm"]:  # the arm rows alone (bench/results is left as it is)
         run_arm_rows()
         return 0
+    if sys.argv[1:] == ["--cli"]:  # the command-line row alone (bench/results is left as it is)
+        print_cli_run(bench_cli_run())
+        return 0
     rows = []
     base, info = bench_scipy(rtol=1e-9)
     rows.append(("scipy solve_ivp RK45 rtol 1e-9 (baseline)", base, info))
@@ -414,6 +466,9 @@ def main() -> int:
     print(f"  the loop with keyword overrides{sw['loop_with_overrides_s']:8.3f} s   (estimated from 1/8 of it)")
     print(f"  largest |RMS sweep - RMS loop| {sw['max_rms_difference']:.1e} rad")
 
+    cli = bench_cli_run()
+    print_cli_run(cli)
+
     am = run_arm_rows()
 
     out = ROOT / "bench" / "results"
@@ -422,7 +477,7 @@ def main() -> int:
         {"machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0], "load_average": load},
          "rows": [{"implementation": l, "median_s": s, "speedup_vs_scipy": base / s, **i} for l, s, i in rows],
          "single_run_vs_lab": [{"implementation": l, "median_s": s, "ratio_to_lab_loop": r} for l, s, r in single],
-         "notes": notes, "python_controller": pc, "sweep": sw, "arm": am}, indent=2) + "\n")
+         "notes": notes, "python_controller": pc, "sweep": sw, "cli_run": cli, "arm": am}, indent=2) + "\n")
     return 0
 
 

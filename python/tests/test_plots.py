@@ -46,3 +46,71 @@ def test_every_one_joint_line_is_thinned_and_keeps_its_signal(monkeypatch):
                 assert (float(y.min()), float(y.max())) in ranges, (name, line.get_label())
                 lines += 1
     assert lines >= 2 * 9  # overview and panels: q_d, q, theta, the two estimates, e, deflection, u, tau_s
+
+
+def _margins(fig):
+    """[in] The space between the figure's edges and what it draws (left, bottom, right, top)."""
+    box = fig.get_tightbbox(fig.canvas.get_renderer())
+    w, h = fig.get_size_inches()
+    return box.x0, box.y0, w - box.x1, h - box.y1
+
+
+def test_run_plots_are_laid_out_without_constrained_layout_and_drawn_beside_the_overview(monkeypatch):
+    """The run's one-joint figures get margins measured from their texts (fit_column: nothing cut off
+    at any edge, no more than a few points of white) and no overlap between a row's title and the
+    row above; the overview drawn in a forked child is byte for byte the one drawn here."""
+    import io
+
+    from figure_checks import check_figure, record_figures
+
+    r = flexarm.simulate("soft_joint", sim__t_final=0.3)
+    figures = record_figures(monkeypatch)
+    forked = {}
+    names = plots.write_plots(r, lambda n, fill: fill(_Sink(forked, n)), parallel=True)
+    assert names == ["overview.png", *(f"{stem}.png" for stem in plots.PANELS)] and set(forked) == set(names)
+    here = io.BytesIO()
+    plots.png_writer(plots.overview_figure(r), 110)(here)
+    assert forked["overview.png"] == here.getvalue()
+    assert len(figures) == len(names)  # the panels, and the overview drawn here
+    for fig in figures:
+        assert fig.get_layout_engine() is None
+        check_figure(fig, "run plot")
+        assert all(0.0 <= m <= 0.15 for m in _margins(fig)), _margins(fig)
+        renderer = fig.canvas.get_renderer()
+        rows = sorted((ax for ax in fig.axes if ax.get_title()), key=lambda ax: -ax.get_position().y0)
+        for upper, lower in zip(rows, rows[1:]):  # a title sits below the axes above it
+            assert lower.title.get_window_extent(renderer).y1 < upper.get_window_extent(renderer).y0
+
+
+def test_a_failing_overview_child_leaves_the_figure_to_this_process(monkeypatch):
+    """The child's failure is no error: png() is None (write_plots then draws the overview itself,
+    where an error, if any, is raised as without the child), and the child is reaped."""
+    import os
+
+    r = flexarm.simulate("soft_joint", sim__t_final=0.05)
+    parent = os.getpid()
+
+    def fails_in_the_child(result):
+        if os.getpid() != parent:
+            raise RuntimeError("the child fails")
+        raise AssertionError("not called here")
+
+    monkeypatch.setattr(plots, "overview_figure", fails_in_the_child)
+    worker = plots._OverviewWorker(r)
+    pid = worker.pid
+    assert worker.png() is None and worker.pid is None
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)
+    worker.close()  # a second close is harmless
+
+
+class _Sink:
+    """A binary file that keeps its bytes in ``store[name]``."""
+
+    def __init__(self, store, name):
+        self.store, self.name = store, name
+        store[name] = b""
+
+    def write(self, data):
+        self.store[self.name] += bytes(data)
+        return len(data)

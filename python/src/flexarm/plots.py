@@ -173,6 +173,118 @@ def png_writer(fig: Figure, dpi: int = 110) -> Callable[[IO[bytes]], None]:
 
 
 # ------------------------------------------------------------------------------------------------
+# Margins measured once: what constrained layout finds for a column of axes, without its two extra
+# passes over every artist (it costs more than half of a figure's savefig)
+# ------------------------------------------------------------------------------------------------
+
+_PAD = 4.0 / 72  # [in] around the figure and between neighbouring decorations (constrained layout's 3 pt, and 1 more)
+
+
+def _tick_params(axis) -> tuple[bool, float, float, float]:
+    """(labels shown, label size [pt], pad [pt], tick length outside the axes [pt]) of ``axis``'s major
+    ticks, from its settings rather than from Tick objects (the draw makes those)."""
+    import matplotlib as mpl
+
+    kw, name = axis._major_tick_kw, axis.axis_name
+    shown = kw.get("label1On", True) or kw.get("label2On", False)
+    size = mpl.font_manager.FontProperties(size=kw.get("labelsize", mpl.rcParams[f"{name}tick.labelsize"])).get_size_in_points()
+    length = kw.get("size", mpl.rcParams[f"{name}tick.major.size"])
+    direction = kw.get("tickdir", mpl.rcParams[f"{name}tick.direction"])
+    out = length if direction == "out" else length / 2 if direction == "inout" else 0.0
+    return bool(shown), size, kw.get("pad", mpl.rcParams[f"{name}tick.major.pad"]), out
+
+
+def _tick_label_extent(renderer, axis, horizontal: bool) -> float:
+    """[px] The widest (``horizontal``) or tallest tick label ``axis`` will draw, from its locator and
+    formatter as the draw calls them, measured with the renderer's text metrics (cached by font)."""
+    from matplotlib.font_manager import FontProperties
+
+    shown, size, _, _ = _tick_params(axis)
+    if not axis.get_visible() or not shown:
+        return 0.0
+    lo, hi = sorted(axis.get_view_interval())
+    locs = [x for x in axis.get_majorticklocs() if lo - 1e-9 * abs(hi - lo) <= x <= hi + 1e-9 * abs(hi - lo)]
+    labels = [t for t in axis.get_major_formatter().format_ticks(locs) if t]
+    if not labels:
+        return 0.0
+    if not horizontal:  # a text's line is as tall as "lp" (how matplotlib lays out every line), digits or not
+        labels = labels + ["lp"]
+    prop = FontProperties(size=size)
+    ext = [renderer.get_text_width_height_descent(t, prop, ismath=False) for t in labels]
+    return max(w for w, _, _ in ext) if horizontal else max(h for _, h, _ in ext)
+
+
+def _text_height(renderer, text) -> float:
+    """[px] The height of a drawn text across its reading direction (0 for an empty one)."""
+    if not text.get_text() or not text.get_visible():
+        return 0.0
+    bb = text.get_window_extent(renderer)
+    return bb.width if text.get_rotation() % 180 == 90 else bb.height
+
+
+def fit_column(fig: Figure) -> Figure:
+    """Lay out a figure of one column of axes (``fig.subplots(n, 1)``, twin axes allowed) with margins
+    measured from its own texts: titles, axis labels and the tick labels its locators will draw.
+    The result matches constrained layout's for such a figure at about a third of its cost: the
+    figure is drawn once when saved, not three times. Ticks are made plain first (:func:`plain_ticks`)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    plain_ticks(fig)
+    fig.set_layout_engine("none")
+    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
+    renderer = canvas.get_renderer()
+    dpi = fig.dpi
+    pt = dpi / 72  # px per point
+    W, H = fig.get_size_inches()
+    main = [ax for ax in fig.axes if ax.get_subplotspec() is not None and ax.get_visible()]
+    rows = sorted({ax.get_subplotspec().rowspan.start for ax in main})
+    for ax in fig.axes:  # the titles at the axes' top (nothing is drawn above an axes here): matplotlib
+        if ax.get_title():  # otherwise measures every axis again at each draw to place them
+            ax.set_title(ax.get_title(), y=1.0, fontsize=ax.title.get_fontsize())
+    sup = fig._suptitle
+    top_sup = 0.0
+    if sup is not None and sup.get_text():  # the suptitle one pad below the top, the axes one pad below it
+        sup.set_y(1 - _PAD / H)
+        top_sup = _text_height(renderer, sup) / dpi + _PAD
+    for _ in range(2):  # tick locations depend on the axes' length: once more with the fitted one
+        left = right = 0.0
+        above = {r: 0.0 for r in rows}
+        below = {r: 0.0 for r in rows}
+        for ax in fig.axes:
+            spec = ax.get_subplotspec()
+            if spec is None or not ax.get_visible():
+                continue
+            r = spec.rowspan.start
+            for axis, side in ((ax.yaxis, ax.yaxis.get_ticks_position()),):
+                width = _tick_label_extent(renderer, axis, True)
+                label = _text_height(renderer, axis.label)
+                _, _, pad, out = _tick_params(axis)
+                need = (width + (pad + out) * pt + (label + axis.labelpad * pt if label else 0.0)) / dpi
+                if axis.get_label_position() == "right" or side == "right":
+                    right = max(right, need)
+                else:
+                    left = max(left, need)
+            title = max(_text_height(renderer, t) for t in (ax.title, ax._left_title, ax._right_title))
+            if title:
+                above[r] = max(above[r], title / dpi + 6.0 / 72)
+            if not ax.xaxis.get_visible():  # a twin's hidden x axis
+                continue
+            height = _tick_label_extent(renderer, ax.xaxis, False)
+            xl = _text_height(renderer, ax.xaxis.label)
+            _, _, pad, out = _tick_params(ax.xaxis)
+            below[r] = max(below[r], (out * pt + (height + pad * pt if height else 0.0)
+                                      + (xl + ax.xaxis.labelpad * pt if xl else 0.0)) / dpi)
+        n = len(rows)
+        top_in = _PAD + top_sup + above[rows[0]]
+        bottom_in = _PAD + below[rows[-1]]
+        gap = max([below[a] + above[b] + _PAD for a, b in zip(rows, rows[1:])] or [0.0])
+        axes_h = max((H - top_in - bottom_in - (n - 1) * gap) / n, 0.1 * H / n)
+        fig.subplots_adjust(left=min((_PAD + left) / W, 0.45), right=max(1 - (_PAD + right) / W, 0.55),
+                            top=1 - top_in / H, bottom=bottom_in / H, hspace=gap / axes_h if n > 1 else 0.2)
+    return fig
+
+
+# ------------------------------------------------------------------------------------------------
 # An n-joint arm: small multiples, one axis per joint and per unit
 # ------------------------------------------------------------------------------------------------
 
@@ -313,7 +425,7 @@ def overview_figure(result) -> Figure:
     """All panels stacked in one figure (an arm: one column per joint)."""
     if _is_arm(result):
         return _arm_overview_figure(result)
-    fig = Figure(figsize=(9, 13), layout="constrained")
+    fig = Figure(figsize=(9, 13))
     axes = fig.subplots(len(PANELS), 1, sharex=True)
     for ax, draw in zip(axes, PANELS.values()):
         draw(ax, result)
@@ -322,41 +434,157 @@ def overview_figure(result) -> Figure:
         ax.set_xlabel("")
     status = "" if result.summary.ok else f" — stopped: {result.summary.status} at t = {result.summary.stop_time:g} s"
     fig.suptitle(f"flexarm: {result.scenario.name}{status}")
-    return fig
+    return fit_column(fig)
 
 
 def _png(fig: Figure) -> Callable[[IO[bytes]], None]:
     return png_writer(fig, 110)
 
 
-def _figures(result) -> Iterator[tuple[str, Figure]]:
-    """(file name, figure) of every plot: overview.png, then one PNG per panel."""
-    yield "overview.png", overview_figure(result)
+def _figures(result, overview: bool = True) -> Iterator[tuple[str, Figure]]:
+    """(file name, figure) of every plot: overview.png (unless not ``overview``), then one PNG per panel."""
+    if overview:
+        yield "overview.png", overview_figure(result)
     if _is_arm(result):
         for stem in PANELS:
             yield f"{stem}.png", _arm_estimates_figure(result) if stem == "estimates" else _arm_panel_figure(result, stem)
         return
     for stem, draw in PANELS.items():
-        fig = Figure(figsize=(8, 3.6), layout="constrained")
+        fig = Figure(figsize=(8, 3.6))
         ax = fig.subplots()
         draw(ax, result)
         _finish(ax)
-        yield f"{stem}.png", fig
+        yield f"{stem}.png", fit_column(fig)
     if _is_link(result):
         yield "mode_shapes.png", mode_shape_figure(link_model(result.scenario))
 
 
-def write_plots(result, write: Callable[[str, Callable[[IO[bytes]], None]], object]) -> list[str]:
+def _can_fork() -> bool:
+    """A second core and fork(): the overview can be drawn beside the panels."""
+    import os
+    import threading
+
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    # fork() copies only this thread: with others running, a lock one of them holds could stay held
+    return hasattr(os, "fork") and cores >= 2 and threading.active_count() == 1
+
+
+class _OverviewWorker:
+    """overview.png drawn in a forked child while this process draws the panels: the child inherits
+    the run, draws the figure and sends the PNG's bytes through a pipe. Whatever goes wrong in the
+    child (it exits non-zero, or sends nothing), :meth:`png` returns None and the caller draws the
+    figure itself, so an error is raised where it would be without the worker."""
+
+    def __init__(self, result):
+        import os
+        import signal
+
+        self.pid = None
+        read, write = os.pipe()
+        try:
+            pid = os.fork()
+        except OSError:
+            os.close(read)
+            os.close(write)
+            self.fd = None
+            return
+        if pid == 0:  # the child: never returns, never runs the parent's exit handlers
+            code = 1
+            try:
+                os.close(read)
+                for sig in (signal.SIGINT, signal.SIGTERM):
+                    signal.signal(sig, signal.SIG_DFL)
+                buf = __import__("io").BytesIO()
+                _png(overview_figure(result))(buf)
+                data = memoryview(buf.getvalue())
+                while data:
+                    data = data[os.write(write, data):]
+                code = 0
+            except BaseException:  # noqa: BLE001 - reported by the parent drawing the figure itself
+                pass
+            finally:
+                os._exit(code)
+        os.close(write)
+        self.pid, self.fd = pid, read
+
+    def png(self) -> bytes | None:
+        """The PNG, or None when the child did not make it."""
+        import os
+
+        if self.fd is None:
+            return None
+        chunks = []
+        try:
+            while True:
+                chunk = os.read(self.fd, 1 << 20)
+                if not chunk:
+                    break
+                chunks.append(chunk)
+        finally:
+            os.close(self.fd)
+            self.fd = None
+            status = self._reap()
+        return b"".join(chunks) if status == 0 and chunks else None
+
+    def _reap(self) -> int | None:
+        import os
+
+        if self.pid is None:
+            return None
+        pid, self.pid = self.pid, None
+        _, status = os.waitpid(pid, 0)
+        return os.waitstatus_to_exitcode(status)
+
+    def close(self) -> None:
+        """Stop the child if it is still running (an error or an interruption here): never raises."""
+        import os
+        import signal
+
+        try:
+            if self.fd is not None:
+                os.close(self.fd)
+                self.fd = None
+            if self.pid is not None:
+                os.kill(self.pid, signal.SIGKILL)
+                self._reap()
+        except OSError:
+            pass
+
+
+def write_plots(result, write: Callable[[str, Callable[[IO[bytes]], None]], object], *,
+                parallel: bool | None = None) -> list[str]:
     """Hand every plot to ``write(name, fill)`` (``fill(file)`` writes the PNG); returns the names.
 
     The command line passes :meth:`flexarm.io.OutputFolder.write`, so the plots are published with
-    the trace or not at all.
+    the trace or not at all. With ``parallel`` (default: when there is a second core) the overview
+    of a one-joint run or a link, as costly as the five panels together, is drawn in a forked child
+    process meanwhile; the files are the same either way.
     """
-    names = []
-    for name, fig in _figures(result):
-        write(name, _png(fig))
-        names.append(name)
-    return names
+    if parallel is None:
+        parallel = _can_fork()
+    if not parallel or _is_arm(result):
+        names = []
+        for name, fig in _figures(result):
+            write(name, _png(fig))
+            names.append(name)
+        return names
+    worker = _OverviewWorker(result)
+    try:
+        rest = []
+        for name, fig in _figures(result, overview=False):
+            rest.append(name)
+            write(name, _png(fig))
+        data = worker.png()
+    finally:
+        worker.close()
+    if data is None:  # the child failed: drawn here, where its error, if any, is raised
+        write("overview.png", _png(overview_figure(result)))
+    else:
+        write("overview.png", lambda fh: fh.write(data))
+    return ["overview.png", *rest]
 
 
 def save_plots(result, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
