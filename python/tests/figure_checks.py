@@ -31,9 +31,11 @@ def check_figure(fig, what: str) -> None:
 
 
 def record_figures(monkeypatch) -> list:
-    """Every figure flexarm writes as PNG from now on (``flexarm.plots.png_writer``) lands in the list."""
+    """Every figure flexarm writes as PNG from now on (``flexarm.plots.png_writer``) lands in the list;
+    the run's overview is drawn in this process, not in a forked child (whose figure would not land here)."""
     from flexarm import plots
 
+    monkeypatch.setattr(plots, "_can_fork", lambda: False)
     seen: list = []
     original = plots.png_writer
 

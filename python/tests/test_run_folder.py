@@ -148,3 +148,31 @@ def test_the_commit_comes_from_the_build_metadata_else_a_git_checkout_else_null(
     assert cli.source_commit() == _git(tmp_path, "rev-parse", "HEAD")
     monkeypatch.setenv("PATH", str(tmp_path / "nowhere"))  # no git at all: null, never an error
     assert cli.source_commit() is None
+
+
+def test_a_run_with_overrides_gets_its_own_default_folder(tmp_path, monkeypatch, capsys):
+    """Without --out: out/<name> for no --set, out/<name>-<first 8 hex digits of SHA-256 over the --set
+    texts as given, joined by a line feed, UTF-8> otherwise (spec/CLI.md "Publishing output"); the
+    digests are written out here as the other CLIs must reproduce them."""
+    import hashlib
+
+    from flexarm.cli import default_out_dir, main
+
+    assert hashlib.sha256(b"sim.t_final=0.01\n plant.stiffness = 10").hexdigest()[:8] == "2b29bcd7"
+    assert str(default_out_dir("benchmark", ["plant.stiffness=10"])) == os.path.join("out", "benchmark-c5935925")
+    assert str(default_out_dir("benchmark", ["plant.stiffness=10", "adaptation.gamma_J=2"])) == os.path.join(
+        "out", "benchmark-eb897224")
+    assert str(default_out_dir("benchmark", [])) == os.path.join("out", "benchmark")
+    monkeypatch.chdir(tmp_path)
+    runs = {"benchmark": [], "benchmark-768159d0": ["sim.t_final=0.01"],
+            "benchmark-2b29bcd7": ["sim.t_final=0.01", " plant.stiffness = 10"],  # spaces and all, as given
+            "benchmark-a973927e": ["sim.t_final=0.01", "plant.stiffness=10"]}  # the same value, other text
+    for folder, overrides in runs.items():
+        argv = ["run", "--no-plots"] + [a for o in overrides for a in ("--set", o)]
+        assert main(argv) == 0
+        assert capsys.readouterr().out.rstrip().endswith(f"output              {os.path.join('out', folder)}")
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == sorted(runs)  # none replaced another
+    for folder, overrides in runs.items():
+        summary = json.loads((tmp_path / "out" / folder / "summary.json").read_text())
+        assert summary["provenance"]["overrides"] == overrides
+        assert summary["steps"] == (24_000 if not overrides else 20)

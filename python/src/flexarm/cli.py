@@ -67,7 +67,8 @@ def _parser() -> argparse.ArgumentParser:
                          **common)
     run.add_argument("scenario", nargs="?", metavar="SCENARIO", help=scenario_help)
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE", help=set_help)
-    run.add_argument("--out", metavar="DIR", help="output folder, replaced whole (default: out/<scenario name>)")
+    run.add_argument("--out", metavar="DIR", help="output folder, replaced whole (default: out/<scenario name>; with --set, "
+                          "out/<scenario name>-<first 8 hex digits of the SHA-256 of the --set texts>)")
     run.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     run.add_argument("--format", choices=("csv", "parquet"), default="csv",
                      help="the trace as trace.csv (default) or trace.parquet (float64 columns, units in its metadata; "
@@ -229,9 +230,24 @@ def _print_summary(result, out_dir: pathlib.Path, overrides: Sequence[str] = ())
         print(f"{k:<{width}}  {v}")
 
 
+def overrides_hash(overrides: Sequence[str]) -> str:
+    """The first 8 hex digits of SHA-256 over the ``--set`` texts as given, joined by a line feed,
+    as UTF-8 (spec/CLI.md, "Publishing output"; an argument the OS passed as bytes that are not
+    UTF-8 counts with those very bytes)."""
+    import hashlib
+
+    return hashlib.sha256("\n".join(overrides).encode("utf-8", "surrogateescape")).hexdigest()[:8]
+
+
+def default_out_dir(name: str, overrides: Sequence[str] = ()) -> pathlib.Path:
+    """``out/<name>``, or ``out/<name>-<overrides_hash>`` for a run with ``--set`` overrides: runs
+    of one scenario with different overrides do not replace each other."""
+    return pathlib.Path("out") / (f"{name}-{overrides_hash(overrides)}" if overrides else name)
+
+
 def _out_dir(args, scenario) -> tuple[pathlib.Path, str]:
     if args.out is None:
-        path = pathlib.Path("out") / scenario.name
+        path = default_out_dir(scenario.name, args.overrides)
         return path, str(path)
     if not args.out.strip() or "\0" in args.out:
         raise UsageError(f"--out: needs a folder (got {args.out!r})")
