@@ -56,7 +56,7 @@ def _margins(fig):
 
 
 def test_run_plots_are_laid_out_without_constrained_layout_and_drawn_beside_the_overview(monkeypatch):
-    """The run's one-joint figures get margins measured from their texts (fit_column: nothing cut off
+    """The run's one-joint figures get margins measured from their texts (_fit_column: nothing cut off
     at any edge, no more than a few points of white) and no overlap between a row's title and the
     row above; the overview drawn in a forked child is byte for byte the one drawn here."""
     import io

@@ -222,11 +222,13 @@ def _text_height(renderer, text) -> float:
     return bb.width if text.get_rotation() % 180 == 90 else bb.height
 
 
-def fit_column(fig: Figure) -> Figure:
+def _fit_column(fig: Figure) -> Figure:
     """Lay out a figure of one column of axes (``fig.subplots(n, 1)``, twin axes allowed) with margins
     measured from its own texts: titles, axis labels and the tick labels its locators will draw.
-    The result matches constrained layout's for such a figure at about a third of its cost: the
-    figure is drawn once when saved, not three times. Ticks are made plain first (:func:`plain_ticks`)."""
+    Such a figure comes out as constrained layout lays it out (a few points more white at most),
+    but it is drawn once when saved: constrained layout adds a layout pass that measures every
+    artist twice, more than half of savefig's time. Ticks are made plain first (:func:`plain_ticks`)."""
+    import matplotlib as mpl
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     plain_ticks(fig)
@@ -236,8 +238,8 @@ def fit_column(fig: Figure) -> Figure:
     dpi = fig.dpi
     pt = dpi / 72  # px per point
     W, H = fig.get_size_inches()
-    main = [ax for ax in fig.axes if ax.get_subplotspec() is not None and ax.get_visible()]
-    rows = sorted({ax.get_subplotspec().rowspan.start for ax in main})
+    rows = sorted({ax.get_subplotspec().rowspan.start for ax in fig.axes
+                   if ax.get_subplotspec() is not None and ax.get_visible()})
     for ax in fig.axes:  # the titles at the axes' top (nothing is drawn above an axes here): matplotlib
         if ax.get_title():  # otherwise measures every axis again at each draw to place them
             ax.set_title(ax.get_title(), y=1.0, fontsize=ax.title.get_fontsize())
@@ -255,18 +257,17 @@ def fit_column(fig: Figure) -> Figure:
             if spec is None or not ax.get_visible():
                 continue
             r = spec.rowspan.start
-            for axis, side in ((ax.yaxis, ax.yaxis.get_ticks_position()),):
-                width = _tick_label_extent(renderer, axis, True)
-                label = _text_height(renderer, axis.label)
-                _, _, pad, out = _tick_params(axis)
-                need = (width + (pad + out) * pt + (label + axis.labelpad * pt if label else 0.0)) / dpi
-                if axis.get_label_position() == "right" or side == "right":
-                    right = max(right, need)
-                else:
-                    left = max(left, need)
+            y = ax.yaxis  # its tick labels and label, left (or right: a twin's)
+            width, label = _tick_label_extent(renderer, y, True), _text_height(renderer, y.label)
+            _, _, pad, out = _tick_params(y)
+            need = (width + (pad + out) * pt + (label + y.labelpad * pt if label else 0.0)) / dpi
+            if y.get_label_position() == "right" or y.get_ticks_position() == "right":
+                right = max(right, need)
+            else:
+                left = max(left, need)
             title = max(_text_height(renderer, t) for t in (ax.title, ax._left_title, ax._right_title))
             if title:
-                above[r] = max(above[r], title / dpi + 6.0 / 72)
+                above[r] = max(above[r], title / dpi + mpl.rcParams["axes.titlepad"] / 72)
             if not ax.xaxis.get_visible():  # a twin's hidden x axis
                 continue
             height = _tick_label_extent(renderer, ax.xaxis, False)
@@ -422,7 +423,8 @@ def _arm_overview_figure(r) -> Figure:
 
 
 def overview_figure(result) -> Figure:
-    """All panels stacked in one figure (an arm: one column per joint)."""
+    """All panels stacked in one figure (an arm: one column per joint). A one-joint run's or a link's
+    figure has its margins fitted to its texts at its size (no layout engine): resized, it keeps them."""
     if _is_arm(result):
         return _arm_overview_figure(result)
     fig = Figure(figsize=(9, 13))
@@ -434,7 +436,7 @@ def overview_figure(result) -> Figure:
         ax.set_xlabel("")
     status = "" if result.summary.ok else f" — stopped: {result.summary.status} at t = {result.summary.stop_time:g} s"
     fig.suptitle(f"flexarm: {result.scenario.name}{status}")
-    return fit_column(fig)
+    return _fit_column(fig)
 
 
 def _png(fig: Figure) -> Callable[[IO[bytes]], None]:
@@ -454,7 +456,7 @@ def _figures(result, overview: bool = True) -> Iterator[tuple[str, Figure]]:
         ax = fig.subplots()
         draw(ax, result)
         _finish(ax)
-        yield f"{stem}.png", fit_column(fig)
+        yield f"{stem}.png", _fit_column(fig)
     if _is_link(result):
         yield "mode_shapes.png", mode_shape_figure(link_model(result.scenario))
 
