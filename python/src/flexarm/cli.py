@@ -319,16 +319,23 @@ def _run(args) -> int:
     resolved = scenario.to_dict()
     scenario_toml = _to_toml(resolved).encode("utf-8")
     scenario_json = (json.dumps(resolved, indent=2, ensure_ascii=False, allow_nan=False) + "\n").encode("utf-8")
-    with OutputFolder(out_dir) as folder:
-        folder.write(TRACE_FILES[args.format], lambda fh: write_trace_to(fh, result))
-        folder.write("summary.json", lambda fh: fh.write(summary_text.encode("utf-8")))
-        folder.write("scenario.toml", lambda fh: fh.write(scenario_toml))
-        folder.write("scenario.json", lambda fh: fh.write(scenario_json))
-        if not args.no_plots:
-            from .plots import write_plots
+    plots = None
+    if not args.no_plots:  # the overview is drawn beside the trace's writing (flexarm.plots.start_plots)
+        from .plots import start_plots
 
-            write_plots(result, folder.write)
-        folder.publish()
+        plots = start_plots(result)
+    try:
+        with OutputFolder(out_dir) as folder:
+            folder.write(TRACE_FILES[args.format], lambda fh: write_trace_to(fh, result))
+            folder.write("summary.json", lambda fh: fh.write(summary_text.encode("utf-8")))
+            folder.write("scenario.toml", lambda fh: fh.write(scenario_toml))
+            folder.write("scenario.json", lambda fh: fh.write(scenario_json))
+            if plots is not None:
+                plots.write(folder.write)
+            folder.publish()
+    finally:
+        if plots is not None:
+            plots.close()
     # Published: a signal from here on comes after the run has finished and is not an interruption.
     with deferred_signals(raise_pending=False):
         for w in folder.warnings:

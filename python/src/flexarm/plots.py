@@ -15,7 +15,7 @@ from .linear import linear_figure
 from .numerics import regressor
 from .scenario import ScenarioError
 
-__all__ = ["overview_figure", "save_plots", "write_plots", "plain_ticks", "png_writer", "PANELS", "analysis_figures",
+__all__ = ["overview_figure", "save_plots", "write_plots", "start_plots", "PendingPlots", "plain_ticks", "png_writer", "PANELS", "analysis_figures",
            "save_analysis_plots"]
 
 
@@ -556,37 +556,61 @@ class _OverviewWorker:
             pass
 
 
+class PendingPlots:
+    """The plots of a run, under way: made by :func:`start_plots`, finished by :meth:`write` (or
+    dropped by :meth:`close`). With a worker, the overview is drawn in a forked child from the
+    start on, while this process writes the trace and then draws the panels."""
+
+    def __init__(self, result, parallel: bool | None = None):
+        if parallel is None:
+            parallel = _can_fork()
+        self.result = result
+        self.worker = _OverviewWorker(result) if parallel and not _is_arm(result) else None
+
+    def write(self, write: Callable[[str, Callable[[IO[bytes]], None]], object]) -> list[str]:
+        """Hand every plot to ``write(name, fill)``; returns the names (overview.png first)."""
+        if self.worker is None:
+            names = []
+            for name, fig in _figures(self.result):
+                write(name, _png(fig))
+                names.append(name)
+            return names
+        try:
+            rest = []
+            for name, fig in _figures(self.result, overview=False):
+                rest.append(name)
+                write(name, _png(fig))
+            data = self.worker.png()
+        finally:
+            self.close()
+        if data is None:  # the child failed: drawn here, where its error, if any, is raised
+            write("overview.png", _png(overview_figure(self.result)))
+        else:
+            write("overview.png", lambda fh: fh.write(data))
+        return ["overview.png", *rest]
+
+    def close(self) -> None:
+        """Stop the worker, if any (never raises)."""
+        if self.worker is not None:
+            self.worker.close()
+
+
+def start_plots(result, parallel: bool | None = None) -> PendingPlots:
+    """Begin the plots of ``result``: with ``parallel`` (default: when there is a second core) the
+    overview of a one-joint run or a link, as costly as the five panels together, is drawn in a
+    forked child process from now on; the files are the same either way."""
+    return PendingPlots(result, parallel)
+
+
 def write_plots(result, write: Callable[[str, Callable[[IO[bytes]], None]], object], *,
                 parallel: bool | None = None) -> list[str]:
     """Hand every plot to ``write(name, fill)`` (``fill(file)`` writes the PNG); returns the names.
 
     The command line passes :meth:`flexarm.io.OutputFolder.write`, so the plots are published with
-    the trace or not at all. With ``parallel`` (default: when there is a second core) the overview
-    of a one-joint run or a link, as costly as the five panels together, is drawn in a forked child
-    process meanwhile; the files are the same either way.
+    the trace or not at all (it starts them with :func:`start_plots` before it writes the trace).
+    ``parallel``: as for :func:`start_plots`.
     """
-    if parallel is None:
-        parallel = _can_fork()
-    if not parallel or _is_arm(result):
-        names = []
-        for name, fig in _figures(result):
-            write(name, _png(fig))
-            names.append(name)
-        return names
-    worker = _OverviewWorker(result)
-    try:
-        rest = []
-        for name, fig in _figures(result, overview=False):
-            rest.append(name)
-            write(name, _png(fig))
-        data = worker.png()
-    finally:
-        worker.close()
-    if data is None:  # the child failed: drawn here, where its error, if any, is raised
-        write("overview.png", _png(overview_figure(result)))
-    else:
-        write("overview.png", lambda fh: fh.write(data))
-    return ["overview.png", *rest]
+    return start_plots(result, parallel).write(write)
 
 
 def save_plots(result, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
