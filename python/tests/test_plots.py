@@ -55,10 +55,11 @@ def _margins(fig):
     return box.x0, box.y0, w - box.x1, h - box.y1
 
 
-def test_run_plots_are_laid_out_without_constrained_layout_and_drawn_beside_the_overview(monkeypatch):
+def test_run_plots_are_laid_out_without_constrained_layout_and_half_drawn_in_a_child(monkeypatch):
     """The run's one-joint figures get margins measured from their texts (_fit_column: nothing cut off
     at any edge, no more than a few points of white) and no overlap between a row's title and the
-    row above; the overview drawn in a forked child is byte for byte the one drawn here."""
+    row above; what a forked child draws (the overview, the estimates) is byte for byte what is
+    drawn here."""
     import io
 
     from figure_checks import check_figure, record_figures
@@ -68,10 +69,12 @@ def test_run_plots_are_laid_out_without_constrained_layout_and_drawn_beside_the_
     forked = {}
     names = plots.write_plots(r, lambda n, fill: fill(_Sink(forked, n)), parallel=True)
     assert names == ["overview.png", *(f"{stem}.png" for stem in plots.PANELS)] and set(forked) == set(names)
-    here = io.BytesIO()
-    plots.png_writer(plots.overview_figure(r), 110)(here)
-    assert forked["overview.png"] == here.getvalue()
-    assert len(figures) == len(names)  # the panels, and the overview drawn here
+    assert len(figures) == len(names) - len(plots._CHILD_PLOTS)  # the child's figures are not drawn here
+    for name in plots._CHILD_PLOTS:
+        here = io.BytesIO()
+        plots.png_writer(plots._figure(r, name), 110)(here)
+        assert forked[name] == here.getvalue(), name
+    assert len(figures) == len(names)  # with those drawn here
     for fig in figures:
         assert fig.get_layout_engine() is None
         check_figure(fig, "run plot")
@@ -82,9 +85,10 @@ def test_run_plots_are_laid_out_without_constrained_layout_and_drawn_beside_the_
             assert lower.title.get_window_extent(renderer).y1 < upper.get_window_extent(renderer).y0
 
 
-def test_a_failing_overview_child_leaves_the_figure_to_this_process(monkeypatch):
-    """The child's failure is no error: png() is None (write_plots then draws the overview itself,
-    where an error, if any, is raised as without the child), and the child is reaped."""
+def test_a_failing_child_leaves_its_figures_to_this_process(monkeypatch):
+    """A child that fails, at once or after one of its figures, is no error: pngs() is None (the
+    caller then draws those figures itself, where an error, if any, is raised as without the child),
+    and the child is reaped."""
     import os
 
     r = flexarm.simulate("soft_joint", sim__t_final=0.05)
@@ -96,12 +100,13 @@ def test_a_failing_overview_child_leaves_the_figure_to_this_process(monkeypatch)
         raise AssertionError("not called here")
 
     monkeypatch.setattr(plots, "overview_figure", fails_in_the_child)
-    worker = plots._OverviewWorker(r)
-    pid = worker.pid
-    assert worker.png() is None and worker.pid is None
-    with pytest.raises(ChildProcessError):
-        os.waitpid(pid, os.WNOHANG)
-    worker.close()  # a second close is harmless
+    for names in (("overview.png",), ("error.png", "overview.png")):  # nothing sent; one of two sent
+        worker = plots._PlotWorker(r, names)
+        pid = worker.pid
+        assert worker.pngs() is None and worker.pid is None
+        with pytest.raises(ChildProcessError):
+            os.waitpid(pid, os.WNOHANG)
+        worker.close()  # a second close is harmless
 
 
 class _Sink:

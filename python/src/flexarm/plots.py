@@ -443,22 +443,38 @@ def _png(fig: Figure) -> Callable[[IO[bytes]], None]:
     return png_writer(fig, 110)
 
 
-def _figures(result, overview: bool = True) -> Iterator[tuple[str, Figure]]:
-    """(file name, figure) of every plot: overview.png (unless not ``overview``), then one PNG per panel."""
-    if overview:
-        yield "overview.png", overview_figure(result)
+def _names(result) -> list[str]:
+    """The file names of every plot of ``result``, in the order they are drawn."""
+    names = ["overview.png", *(f"{stem}.png" for stem in PANELS)]
+    return names + ["mode_shapes.png"] if not _is_arm(result) and _is_link(result) else names
+
+
+def _figure(result, name: str) -> Figure:
+    """The figure of one of :func:`_names`."""
+    if name == "overview.png":
+        return overview_figure(result)
+    if name == "mode_shapes.png":
+        return mode_shape_figure(link_model(result.scenario))
+    stem = name[: -len(".png")]
     if _is_arm(result):
-        for stem in PANELS:
-            yield f"{stem}.png", _arm_estimates_figure(result) if stem == "estimates" else _arm_panel_figure(result, stem)
-        return
-    for stem, draw in PANELS.items():
-        fig = Figure(figsize=(8, 3.6))
-        ax = fig.subplots()
-        draw(ax, result)
-        _finish(ax)
-        yield f"{stem}.png", _fit_column(fig)
-    if _is_link(result):
-        yield "mode_shapes.png", mode_shape_figure(link_model(result.scenario))
+        return _arm_estimates_figure(result) if stem == "estimates" else _arm_panel_figure(result, stem)
+    fig = Figure(figsize=(8, 3.6))
+    ax = fig.subplots()
+    PANELS[stem](ax, result)
+    _finish(ax)
+    return _fit_column(fig)
+
+
+def _figures(result, skip: tuple[str, ...] = ()) -> Iterator[tuple[str, Figure]]:
+    """(file name, figure) of every plot but those in ``skip``: overview.png, then one PNG per panel."""
+    for name in _names(result):
+        if name not in skip:
+            yield name, _figure(result, name)
+
+
+#: What a forked child draws beside this process (about half of the drawing: the overview has as
+#: many axes as the five panels together, and the estimates panel a twin axis).
+_CHILD_PLOTS = ("overview.png", "estimates.png")
 
 
 def _can_fork() -> bool:
@@ -474,13 +490,13 @@ def _can_fork() -> bool:
     return hasattr(os, "fork") and cores >= 2 and threading.active_count() == 1
 
 
-class _OverviewWorker:
-    """overview.png drawn in a forked child while this process draws the panels: the child inherits
-    the run, draws the figure and sends the PNG's bytes through a pipe. Whatever goes wrong in the
-    child (it exits non-zero, or sends nothing), :meth:`png` returns None and the caller draws the
-    figure itself, so an error is raised where it would be without the worker."""
+class _PlotWorker:
+    """Plots drawn in a forked child while this process draws the others: the child inherits the
+    run, draws the figures ``names`` and sends their PNGs through a pipe. Whatever goes wrong in the
+    child (it exits non-zero, or sends less), :meth:`pngs` returns None and the caller draws the
+    figures itself, so an error is raised where it would be without the worker."""
 
-    def __init__(self, result):
+    def __init__(self, result, names: tuple[str, ...]):
         import os
         import signal
 
@@ -491,7 +507,7 @@ class _OverviewWorker:
         except OSError:
             os.close(read)
             os.close(write)
-            self.fd = None
+            self.fd, self.names = None, names
             return
         if pid == 0:  # the child: never returns, never runs the parent's exit handlers
             code = 1
@@ -499,21 +515,22 @@ class _OverviewWorker:
                 os.close(read)
                 for sig in (signal.SIGINT, signal.SIGTERM):
                     signal.signal(sig, signal.SIG_DFL)
-                buf = __import__("io").BytesIO()
-                _png(overview_figure(result))(buf)
-                data = memoryview(buf.getvalue())
-                while data:
-                    data = data[os.write(write, data):]
+                for name in names:  # each PNG as its length (8 bytes, big-endian) and its bytes
+                    buf = __import__("io").BytesIO()
+                    _png(_figure(result, name))(buf)
+                    data = memoryview(len(buf.getvalue()).to_bytes(8, "big") + buf.getvalue())
+                    while data:
+                        data = data[os.write(write, data):]
                 code = 0
             except BaseException:  # noqa: BLE001 - reported by the parent drawing the figure itself
                 pass
             finally:
                 os._exit(code)
         os.close(write)
-        self.pid, self.fd = pid, read
+        self.pid, self.fd, self.names = pid, read, names
 
-    def png(self) -> bytes | None:
-        """The PNG, or None when the child did not make it."""
+    def pngs(self) -> dict[str, bytes] | None:
+        """name -> PNG, or None when the child did not make them all."""
         import os
 
         if self.fd is None:
@@ -529,7 +546,13 @@ class _OverviewWorker:
             os.close(self.fd)
             self.fd = None
             status = self._reap()
-        return b"".join(chunks) if status == 0 and chunks else None
+        data, out = b"".join(chunks), {}
+        for name in self.names:
+            size = int.from_bytes(data[:8], "big")
+            if status != 0 or len(data) < 8 + size:
+                return None
+            out[name], data = data[8:8 + size], data[8 + size:]
+        return out if not data else None
 
     def _reap(self) -> int | None:
         import os
@@ -558,17 +581,17 @@ class _OverviewWorker:
 
 class PendingPlots:
     """The plots of a run, under way: made by :func:`start_plots`, finished by :meth:`write` (or
-    dropped by :meth:`close`). With a worker, the overview is drawn in a forked child from the
-    start on, while this process writes the trace and then draws the panels."""
+    dropped by :meth:`close`). With a worker, some figures (:data:`_CHILD_PLOTS`) are drawn in a
+    forked child from the start on, while this process writes the trace and draws the others."""
 
     def __init__(self, result, parallel: bool | None = None):
         if parallel is None:
             parallel = _can_fork()
         self.result = result
-        self.worker = _OverviewWorker(result) if parallel and not _is_arm(result) else None
+        self.worker = _PlotWorker(result, _CHILD_PLOTS) if parallel and not _is_arm(result) else None
 
     def write(self, write: Callable[[str, Callable[[IO[bytes]], None]], object]) -> list[str]:
-        """Hand every plot to ``write(name, fill)``; returns the names (overview.png first)."""
+        """Hand every plot to ``write(name, fill)``; returns the names, in :func:`_names`' order."""
         if self.worker is None:
             names = []
             for name, fig in _figures(self.result):
@@ -576,18 +599,17 @@ class PendingPlots:
                 names.append(name)
             return names
         try:
-            rest = []
-            for name, fig in _figures(self.result, overview=False):
-                rest.append(name)
+            for name, fig in _figures(self.result, skip=_CHILD_PLOTS):
                 write(name, _png(fig))
-            data = self.worker.png()
+            drawn = self.worker.pngs()
         finally:
             self.close()
-        if data is None:  # the child failed: drawn here, where its error, if any, is raised
-            write("overview.png", _png(overview_figure(self.result)))
-        else:
-            write("overview.png", lambda fh: fh.write(data))
-        return ["overview.png", *rest]
+        for name in _CHILD_PLOTS:
+            if drawn is None:  # the child failed: drawn here, where an error, if any, is raised
+                write(name, _png(_figure(self.result, name)))
+            else:
+                write(name, lambda fh, data=drawn[name]: fh.write(data))
+        return _names(self.result)
 
     def close(self) -> None:
         """Stop the worker, if any (never raises)."""
@@ -596,9 +618,9 @@ class PendingPlots:
 
 
 def start_plots(result, parallel: bool | None = None) -> PendingPlots:
-    """Begin the plots of ``result``: with ``parallel`` (default: when there is a second core) the
-    overview of a one-joint run or a link, as costly as the five panels together, is drawn in a
-    forked child process from now on; the files are the same either way."""
+    """Begin the plots of ``result``: with ``parallel`` (default: when there is a second core) half
+    of a one-joint run's or a link's figures are drawn in a forked child process from now on; the
+    files are the same either way."""
     return PendingPlots(result, parallel)
 
 
