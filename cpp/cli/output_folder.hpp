@@ -264,6 +264,9 @@ inline void install_signal_handlers() {
     sigaddset(&sa.sa_mask, SIGTERM);
     ::sigaction(SIGINT, &sa, nullptr);
     ::sigaction(SIGTERM, &sa, nullptr);
+    // A write beyond the file size limit (ulimit -f) then fails with EFBIG and is reported like a
+    // full disk (exit 1, nothing published) instead of SIGXFSZ ending the process mid-write.
+    ::signal(SIGXFSZ, SIG_IGN);
 }
 
 /// Removes the folders runs killed by SIGKILL left beside DIR (spec/CLI.md, "Publishing output"):

@@ -186,6 +186,27 @@ def test_a_full_disk_fails_and_publishes_nothing(tmp_path, impl):
         subprocess.run(["umount", str(disk)], capture_output=True)
 
 
+# The file size limit of the write that fails: the Java VM writes its own files of up to 32 KiB.
+FILE_LIMIT_KIB = {"java": 64}
+
+
+@pytest.mark.parametrize("impl", CONTRACT)
+def test_a_write_over_the_file_size_limit_fails_and_publishes_nothing(tmp_path, impl):
+    """A write that fails as on a full disk, without mounting one (ulimit -f: the trace outgrows the
+    limit): exit 1 with one line, nothing published, no temporary folder, the earlier run untouched."""
+    out = tmp_path / "out"
+    p = _run(impl, ["run", "--set", f"sim.t_final={SHORT_T[impl] / 10}", "--out", str(out), "--no-plots"], tmp_path)
+    assert p.returncode == 0, f"{impl}: the earlier run: exit {p.returncode}\n{p.stderr[-800:]}"
+    earlier = {f.name: f.read_bytes() for f in out.iterdir()}
+    limited = ["bash", "-c", f'ulimit -f {FILE_LIMIT_KIB.get(impl, 4)} && exec "$@"', "bash"]
+    p = subprocess.run(limited + _cli(impl) + ["run", "--set", f"sim.t_final={SHORT_T[impl]}", "--out", str(out), "--no-plots"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=TIMEOUT.get(impl, 120))
+    assert p.returncode == 1, f"{impl}: exit {p.returncode} when the write fails\n{p.stdout[-800:]}\n{p.stderr[-800:]}"
+    assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr, f"{impl}: {p.stderr[-2000:]}"
+    assert {f.name: f.read_bytes() for f in out.iterdir()} == earlier, f"{impl}: the earlier run changed"
+    assert _leftovers(tmp_path) == [], f"{impl}: left {_leftovers(tmp_path)}"
+
+
 @pytest.mark.parametrize("impl", CONTRACT)
 def test_a_folder_holding_other_files_is_refused(tmp_path, impl):
     out = tmp_path / "mine"

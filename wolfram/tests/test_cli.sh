@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# The command line wolfram/flexarm against spec/CLI.md: commands and usage errors, built-in
-# names, the checks on the scenario file (kind, special files, size, the raw text: non-finite
-# and huge numbers, duplicate keys, nesting, trailing content), --set rules, the 13-column trace,
-# publishing (default DIR, replacing an old run, refusing a foreign DIR, a failed write publishes
-# nothing) and exit statuses 0/1/2/3. Signals are tested for every CLI by tests/cross_language.
-# The checks that the wrapper makes run without the interpreter (fast); about 15 runs start it.
+# The command line wolfram/flexarm against spec/CLI.md, what is the wrapper's own: commands and usage
+# errors, built-in names, the checks it makes on the scenario file before the interpreter starts
+# (kind, special files, size, the raw text: non-finite and huge numbers, duplicate keys, nesting,
+# trailing content, each message word for word), the 13-column trace, publishing (default DIR,
+# replacing an old run with a stopped one, a folder that cannot be made) and exit statuses 0/1/3.
+# The contract suite (tests/cross_language) runs the cases every CLI shares: spec/invalid/cli_cases.json
+# (the --set rules among them), signals, concurrent runs, a foreign DIR, a failed write.
+# The wrapper's checks run without the interpreter (fast); four runs start it.
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$here/../flexarm"
@@ -115,30 +117,13 @@ if awk -F, -v J=0.18531977529302396 -v E=-0.0064504628567560755 \
     '{ dj = $5 - J; de = $7 - E; if (dj < 0) dj = -dj; if (de < 0) de = -de; exit !(dj <= 1e-9 && de <= 1e-9) }' <<<"$row"; then ok
 else bad "the k = 19 row differs from the benchmark's golden head: $row"; fi
 
-# 2: --set rules and validation, nothing written
-invalid "plant.stiffness: must be a number (got '10 abc')" run --set 'plant.stiffness=10 abc'
-invalid "plant: set one key, such as plant.stiffness" run --set 'plant={stiffness=10}'
-invalid "controller.inner_loop: supported by the C++ and Python implementations only (this one runs the one-joint profile)" \
-    run --set controller.inner_loop=servo_feedforward
-invalid "sim.t_final: the trace would hold 10000002 samples" run --set sim.t_final=5000.0005
-expect 0 val.log scenario validate projection_active
-check "validate prints SCENARIO: valid" test "$(cat val.log)" = "projection_active: valid"
+# 2: the --set rules, validation, a foreign DIR, a failed write: the contract suite's cases for every
+# CLI (tests/cross_language/test_cli_contract.py: spec/invalid/cli_cases.json, a folder holding other
+# files, a write over the file size limit)
 expect 0 show.log scenario show soft_joint
 check "show prints the resolved scenario as JSON" grep -q '"name": "soft_joint"' show.log
 
-# DIR that holds something else is refused before the run, untouched
-mkdir -p mine && echo keep > mine/notes.txt
-invalid "mine: holds files that are not flexarm outputs (notes.txt)" run --set sim.t_final=0.002 --out mine
-check "the foreign DIR is untouched" test "$(ls -A mine)" = notes.txt
-
-# 1: a write that fails publishes nothing (file size limit: the trace does not fit in 4 KiB)
-rm -rf out
-( ulimit -f 4; exec "$cli" run --set sim.t_final=0.02 --out out/full ) 2>&1 | tail -c 4000 > full.log
-rc="${PIPESTATUS[0]}"
-check "a failed write exits 1 (got $rc)" test "$rc" -eq 1
-check "a failed write is one line on stderr, no traceback: $(cat full.log)" \
-    test "$(grep -c . full.log)" -le 2 -a "$(grep -c Traceback full.log)" -eq 0
-check "a failed write publishes nothing and leaves no temporary folder" test -z "$(ls -A out 2>/dev/null)"
+# 1: an output folder that cannot be made
 touch afile
 expect 1 nodir.log run --set sim.t_final=0.002 --out afile/sub
 

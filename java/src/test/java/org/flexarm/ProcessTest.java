@@ -1,25 +1,20 @@
 package org.flexarm;
 
-import org.junit.jupiter.api.Assumptions;
 import org.junit.jupiter.api.Test;
 import org.junit.jupiter.api.io.TempDir;
 
-import java.io.IOException;
-import java.nio.file.Files;
 import java.nio.file.Path;
 import java.util.ArrayList;
 import java.util.List;
 import java.util.concurrent.TimeUnit;
-import java.util.stream.Stream;
 
-import static org.junit.jupiter.api.Assertions.assertArrayEquals;
 import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
 /**
  * The command line as a separate process, where the Java VM is what is tested: a trace larger than
- * its heap, a write that fails (spec/CLI.md, "Exit status" and "Publishing output"). Signals and
- * concurrent runs are the contract suite's, for every CLI (tests/cross_language/test_cli_contract.py).
+ * its heap is refused before the run (spec/CLI.md, "Exit status"). Signals, concurrent runs and a
+ * write that fails are the contract suite's, for every CLI (tests/cross_language/test_cli_contract.py).
  */
 class ProcessTest {
 
@@ -38,13 +33,6 @@ class ProcessTest {
         return p.exitValue();
     }
 
-    /** The hidden folders beside DIR (temporary or old ones). */
-    private static List<String> hidden(Path parent) throws IOException {
-        try (Stream<Path> s = Files.list(parent)) {
-            return s.map(p -> p.getFileName().toString()).filter(n -> n.startsWith(".")).sorted().toList();
-        }
-    }
-
     /** A trace that would not fit in the Java VM's memory is refused before the run, with its size. */
     @Test
     void traceTooLargeForTheHeapIsRefused(@TempDir Path tmp) throws Exception {
@@ -57,22 +45,5 @@ class ProcessTest {
                 + "columns need 208.0 MB"), output);
         assertEquals(1, output.lines().count(), output);
         assertEquals(List.of(), OutputFolderTest.listing(tmp));
-    }
-
-    /** A write that fails (the file size limit, as a full disk would) exits 1 and publishes nothing. */
-    @Test
-    void failedWriteExitsOneAndPublishesNothing(@TempDir Path tmp) throws Exception {
-        Assumptions.assumeTrue(Files.isExecutable(Path.of("/bin/sh")), "needs /bin/sh");
-        assertEquals(Main.EXIT_OK, CliContractTest.cli(tmp, "run", "--set", "sim.t_final=0.01", "--out", "res").code());
-        byte[] before = Files.readAllBytes(tmp.resolve("res/trace.csv"));
-        List<String> cmd = new ArrayList<>(List.of("/bin/sh", "-c", "ulimit -f 64 && exec \"$@\"", "sh"));
-        cmd.addAll(command("run", "--set", "sim.t_final=1", "--out", "res"));
-        Process p = new ProcessBuilder(cmd).directory(tmp.toFile()).redirectErrorStream(true).start();
-        String output = new String(p.getInputStream().readAllBytes());
-        assertEquals(Main.EXIT_FAILURE, finish(p), output);
-        assertTrue(output.contains("cannot write the outputs, nothing published"), output);
-        assertEquals(1, output.lines().count(), output);
-        assertEquals(List.of(), hidden(tmp));
-        assertArrayEquals(before, Files.readAllBytes(tmp.resolve("res/trace.csv")));
     }
 }
