@@ -13,6 +13,8 @@ set(CMAKE_CXX_VISIBILITY_PRESET hidden)
 set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+get_target_property(EIGEN_INCLUDE Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+list(GET EIGEN_INCLUDE 0 EIGEN_INCLUDE)
 
 set(FMU_SRC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set(CORE_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/../cpp/include)
@@ -49,6 +51,7 @@ function(flexarm_fmu NAME SHORT)
 
   add_executable(${NAME}_describe ${FMU_SRC}/write_description.cpp $<TARGET_OBJECTS:${NAME}_unit>)
   target_include_directories(${NAME}_describe PRIVATE ${FMU_SRC})
+  target_compile_definitions(${NAME}_describe PRIVATE FLEXARM_FMU_VERSION="${PROJECT_VERSION}")
 
   foreach(fmi ${FLEXARM_FMI_VERSIONS})
     set(lib ${NAME}_fmi${fmi})
@@ -58,7 +61,13 @@ function(flexarm_fmu NAME SHORT)
       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/lib/fmi${fmi}
       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/lib/fmi${fmi})
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT APPLE)
-      target_link_options(${lib} PRIVATE -Wl,--no-undefined)
+      # The C++ runtime linked in: the binary needs no particular libstdc++ on the importer's machine.
+      # Only the FMI functions are exported (exports.map): an exported runtime symbol would be bound
+      # to another copy of libstdc++ in the importer's process, and two runtimes' locales do not
+      # mix (stream reads fail).
+      target_link_options(${lib} PRIVATE -Wl,--no-undefined -static-libstdc++ -static-libgcc -Wl,--exclude-libs,ALL
+        -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/cmake/exports.map)
+      set_property(TARGET ${lib} APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/exports.map)
     endif()
     if(fmi STREQUAL "2")
       set(fmu ${CMAKE_CURRENT_BINARY_DIR}/${NAME}.fmu)
@@ -71,6 +80,8 @@ function(flexarm_fmu NAME SHORT)
         -DSTAGE=${CMAKE_CURRENT_BINARY_DIR}/stage/${NAME}-fmi${fmi} -DOUT=${fmu}
         "-DSOURCES=fmi${fmi}.cpp\;unit_${SHORT}.cpp" -DSRC_DIR=${FMU_SRC} -DFMI_HEADERS=${FMI${fmi}_HEADERS}
         -DCORE_INCLUDE=${CORE_INCLUDE} -DLICENSE=${CMAKE_CURRENT_SOURCE_DIR}/third_party/LICENSE.txt
+        -DCXX=${CMAKE_CXX_COMPILER} -DEIGEN_INCLUDE=${EIGEN_INCLUDE}
+        -DEIGEN_LICENSE=${CMAKE_CURRENT_SOURCE_DIR}/third_party/eigen/COPYING.MPL2
         -DTEMPLATE=${CMAKE_CURRENT_SOURCE_DIR}/cmake/sources.CMakeLists.txt.in
         -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/pack_fmu.cmake
       DEPENDS ${lib} ${NAME}_describe ${CMAKE_CURRENT_SOURCE_DIR}/cmake/pack_fmu.cmake

@@ -1,6 +1,6 @@
 # Assembles one FMU: cmake -DMODEL=.. -DFMI=2|3 -DPLATFORM=.. -DLIBRARY=.. -DDESCRIBE=.. -DSTAGE=..
 #   -DOUT=..fmu -DSOURCES="a.cpp;b.cpp" -DSRC_DIR=.. -DFMI_HEADERS=.. -DCORE_INCLUDE=.. -DLICENSE=..
-#   -DTEMPLATE=.. -P pack_fmu.cmake
+#   -DTEMPLATE=.. -DCXX=.. -DEIGEN_INCLUDE=.. -DEIGEN_LICENSE=.. -P pack_fmu.cmake
 file(REMOVE_RECURSE "${STAGE}")
 file(MAKE_DIRECTORY "${STAGE}/binaries/${PLATFORM}" "${STAGE}/sources")
 get_filename_component(lib_name "${LIBRARY}" NAME)
@@ -13,14 +13,45 @@ file(COPY ${headers} DESTINATION "${STAGE}/sources")
 file(COPY "${CORE_INCLUDE}/flexarm" DESTINATION "${STAGE}/sources")
 file(COPY "${LICENSE}" DESTINATION "${STAGE}/sources")
 file(RENAME "${STAGE}/sources/LICENSE.txt" "${STAGE}/sources/LICENSE-FMI-headers.txt")
+# Eigen's headers that the sources include (as the compiler finds them), with Eigen's licence:
+# the sources then build with nothing but a C++17 compiler.
+set(compile_units)
+foreach(s IN LISTS SOURCES)
+  list(APPEND compile_units "${SRC_DIR}/${s}")
+endforeach()
+execute_process(COMMAND "${CXX}" -std=c++17 -MM -I "${SRC_DIR}" -I "${CORE_INCLUDE}" -I "${FMI_HEADERS}" -I "${EIGEN_INCLUDE}" ${compile_units}
+  OUTPUT_VARIABLE deps RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "listing the headers of ${MODEL}'s sources failed (${rc})")
+endif()
+string(REGEX REPLACE "[ \t\r\n\\\\]+" ";" deps "${deps}")
+set(eigen_count 0)
+foreach(d IN LISTS deps)
+  get_filename_component(d "${d}" ABSOLUTE)
+  string(FIND "${d}" "${EIGEN_INCLUDE}/" at)
+  if(at EQUAL 0)
+    file(RELATIVE_PATH rel "${EIGEN_INCLUDE}" "${d}")
+    get_filename_component(rel_dir "${rel}" DIRECTORY)
+    file(COPY "${d}" DESTINATION "${STAGE}/sources/${rel_dir}")
+    math(EXPR eigen_count "${eigen_count} + 1")
+  endif()
+endforeach()
+if(eigen_count EQUAL 0)
+  message(FATAL_ERROR "no Eigen header found among the dependencies of ${MODEL}'s sources")
+endif()
+# Eigen's licence files (EIGEN_LICENSE: its MPL-2.0 text; beside it the others and a README).
+get_filename_component(eigen_licenses "${EIGEN_LICENSE}" DIRECTORY)
+file(GLOB eigen_licenses "${eigen_licenses}/COPYING.*" "${eigen_licenses}/README.md")
+file(COPY ${eigen_licenses} DESTINATION "${STAGE}/sources/Eigen")
+string(TIMESTAMP date "%Y-%m-%dT%H:%M:%SZ" UTC)
 string(REPLACE ";" " " SOURCES_TEXT "${SOURCES}")
 get_filename_component(LIBRARY_SUFFIX "${LIBRARY}" LAST_EXT)
 configure_file("${TEMPLATE}" "${STAGE}/sources/CMakeLists.txt" @ONLY)
 if(FMI STREQUAL "3")
-  execute_process(COMMAND "${DESCRIBE}" 3 "${STAGE}/modelDescription.xml" "${STAGE}/sources/buildDescription.xml" -- ${SOURCES}
+  execute_process(COMMAND "${DESCRIBE}" 3 "${STAGE}/modelDescription.xml" "${STAGE}/sources/buildDescription.xml" "--date=${date}" -- ${SOURCES}
     RESULT_VARIABLE rc)
 else()
-  execute_process(COMMAND "${DESCRIBE}" 2 "${STAGE}/modelDescription.xml" -- ${SOURCES} RESULT_VARIABLE rc)
+  execute_process(COMMAND "${DESCRIBE}" 2 "${STAGE}/modelDescription.xml" "--date=${date}" -- ${SOURCES} RESULT_VARIABLE rc)
 endif()
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "writing the model description of ${MODEL} failed (${rc})")

@@ -31,7 +31,7 @@ public:
         const auto& names = S_.layout.names();
         const auto& units = S_.layout.units();
         for (std::size_t i = 0; i < names.size(); ++i)
-            if (names[i] != "t") add_signal(Causality::output, names[i], units[i], "", &sig_[i]);
+            if (names[i] != "t") add_signal(Causality::output, names[i], units[i], signal_doc(names[i]), &sig_[i]);
         ParameterBuilder b(vars, sc_);
         b.add_table([](const Field& f) { return key_of(f) != "sim.t_final"; },
                     [&](const Field& f, std::optional<double>& field) {
@@ -56,7 +56,7 @@ public:
         if (run.controller.sample_period != 0.0)
             throw ValidationError("controller.sample_period",
                                   "this FMU runs continuous control (0); for sampled control connect flexarm_controller to flexarm_plant (got " +
-                                      detail::show(run.controller.sample_period) + ")");
+                                      number_text(run.controller.sample_period) + ")");
         run.sim.t_final = run.sim.dt;  // the host sets the horizon; one step keeps the grid rules checkable
         run.validate();
         require_kind("plant.kind", run.plant.kind, "flexible_joint_1");
@@ -80,10 +80,31 @@ public:
         const double dt = L_->dt;
         if (stopped_) throw StepError("the run has stopped; no further steps");
         if (std::fabs(t - now()) > 1e-6 * dt)
-            throw StepError("communication point " + detail::show(t) + " s is not the FMU's time " + detail::show(now()) + " s");
-        const long long n = whole_steps(h, dt, "sim.dt");
-        for (long long i = 0; i < n; ++i) step();
+            throw StepError("communication point " + number_text(t) + " s is not the FMU's time " + number_text(now()) + " s");
+        const StepPlan plan = plan_step(h, dt, "sim.dt");
+        for (long long i = 0; i < plan.whole; ++i) step(dt, false, 0.0);
+        if (plan.rest > 0.0) step(t + h - now(), true, t + h);
         time = now();
+        write_outputs();
+    }
+
+    void save(StateWriter& w) const override {
+        for (int i = 0; i < X::RowsAtCompileTime; ++i) w.put(x_[i]);
+        for (const ReferenceSample* r : {&r0_, &r1_}) w.put(*r);
+        w.put(t0_);
+        w.put(t_end_);
+        w.put(k_);
+        w.put(time);
+        w.put(stopped_);
+    }
+    void load(StateReader& r) override {
+        for (int i = 0; i < X::RowsAtCompileTime; ++i) r.get(x_[i]);
+        for (ReferenceSample* s : {&r0_, &r1_}) r.get(*s);
+        r.get(t0_);
+        r.get(t_end_);
+        r.get(k_);
+        r.get(time);
+        r.get(stopped_);
         write_outputs();
     }
 
@@ -96,11 +117,12 @@ private:
 
     double now() const { return t0_ + static_cast<double>(k_) * L_->dt; }
 
-    void step() {
+    /// One RK4 step of length dt from now(); a step off the grid (`off_grid`) ends at `end` and
+    /// starts the grid there.
+    void step(double dt, bool off_grid, double end) {
         const LoopModel& L = *L_;
-        const double dt = L.dt;
         const double t = now();
-        if (k_ > 0) r0_ = (t_end_ == t) ? r1_ : reference(L.reference, t);  // reuse only when bit-identical
+        r0_ = (t_end_ == t) ? r1_ : reference(L.reference, t);  // reuse only when bit-identical
         rh_ = reference(L.reference, t + 0.5 * dt);
         r1_ = reference(L.reference, t + dt);
         auto f = [&](int stage, double ts, const X& xs, X& xdot) {
@@ -116,10 +138,15 @@ private:
             stopped_ = true;
             time = t;
             write_outputs();
-            throw Stopped(std::string(status) + ": " + reason + " at t = " + detail::show(t + dt) + " s", t);
+            throw Stopped(std::string(status) + ": " + reason + " at t = " + number_text(t + dt) + " s", t);
         }
         x_ = next_;
-        ++k_;
+        if (off_grid) {
+            t0_ = end;
+            k_ = 0;
+        } else {
+            ++k_;
+        }
     }
 
     /// The signals at (t_k, x_k): the trace's row k.

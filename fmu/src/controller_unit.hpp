@@ -13,6 +13,7 @@
 #include <array>
 #include <deque>
 #include <optional>
+#include <sstream>
 
 #include "table.hpp"
 
@@ -29,7 +30,8 @@ public:
         applied_slot_ = layout.add("applied_torque", "N·m");
         saturated_slot_ = layout.add("saturated", "1");
         out_.assign(layout.size(), 0.0);
-        for (std::size_t i = 0; i < layout.size(); ++i) add_signal(Causality::output, layout.names()[i], layout.units()[i], "", &out_[i]);
+        for (std::size_t i = 0; i < layout.size(); ++i)
+            add_signal(Causality::output, layout.names()[i], layout.units()[i], signal_doc(layout.names()[i]), &out_[i]);
         static const char* in_names[] = {"q", "q_dot", "theta", "theta_dot", "q_ref", "q_ref_dot", "q_ref_ddot"};
         static const char* in_units[] = {"rad", "rad/s", "rad", "rad/s", "rad", "rad/s", "rad/s²"};
         static const char* in_docs[] = {"Link angle (true; sensing.* applies).",  "Link velocity (true; sensing.* applies).",
@@ -108,18 +110,56 @@ public:
     void do_step(double t, double h) override {
         if (T_ > 0.0) {
             if (std::fabs(h - T_) > 1e-9 * T_)
-                throw StepError("communication step " + detail::show(h) + " s must equal controller.sample_period = " + detail::show(T_) + " s");
+                throw StepError("communication step " + number_text(h) + " s must equal controller.sample_period = " + number_text(T_) + " s");
             if (std::fabs(t - (t0_ + static_cast<double>(j_) * T_)) > 1e-6 * T_)
-                throw StepError("communication point " + detail::show(t) + " s is not the FMU's sample time " +
-                                detail::show(t0_ + static_cast<double>(j_) * T_) + " s");
+                throw StepError("communication point " + number_text(t) + " s is not the FMU's sample time " +
+                                number_text(t0_ + static_cast<double>(j_) * T_) + " s");
         } else if (!(h > 0.0)) {
-            throw StepError("communication step must be > 0 (got " + detail::show(h) + ")");
+            throw StepError("communication step must be > 0 (got " + number_text(h) + ")");
         }
         if (!frozen_) sampled_update(*controller_, a_hat_, c_.rate, T_ > 0.0 ? T_ : h);
         *committed_ = *working_;
         head_ = (head_ + 1) % queue_.size();
         ++j_;
         time = T_ > 0.0 ? t0_ + static_cast<double>(j_) * T_ : t + h;
+    }
+
+    void save(StateWriter& w) const override {
+        std::ostringstream rng, normal;
+        rng << committed_->rng;
+        normal << committed_->normal;
+        w.put_text(rng.str());
+        w.put_text(normal.str());
+        w.put(committed_->started);
+        for (double v : {committed_->q_prev, committed_->theta_prev, committed_->q_dot, committed_->theta_dot}) w.put(v);
+        w.put(static_cast<std::uint64_t>(queue_.size()));
+        for (double v : queue_) w.put(v);
+        w.put(static_cast<std::uint64_t>(head_));
+        w.put(a_hat_[0]);
+        w.put(a_hat_[1]);
+        w.put(t0_);
+        w.put(j_);
+        w.put(time);
+    }
+    void load(StateReader& r) override {
+        std::istringstream rng(r.get_text()), normal(r.get_text());
+        rng >> committed_->rng;
+        normal >> committed_->normal;
+        if (!rng || !normal) throw std::runtime_error("FMU state: the sensor's noise generator does not read back");
+        r.get(committed_->started);
+        for (double* v : {&committed_->q_prev, &committed_->theta_prev, &committed_->q_dot, &committed_->theta_dot}) r.get(*v);
+        std::uint64_t n = 0, head = 0;
+        r.get(n);
+        if (n != queue_.size()) throw std::runtime_error("FMU state: the delay line does not match controller.delay_samples");
+        for (double& v : queue_) r.get(v);
+        r.get(head);
+        head_ = static_cast<std::size_t>(head) % queue_.size();
+        r.get(a_hat_[0]);
+        r.get(a_hat_[1]);
+        r.get(t0_);
+        r.get(j_);
+        r.get(time);
+        update_outputs();
     }
 
 private:

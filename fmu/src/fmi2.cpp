@@ -5,6 +5,7 @@
 #include <memory>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "fmi2Functions.h"
 #include "unit.hpp"
@@ -28,6 +29,7 @@ struct Instance {
     double last_successful_time{0.0};
     bool terminated_by_unit{false};
     bool inputs_changed{true};
+    bool parameters_changed{true};
 
     void log(fmi2Status status, const char* category, const std::string& msg) const {
         if (!cb.logger) return;
@@ -76,21 +78,44 @@ fmi2Status set_values(fmi2Component c, const fmi2ValueReference vr[], size_t n, 
             if (!settable(in, v)) return in->error(v.name + ": cannot be set now");
             assign(v, value[i]);
             if (v.causality == Causality::input) in->inputs_changed = true;
+            if (v.causality == Causality::parameter) in->parameters_changed = true;
         }
         return fmi2OK;
     });
+}
+
+/// Makes the computed variables among vr[] current: in initialization mode from the parameters
+/// and inputs set so far (the unit set up as at fmi2ExitInitializationMode), later after inputs,
+/// time or states changed.
+fmi2Status refresh(Instance* in, const fmi2ValueReference vr[], size_t n) {
+    bool computed = false;
+    for (size_t i = 0; i < n; ++i) {
+        if (vr[i] >= in->unit->vars.size()) return in->error("unknown value reference " + std::to_string(vr[i]));
+        const Causality c = in->unit->vars[vr[i]].causality;
+        computed = computed || c == Causality::output || c == Causality::local;
+    }
+    if (!computed) return fmi2OK;
+    if (in->mode == Mode::initialization && (in->parameters_changed || !in->unit->initialized)) {
+        try {
+            in->unit->initialize(in->start_time);
+        } catch (const std::exception& e) {
+            return in->error(e.what());  // still in initialization mode: the parameters can be corrected
+        }
+        in->parameters_changed = false;
+        in->inputs_changed = false;
+    } else if (in->inputs_changed && in->unit->initialized && (in->mode == Mode::initialization || in->mode == Mode::running)) {
+        in->unit->update_outputs();
+        in->inputs_changed = false;
+    }
+    return fmi2OK;
 }
 
 template <typename T, typename Read>
 fmi2Status get_values(fmi2Component c, const fmi2ValueReference vr[], size_t n, T value[], Type type, Read&& read) {
     Instance* in = as_instance(c);
     return guarded(in, [&]() -> fmi2Status {
-        if (in->inputs_changed && in->unit->feedthrough() && in->mode == Mode::running) {
-            in->unit->update_outputs();
-            in->inputs_changed = false;
-        }
+        if (const fmi2Status s = refresh(in, vr, n); s != fmi2OK) return s;
         for (size_t i = 0; i < n; ++i) {
-            if (vr[i] >= in->unit->vars.size()) return in->error("unknown value reference " + std::to_string(vr[i]));
             const auto& v = in->unit->vars[vr[i]];
             if (v.type != type) return in->error(v.name + ": wrong type for this variable");
             value[i] = read(v);
@@ -163,6 +188,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
         in->unit->initialize(in->start_time);
         in->last_successful_time = in->start_time;
         in->inputs_changed = true;
+        in->parameters_changed = false;
         in->mode = Mode::running;
         return fmi2OK;
     });
@@ -182,6 +208,7 @@ fmi2Status fmi2Reset(fmi2Component c) {
         in->mode = Mode::instantiated;
         in->terminated_by_unit = false;
         in->inputs_changed = true;
+        in->parameters_changed = true;
         return fmi2OK;
     });
 }
@@ -212,13 +239,101 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return set_values(c, vr, n, value, Type::string, [](flexarm::fmu::Variable& v, fmi2String x) { *v.string = x ? x : ""; });
 }
 
-// FMU state, directional derivatives: not provided (canGetAndSetFMUstate = false).
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate*) { return as_instance(c) ? as_instance(c)->error("fmi2GetFMUstate is not supported") : fmi2Error; }
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate) { return as_instance(c) ? as_instance(c)->error("fmi2SetFMUstate is not supported") : fmi2Error; }
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate*) { return as_instance(c) ? as_instance(c)->error("fmi2FreeFMUstate is not supported") : fmi2Error; }
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate, size_t*) { return as_instance(c) ? as_instance(c)->error("not supported") : fmi2Error; }
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate, fmi2Byte[], size_t) { return as_instance(c) ? as_instance(c)->error("not supported") : fmi2Error; }
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte[], size_t, fmi2FMUstate*) { return as_instance(c) ? as_instance(c)->error("not supported") : fmi2Error; }
+// ---- FMU state (canGetAndSetFMUstate, canSerializeFMUstate): the instance's mode and times, the
+// parameters' and inputs' values and the unit's run state, as bytes.
+struct SavedState {
+    std::vector<char> bytes;
+};
+
+static std::vector<char> save_instance(const Instance& in) {
+    flexarm::fmu::StateWriter w;
+    w.put_text("flexarm fmi2 state 1");
+    w.put(static_cast<int>(in.mode));
+    w.put(in.start_time);
+    w.put(in.last_successful_time);
+    w.put(in.terminated_by_unit);
+    flexarm::fmu::save_unit(*in.unit, w);
+    return std::move(w.bytes);
+}
+
+static void load_instance(Instance& in, const std::vector<char>& bytes) {
+    flexarm::fmu::StateReader r(bytes.data(), bytes.size());
+    if (r.get_text() != "flexarm fmi2 state 1") throw std::runtime_error("FMU state: not a state of this FMU");
+    int mode = 0;
+    r.get(mode);
+    if (mode < 0 || mode > static_cast<int>(Mode::failed)) throw std::runtime_error("FMU state: unknown mode");
+    r.get(in.start_time);
+    r.get(in.last_successful_time);
+    r.get(in.terminated_by_unit);
+    flexarm::fmu::load_unit(*in.unit, r, in.start_time);
+    in.mode = static_cast<Mode>(mode);
+    in.inputs_changed = true;
+    in.parameters_changed = !in.unit->initialized;
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* state) {
+    Instance* in = as_instance(c);
+    return guarded(in, [&]() -> fmi2Status {
+        if (!state) return in->error("fmi2GetFMUstate: FMUstate is null");
+        if (in->inputs_changed && in->unit->initialized && in->mode == Mode::running) {
+            in->unit->update_outputs();
+            in->inputs_changed = false;
+        }
+        auto bytes = save_instance(*in);
+        if (*state) static_cast<SavedState*>(*state)->bytes = std::move(bytes);
+        else *state = new SavedState{std::move(bytes)};
+        return fmi2OK;
+    });
+}
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    Instance* in = as_instance(c);
+    return guarded(in, [&]() -> fmi2Status {
+        if (!state) return in->error("fmi2SetFMUstate: FMUstate is null");
+        load_instance(*in, static_cast<SavedState*>(state)->bytes);
+        return fmi2OK;
+    });
+}
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* state) {
+    if (!as_instance(c)) return fmi2Error;
+    if (state) {
+        delete static_cast<SavedState*>(*state);
+        *state = nullptr;
+    }
+    return fmi2OK;
+}
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t* size) {
+    Instance* in = as_instance(c);
+    if (!in) return fmi2Error;
+    if (!state || !size) return in->error("fmi2SerializedFMUstateSize: null argument");
+    *size = static_cast<SavedState*>(state)->bytes.size();
+    return fmi2OK;
+}
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
+    Instance* in = as_instance(c);
+    if (!in) return fmi2Error;
+    if (!state || !bytes) return in->error("fmi2SerializeFMUstate: null argument");
+    const auto& b = static_cast<SavedState*>(state)->bytes;
+    if (size < b.size()) return in->error("fmi2SerializeFMUstate: the buffer holds " + std::to_string(size) + " bytes, the state needs " + std::to_string(b.size()));
+    std::memcpy(bytes, b.data(), b.size());
+    return fmi2OK;
+}
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate* state) {
+    Instance* in = as_instance(c);
+    if (!in) return fmi2Error;
+    if (!state || (!bytes && size > 0)) return in->error("fmi2DeSerializeFMUstate: null argument");
+    try {
+        std::vector<char> b(bytes, bytes + size);
+        // Check that it reads back (into a scratch instance) before handing it out.
+        Instance scratch;
+        scratch.unit = flexarm::fmu::make_unit();
+        load_instance(scratch, b);
+        if (*state) static_cast<SavedState*>(*state)->bytes = std::move(b);
+        else *state = new SavedState{std::move(b)};
+        return fmi2OK;
+    } catch (const std::exception& e) {
+        return in->error(e.what());
+    }
+}
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference[], size_t, const fmi2ValueReference[], size_t, const fmi2Real[], fmi2Real[]) {
     return as_instance(c) ? as_instance(c)->error("fmi2GetDirectionalDerivative is not supported") : fmi2Error;
 }
@@ -302,9 +417,10 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean, fmi2Boolean
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
     Instance* in = as_instance(c);
-    if (!in) return fmi2Error;
-    in->unit->set_time(time);
-    return fmi2OK;
+    return guarded(in, [&]() -> fmi2Status {
+        in->unit->set_time(time);
+        return fmi2OK;
+    });
 }
 
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {

@@ -3,6 +3,7 @@
 #include <exception>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "fmi3Functions.h"
 #include "unit.hpp"
@@ -24,7 +25,9 @@ struct Instance {
     bool logging{false};
     bool model_exchange{false};
     Mode mode{Mode::instantiated};
+    double start_time{0.0};
     bool inputs_changed{true};
+    bool parameters_changed{true};
 
     void log(fmi3Status status, const char* category, const std::string& msg) const {
         if (!logger || (status == fmi3OK && !logging)) return;
@@ -74,9 +77,36 @@ fmi3Status set_values(fmi3Instance c, const fmi3ValueReference vr[], size_t n, c
             if (!settable(in, v)) return in->error(v.name + ": cannot be set now");
             assign(v, value[i]);
             if (v.causality == Causality::input) in->inputs_changed = true;
+            if (v.causality == Causality::parameter) in->parameters_changed = true;
         }
         return fmi3OK;
     });
+}
+
+/// Makes the computed variables among vr[] current: in initialization mode from the parameters
+/// and inputs set so far (the unit set up as at fmi3ExitInitializationMode), later after inputs,
+/// time or states changed.
+fmi3Status refresh(Instance* in, const fmi3ValueReference vr[], size_t n) {
+    bool computed = false;
+    for (size_t i = 0; i < n; ++i) {
+        if (vr[i] >= in->unit->vars.size()) return in->error("unknown value reference " + std::to_string(vr[i]));
+        const Causality c = in->unit->vars[vr[i]].causality;
+        computed = computed || c == Causality::output || c == Causality::local;
+    }
+    if (!computed) return fmi3OK;
+    if (in->mode == Mode::initialization && (in->parameters_changed || !in->unit->initialized)) {
+        try {
+            in->unit->initialize(in->start_time);
+        } catch (const std::exception& e) {
+            return in->error(e.what());  // still in initialization mode: the parameters can be corrected
+        }
+        in->parameters_changed = false;
+        in->inputs_changed = false;
+    } else if (in->inputs_changed && in->unit->initialized && (in->mode == Mode::initialization || running(in))) {
+        in->unit->update_outputs();
+        in->inputs_changed = false;
+    }
+    return fmi3OK;
 }
 
 template <typename T, typename Read>
@@ -84,12 +114,8 @@ fmi3Status get_values(fmi3Instance c, const fmi3ValueReference vr[], size_t n, T
     Instance* in = as_instance(c);
     return guarded(in, [&]() -> fmi3Status {
         if (nv != n) return in->error("one value per value reference is expected (scalar variables only)");
-        if (in->inputs_changed && in->unit->feedthrough() && running(in)) {
-            in->unit->update_outputs();
-            in->inputs_changed = false;
-        }
+        if (const fmi3Status s = refresh(in, vr, n); s != fmi3OK) return s;
         for (size_t i = 0; i < n; ++i) {
-            if (vr[i] >= in->unit->vars.size()) return in->error("unknown value reference " + std::to_string(vr[i]));
             const auto& v = in->unit->vars[vr[i]];
             if (v.type != type) return in->error(v.name + ": wrong type for this variable");
             value[i] = read(v);
@@ -121,6 +147,32 @@ fmi3Instance instantiate(fmi3String instanceName, fmi3String token, fmi3Boolean 
     } catch (...) {
         return nullptr;
     }
+}
+
+struct SavedState {
+    std::vector<char> bytes;
+};
+
+std::vector<char> save_instance(const Instance& in) {
+    flexarm::fmu::StateWriter w;
+    w.put_text("flexarm fmi3 state 1");
+    w.put(static_cast<int>(in.mode));
+    w.put(in.start_time);
+    flexarm::fmu::save_unit(*in.unit, w);
+    return std::move(w.bytes);
+}
+
+void load_instance(Instance& in, const std::vector<char>& bytes) {
+    flexarm::fmu::StateReader r(bytes.data(), bytes.size());
+    if (r.get_text() != "flexarm fmi3 state 1") throw std::runtime_error("FMU state: not a state of this FMU");
+    int mode = 0;
+    r.get(mode);
+    if (mode < 0 || mode > static_cast<int>(Mode::failed)) throw std::runtime_error("FMU state: unknown mode");
+    r.get(in.start_time);
+    flexarm::fmu::load_unit(*in.unit, r, in.start_time);
+    in.mode = static_cast<Mode>(mode);
+    in.inputs_changed = true;
+    in.parameters_changed = !in.unit->initialized;
 }
 
 fmi3Status unsupported(fmi3Instance c, const char* what) {
@@ -171,6 +223,7 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean, fmi3Float64,
     if (!in) return fmi3Error;
     if (in->mode != Mode::instantiated) return in->error("fmi3EnterInitializationMode: not in the instantiated state");
     in->unit->time = startTime;
+    in->start_time = startTime;
     in->mode = Mode::initialization;
     return fmi3OK;
 }
@@ -179,8 +232,9 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance c) {
     Instance* in = as_instance(c);
     return guarded(in, [&]() -> fmi3Status {
         if (in->mode != Mode::initialization) return in->error("fmi3ExitInitializationMode: not in initialization mode");
-        in->unit->initialize(in->unit->time);
+        in->unit->initialize(in->start_time);
         in->inputs_changed = true;
+        in->parameters_changed = false;
         in->mode = in->model_exchange ? Mode::event : Mode::step;
         return fmi3OK;
     });
@@ -206,6 +260,7 @@ fmi3Status fmi3Reset(fmi3Instance c) {
         in->unit = flexarm::fmu::make_unit();
         in->mode = Mode::instantiated;
         in->inputs_changed = true;
+        in->parameters_changed = true;
         return fmi3OK;
     });
 }
@@ -266,12 +321,70 @@ fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance c, fmi3ValueReferenc
 fmi3Status fmi3GetVariableDependencies(fmi3Instance c, fmi3ValueReference, size_t[], fmi3ValueReference[], size_t[], fmi3DependencyKind[], size_t) {
     return unsupported(c, "fmi3GetVariableDependencies");
 }
-fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState*) { return unsupported(c, "fmi3GetFMUState"); }
-fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState) { return unsupported(c, "fmi3SetFMUState"); }
-fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState*) { return unsupported(c, "fmi3FreeFMUState"); }
-fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState, size_t*) { return unsupported(c, "fmi3SerializedFMUStateSize"); }
-fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState, fmi3Byte[], size_t) { return unsupported(c, "fmi3SerializeFMUState"); }
-fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte[], size_t, fmi3FMUState*) { return unsupported(c, "fmi3DeserializeFMUState"); }
+// FMU state (canGetAndSetFMUState, canSerializeFMUState): the instance's mode and start time, the
+// parameters' and inputs' values and the unit's run state, as bytes.
+fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState* state) {
+    Instance* in = as_instance(c);
+    return guarded(in, [&]() -> fmi3Status {
+        if (!state) return in->error("fmi3GetFMUState: FMUState is null");
+        if (in->inputs_changed && in->unit->initialized && running(in)) {
+            in->unit->update_outputs();
+            in->inputs_changed = false;
+        }
+        auto bytes = save_instance(*in);
+        if (*state) static_cast<SavedState*>(*state)->bytes = std::move(bytes);
+        else *state = new SavedState{std::move(bytes)};
+        return fmi3OK;
+    });
+}
+fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state) {
+    Instance* in = as_instance(c);
+    return guarded(in, [&]() -> fmi3Status {
+        if (!state) return in->error("fmi3SetFMUState: FMUState is null");
+        load_instance(*in, static_cast<SavedState*>(state)->bytes);
+        return fmi3OK;
+    });
+}
+fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState* state) {
+    if (!as_instance(c)) return fmi3Error;
+    if (state) {
+        delete static_cast<SavedState*>(*state);
+        *state = nullptr;
+    }
+    return fmi3OK;
+}
+fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState state, size_t* size) {
+    Instance* in = as_instance(c);
+    if (!in) return fmi3Error;
+    if (!state || !size) return in->error("fmi3SerializedFMUStateSize: null argument");
+    *size = static_cast<SavedState*>(state)->bytes.size();
+    return fmi3OK;
+}
+fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte bytes[], size_t size) {
+    Instance* in = as_instance(c);
+    if (!in) return fmi3Error;
+    if (!state || !bytes) return in->error("fmi3SerializeFMUState: null argument");
+    const auto& b = static_cast<SavedState*>(state)->bytes;
+    if (size < b.size()) return in->error("fmi3SerializeFMUState: the buffer holds " + std::to_string(size) + " bytes, the state needs " + std::to_string(b.size()));
+    std::memcpy(bytes, b.data(), b.size());
+    return fmi3OK;
+}
+fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte bytes[], size_t size, fmi3FMUState* state) {
+    Instance* in = as_instance(c);
+    if (!in) return fmi3Error;
+    if (!state || (!bytes && size > 0)) return in->error("fmi3DeserializeFMUState: null argument");
+    try {
+        std::vector<char> b(reinterpret_cast<const char*>(bytes), reinterpret_cast<const char*>(bytes) + size);
+        Instance scratch;  // check that it reads back before handing it out
+        scratch.unit = flexarm::fmu::make_unit();
+        load_instance(scratch, b);
+        if (*state) static_cast<SavedState*>(*state)->bytes = std::move(b);
+        else *state = new SavedState{std::move(b)};
+        return fmi3OK;
+    } catch (const std::exception& e) {
+        return in->error(e.what());
+    }
+}
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference[], size_t, const fmi3ValueReference[], size_t, const fmi3Float64[], size_t,
                                         fmi3Float64[], size_t) {
     return unsupported(c, "fmi3GetDirectionalDerivative");
@@ -327,9 +440,10 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean, fmi3Boolean*
 
 fmi3Status fmi3SetTime(fmi3Instance c, fmi3Float64 time) {
     Instance* in = as_instance(c);
-    if (!in) return fmi3Error;
-    in->unit->set_time(time);
-    return fmi3OK;
+    return guarded(in, [&]() -> fmi3Status {
+        in->unit->set_time(time);
+        return fmi3OK;
+    });
 }
 
 fmi3Status fmi3SetContinuousStates(fmi3Instance c, const fmi3Float64 x[], size_t nx) {
@@ -408,11 +522,13 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 currentCommunicationPoint, fmi
         *lastSuccessfulTime = in->unit->time;
         return fmi3OK;
     } catch (const flexarm::fmu::Stopped& e) {
+        // A stop rule ends the run: fmi3OK with terminateSimulation (fmi3Discard would mean "the
+        // FMU is as before the call"); the outputs are those of the last sample that passed.
         *lastSuccessfulTime = e.last_time;
         *terminateSimulation = fmi3True;
         in->mode = Mode::terminated;
-        in->log(fmi3Discard, "logStatusDiscard", e.what());
-        return fmi3Discard;
+        in->log(fmi3Warning, "logStatusWarning", e.what());
+        return fmi3OK;
     } catch (const std::exception& e) {
         in->mode = Mode::failed;
         return in->error(e.what());

@@ -24,7 +24,7 @@ public:
         const PlantSignals slots(layout);
         const std::size_t state_slot[4] = {slots.q, slots.q_dot, slots.theta, slots.theta_dot};
         for (std::size_t i = 0; i < layout.size(); ++i) {
-            add_signal(Causality::output, layout.names()[i], layout.units()[i], "", &out_[i]);
+            add_signal(Causality::output, layout.names()[i], layout.units()[i], signal_doc(layout.names()[i]), &out_[i]);
             for (int s = 0; s < 4; ++s)
                 if (state_slot[s] == i) {
                     vars.back().state = true;
@@ -37,8 +37,10 @@ public:
         add_signal(Causality::input, "d_motor", "N·m", "Motor-side disturbance torque, added to the disturbance.motor_* torque.", &d_motor_, true);
         static const char* der_names[] = {"der(q)", "der(q_dot)", "der(theta)", "der(theta_dot)"};
         static const char* der_units[] = {"rad/s", "rad/s²", "rad/s", "rad/s²"};
+        static const char* der_docs[] = {"Time derivative of q (= q_dot).", "Link acceleration q''.", "Time derivative of theta (= theta_dot).",
+                                         "Motor acceleration theta''."};
         for (int s = 0; s < 4; ++s) {
-            add_signal(Causality::local, der_names[s], der_units[s], "", &xdot_[s]);
+            add_signal(Causality::local, der_names[s], der_units[s], der_docs[s], &xdot_[s]);
             vars.back().derivative_of = state_vr_[s];
         }
         ParameterBuilder b(vars, sc_);
@@ -77,22 +79,31 @@ public:
     void do_step(double t, double h) override {
         if (stopped_) throw StepError("the run has stopped; no further steps");
         if (std::fabs(t - now()) > 1e-6 * dt_)
-            throw StepError("communication point " + detail::show(t) + " s is not the FMU's time " + detail::show(now()) + " s");
-        const long long n = whole_steps(h, dt_, "sim.dt");
-        auto f = [&](int, double ts, const XP& xs, XP& xd) { plant_derivative(*model_, xs, input(ts), xd); };
-        for (long long i = 0; i < n; ++i) {
-            const double ts = now();
-            rk4_step(f, ts, x_, dt_, w_, next_);
-            if (const char* why = stop_reason(next_)) {
-                stopped_ = true;
-                time = ts;
-                write_outputs();
-                throw Stopped(std::string(why) + " at t = " + detail::show(ts + dt_) + " s", ts);
-            }
-            x_ = next_;
-            ++k_;
-        }
+            throw StepError("communication point " + number_text(t) + " s is not the FMU's time " + number_text(now()) + " s");
+        const StepPlan plan = plan_step(h, dt_, "sim.dt");
+        for (long long i = 0; i < plan.whole; ++i) advance(dt_, false, 0.0);
+        if (plan.rest > 0.0) advance(t + h - now(), true, t + h);
         time = now();
+        write_outputs();
+    }
+
+    void update_outputs() override {
+        if (model_) write_outputs();
+    }
+
+    void save(StateWriter& w) const override {
+        for (int i = 0; i < 4; ++i) w.put(x_[i]);
+        w.put(t0_);
+        w.put(k_);
+        w.put(time);
+        w.put(stopped_);
+    }
+    void load(StateReader& r) override {
+        for (int i = 0; i < 4; ++i) r.get(x_[i]);
+        r.get(t0_);
+        r.get(k_);
+        r.get(time);
+        r.get(stopped_);
         write_outputs();
     }
 
@@ -103,12 +114,14 @@ public:
         for (int i = 0; i < 4; ++i) x_[i] = x[i];
         write_outputs();
     }
-    void set_time(double t) override { time = t; }
+    void set_time(double t) override {
+        time = t;
+        if (model_) write_outputs();
+    }
     void get_derivatives(double* xd) override {
         if (!model_) throw StepError("derivatives are available after initialization");
-        XP d;
-        plant_derivative(*model_, x_, input(time), d);
-        for (int i = 0; i < 4; ++i) xd[i] = xdot_[i] = d[i];
+        write_outputs();
+        for (int i = 0; i < 4; ++i) xd[i] = xdot_[i];
     }
     bool next_time_event(double t, double& next) const override {
         // The disturbance steps switch on at their step times: a host's solver should stop there.
@@ -123,6 +136,27 @@ public:
 
 private:
     double now() const { return t0_ + static_cast<double>(k_) * dt_; }
+
+    /// One RK4 step of length hs from now(), the inputs held, then the stop rules. A step off the
+    /// grid (`off_grid`) ends at `end` and starts the grid there.
+    void advance(double hs, bool off_grid, double end) {
+        auto f = [&](int, double ts, const XP& xs, XP& xd) { plant_derivative(*model_, xs, input(ts), xd); };
+        const double ts = now();
+        rk4_step(f, ts, x_, hs, w_, next_);
+        if (const char* why = stop_reason(next_)) {
+            stopped_ = true;
+            time = ts;
+            write_outputs();
+            throw Stopped(std::string(why) + " at t = " + number_text(ts + hs) + " s", ts);
+        }
+        x_ = next_;
+        if (off_grid) {
+            t0_ = end;
+            k_ = 0;
+        } else {
+            ++k_;
+        }
+    }
 
     PlantInput input(double t) const {
         return {u_, disturbance(disturbance_.link, t) + d_link_, disturbance(disturbance_.motor, t) + d_motor_};
@@ -147,6 +181,9 @@ private:
         out_[slots_[2]] = y.theta;
         out_[slots_[3]] = y.theta_dot;
         out_[slots_[4]] = y.elastic_torque;
+        XP d;
+        plant_derivative(*model_, x_, input(time), d);
+        for (int i = 0; i < 4; ++i) xdot_[i] = d[i];
     }
 
     Scenario sc_;

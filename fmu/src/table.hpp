@@ -21,6 +21,37 @@ namespace flexarm::fmu {
 /// variable-length parameters. Unused entries keep amplitude 0 (they add exactly nothing).
 constexpr std::size_t kMaxSines = 8;
 
+/// What each output signal of the one-joint loop is (the core's signal registry has names and
+/// units only). A signal missing here is a build-time error of write_description.
+inline const char* signal_doc(const std::string& name) {
+    static const std::pair<const char*, const char*> docs[] = {
+        {"q", "Link angle q."},
+        {"q_dot", "Link velocity q'."},
+        {"theta", "Motor (rotor) angle theta."},
+        {"theta_dot", "Motor velocity theta'."},
+        {"elastic_torque", "Torque in the joint's spring and damper: K (theta - q) + D (theta' - q')."},
+        {"q_ref", "Desired link angle q_d(t) (reference.*)."},
+        {"error", "Tracking error e = q - q_d (q as measured)."},
+        {"J_hat", "Estimate of the link inertia J_l (the adaptation's state)."},
+        {"b_hat", "Estimate of the link damping b_l (the adaptation's state)."},
+        {"filtered_error", "Filtered error s = q' - q_d' + lambda e."},
+        {"desired_torque", "Desired elastic torque tau_s_d = J_hat q_ddot_r + b_hat q_dot_r - k_s s (outer loop)."},
+        {"motor_torque", "Motor torque u commanded by the inner loop (before delay and saturation)."},
+        {"theta_d", "Desired motor angle theta_d = q + tau_s_d / K (inner loop's set point)."},
+        {"applied_torque", "Torque acting on the rotor: the commanded u, delayed by controller.delay_samples and saturated at actuator.max_torque."},
+        {"saturated", "1 while the applied torque is limited by actuator.max_torque, else 0."},
+        {"q_measured", "Link angle as the controller reads it (sensing.*: encoder counts, noise)."},
+        {"q_dot_measured", "Link velocity as the controller reads it (sensing.velocity)."},
+        {"theta_measured", "Motor angle as the controller reads it (sensing.*: encoder counts, noise)."},
+        {"theta_dot_measured", "Motor velocity as the controller reads it (sensing.velocity)."},
+        {"d_link", "Link-side disturbance torque of disturbance.link_* at this instant."},
+        {"d_motor", "Motor-side disturbance torque of disturbance.motor_* at this instant."},
+    };
+    for (const auto& [n, d] : docs)
+        if (name == n) return d;
+    return "";
+}
+
 /// The sections the one-joint loop reads (plant.kind = flexible_joint_1, the kind every flexarm
 /// FMU runs); other sections of the table (the n-joint arm, say) are not FMU parameters.
 inline bool one_joint_section(const Field& f) {
@@ -49,11 +80,14 @@ inline std::string key_of(const Field& f) { return *f.section ? std::string(f.se
 /// Whether a row is an FMU parameter. Not: sim.record_every (an FMU records nothing; the master
 /// samples it), the stiffness estimate (adaptation.stiffness, gamma_K, stiffness_filter) and the
 /// backstepping gains (controller.k_z1, k_z2, adaptation.gamma_rho, gamma_beta): both add states
-/// that only simulate()'s continuous loop integrates.
+/// that only simulate()'s continuous loop integrates; plant.kind and controller.kind (the FMUs run
+/// one kind each); and the rows the table marks as the flexible link's ("flexible_link: ..."),
+/// which the one-joint plant does not read.
 inline bool fmu_parameter(const Field& f) {
     static const char* const skipped[] = {"sim.record_every", "adaptation.stiffness", "adaptation.gamma_K",
                                           "adaptation.stiffness_filter", "controller.k_z1", "controller.k_z2",
-                                          "adaptation.gamma_rho", "adaptation.gamma_beta"};
+                                          "adaptation.gamma_rho", "adaptation.gamma_beta", "plant.kind", "controller.kind"};
+    if (std::string(f.doc).rfind("flexible_link:", 0) == 0) return false;
     const std::string key = key_of(f);
     for (const char* k : skipped)
         if (key == k) return false;

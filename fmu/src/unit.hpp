@@ -6,9 +6,12 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace flexarm::fmu {
@@ -32,11 +35,60 @@ struct Variable {
     bool state{false};      ///< model exchange: a continuous state
 };
 
+/// The shortest decimal text that reads back as exactly `v` (0.35, not 0.34999999999999998).
 inline std::string number_text(double v) {
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
+    for (int digits = 1; digits <= 17; ++digits) {
+        std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+        if (std::strtod(buf, nullptr) == v) break;
+    }
     return buf;
 }
+
+/// An FMU state as bytes (fmi2GetFMUstate, fmi3SerializeFMUState): values in the machine's own
+/// representation, read back only by the same binary.
+class StateWriter {
+public:
+    template <typename T>
+    void put(const T& v) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        const auto* p = reinterpret_cast<const char*>(&v);
+        bytes.insert(bytes.end(), p, p + sizeof(T));
+    }
+    void put_text(const std::string& s) {
+        put(static_cast<std::uint64_t>(s.size()));
+        bytes.insert(bytes.end(), s.begin(), s.end());
+    }
+    std::vector<char> bytes;
+};
+
+class StateReader {
+public:
+    StateReader(const char* p, std::size_t n) : p_(p), end_(p + n) {}
+    template <typename T>
+    void get(T& v) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        need(sizeof(T));
+        std::memcpy(&v, p_, sizeof(T));
+        p_ += sizeof(T);
+    }
+    std::string get_text() {
+        std::uint64_t n = 0;
+        get(n);
+        need(n);
+        std::string s(p_, p_ + n);
+        p_ += n;
+        return s;
+    }
+    bool done() const { return p_ == end_; }
+
+private:
+    void need(std::uint64_t n) const {
+        if (static_cast<std::uint64_t>(end_ - p_) < n) throw std::runtime_error("FMU state: the serialized state is truncated");
+    }
+    const char* p_;
+    const char* end_;
+};
 
 /// A step that cannot be taken (bad communication point or step size): the FMU reports an error.
 struct StepError : std::runtime_error {
@@ -68,8 +120,12 @@ public:
     virtual void initialize(double t0) = 0;
     /// Co-simulation: advances from t to t + h (throws StepError or Stopped).
     virtual void do_step(double t, double h) = 0;
-    /// Recomputes the outputs after inputs changed (units with feedthrough).
+    /// Recomputes the outputs and derivatives after inputs, time or states changed.
     virtual void update_outputs() {}
+    /// The run's internal state (after initialize), beyond the variables' values; load() ends with
+    /// the outputs recomputed.
+    virtual void save(StateWriter&) const {}
+    virtual void load(StateReader&) {}
 
     // Model exchange (units with continuous states only).
     virtual bool model_exchange() const { return false; }
@@ -138,13 +194,78 @@ inline std::string instantiation_token(const Unit& u) {
     return buf;
 }
 
-/// The number of whole steps of `dt` in a communication step `h`; throws StepError otherwise.
-inline long long whole_steps(double h, double dt, const char* what) {
+/// Writes what an FMU state holds beyond the wrapper's own fields: the parameters' and inputs'
+/// values, then (after initialization) the unit's run state.
+inline void save_unit(const Unit& u, StateWriter& w) {
+    w.put_text(instantiation_token(u));
+    for (const auto& v : u.vars) {
+        if (v.causality != Causality::parameter && v.causality != Causality::input) continue;
+        switch (v.type) {
+            case Type::real: w.put(*v.real); break;
+            case Type::integer: w.put(*v.integer); break;
+            case Type::boolean: w.put(*v.boolean); break;
+            case Type::string: w.put_text(*v.string); break;
+        }
+    }
+    w.put(u.initialized);
+    if (u.initialized) u.save(w);
+}
+
+/// Restores what save_unit wrote; an initialized state is set up again from its parameters
+/// (initialize at the run's start time t0) and then takes the saved run state.
+inline void load_unit(Unit& u, StateReader& r, double t0) {
+    if (r.get_text() != instantiation_token(u)) throw std::runtime_error("FMU state: saved by another FMU (the instantiation token differs)");
+    for (auto& v : u.vars) {
+        if (v.causality != Causality::parameter && v.causality != Causality::input) continue;
+        switch (v.type) {
+            case Type::real: r.get(*v.real); break;
+            case Type::integer: r.get(*v.integer); break;
+            case Type::boolean: r.get(*v.boolean); break;
+            case Type::string: *v.string = r.get_text(); break;
+        }
+    }
+    bool initialized = false;
+    r.get(initialized);
+    if (initialized) {
+        u.initialize(t0);
+        u.load(r);
+    }
+    if (!r.done()) throw std::runtime_error("FMU state: the serialized state has trailing bytes");
+}
+
+/// The most RK4 steps one communication step may take (about a second of work): a longer step is
+/// refused with an error before any work is done.
+constexpr long long kMaxStepsPerCommunicationStep = 1000000;
+
+/// How a communication step h is integrated at the step dt: `whole` steps of dt, then, when h is
+/// not a whole multiple of dt (relative 1e-9), one final shorter step of `rest`.
+struct StepPlan {
+    long long whole{0};
+    double rest{0.0};
+};
+
+/// The plan of a communication step `h` at `dt`; throws StepError for h <= 0, non-finite, or
+/// needing more than kMaxStepsPerCommunicationStep steps.
+inline StepPlan plan_step(double h, double dt, const char* what) {
+    if (!(h > 0.0) || !std::isfinite(h))
+        throw StepError(std::string("communication step must be a finite number > 0 (got ") + number_text(h) + ")");
+    const double steps = std::ceil(h / dt - 1e-9);
+    if (!(steps <= static_cast<double>(kMaxStepsPerCommunicationStep)))
+        throw StepError(std::string("communication step ") + number_text(h) + " s needs " + number_text(steps) + " RK4 steps of " + what + " = " +
+                        number_text(dt) + " s; at most " + std::to_string(kMaxStepsPerCommunicationStep) + " are taken in one step");
+    StepPlan p;
     const long long n = std::llround(h / dt);
-    if (!(h > 0.0) || n < 1 || std::fabs(static_cast<double>(n) * dt - h) > 1e-9 * h)
-        throw StepError(std::string("communication step ") + number_text(h) + " s must be a whole multiple of " + what + " = " +
-                        number_text(dt) + " s");
-    return n;
+    if (n >= 1 && std::fabs(static_cast<double>(n) * dt - h) <= 1e-9 * h) {
+        p.whole = n;
+        return p;
+    }
+    p.whole = static_cast<long long>(std::floor(h / dt));
+    p.rest = h - static_cast<double>(p.whole) * dt;
+    if (!(p.rest > 0.0)) {  // h just below a multiple of dt, beyond the tolerance: shorten the last whole step
+        --p.whole;
+        p.rest += dt;
+    }
+    return p;
 }
 
 }  // namespace flexarm::fmu

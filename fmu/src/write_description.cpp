@@ -76,6 +76,28 @@ bool base_unit(std::string u, std::map<std::string, int>& exp) {
     return true;
 }
 
+/// A unit of the description table in Modelica's unit syntax, which Dymola, OpenModelica and
+/// Simulink read: "N·m·s²/rad³" -> "N.m.s2/rad3", "kg·m² per (N·m)" -> "kg.m2/(N.m)".
+std::string modelica_unit(const std::string& u) {
+    std::string out;
+    const std::string per = " per (";
+    const auto p = u.find(per);
+    const std::string head = p == std::string::npos ? u : u.substr(0, p);
+    for (std::size_t i = 0; i < head.size(); ++i) {
+        if (head.compare(i, 2, "\xc2\xb7") == 0) out += '.', ++i;       // middle dot
+        else if (head.compare(i, 2, "\xc2\xb2") == 0) out += '2', ++i;  // superscript 2
+        else if (head.compare(i, 2, "\xc2\xb3") == 0) out += '3', ++i;  // superscript 3
+        else out += head[i];
+    }
+    if (p != std::string::npos) {
+        const std::string inner = modelica_unit(u.substr(p + per.size(), u.size() - p - per.size() - 1));
+        const auto slash = out.find('/');
+        if (slash == std::string::npos) out += "/(" + inner + ")";
+        else out = out.substr(0, slash) + "/(" + out.substr(slash + 1) + "." + inner + ")";
+    }
+    return out;
+}
+
 std::string unit_definitions(const Unit& unit) {
     std::map<std::string, bool> names;
     for (const auto& v : unit.vars)
@@ -84,7 +106,7 @@ std::string unit_definitions(const Unit& unit) {
     os << "  <UnitDefinitions>\n";
     for (const auto& [name, _] : names) {
         std::map<std::string, int> exp;
-        os << "    <Unit name=\"" << xml(name) << "\"";
+        os << "    <Unit name=\"" << xml(modelica_unit(name)) << "\"";
         if (base_unit(name, exp)) {
             os << ">\n      <BaseUnit";
             for (const auto& [k, p] : exp)
@@ -113,11 +135,30 @@ std::string variability(const Variable& v) {
     return v.type == Type::real ? "continuous" : "discrete";
 }
 
-const char* kLogCategories =
+const char* kLogCategories2 =
     "  <LogCategories>\n"
     "    <Category name=\"logStatusError\" description=\"Errors: invalid parameters (naming the key), refused steps\"/>\n"
     "    <Category name=\"logStatusDiscard\" description=\"A run stopped by a stop rule (diverged, safety limit)\"/>\n"
     "  </LogCategories>\n";
+const char* kLogCategories3 =
+    "  <LogCategories>\n"
+    "    <Category name=\"logStatusError\" description=\"Errors: invalid parameters (naming the key), refused steps\"/>\n"
+    "    <Category name=\"logStatusWarning\" description=\"A run stopped by a stop rule (diverged, safety limit)\"/>\n"
+    "  </LogCategories>\n";
+
+#ifndef FLEXARM_FMU_VERSION
+#define FLEXARM_FMU_VERSION "0"
+#endif
+const char* kLicense =
+    "MIT (flexarm). sources/ also carries the FMI headers (BSD-2-Clause, LICENSE-FMI-headers.txt) and the Eigen headers "
+    "the sources include (MPL-2.0, Eigen/COPYING.MPL2; two files under BSD-3-Clause and Apache-2.0, Eigen/README.md).";
+
+/// version, generationTool, generationDateAndTime and license: attributes of fmiModelDescription.
+std::string metadata(const std::string& date) {
+    std::string out = std::string(" version=\"") + FLEXARM_FMU_VERSION + "\" generationTool=\"flexarm " + FLEXARM_FMU_VERSION + "\"";
+    if (!date.empty()) out += " generationDateAndTime=\"" + xml(date) + "\"";
+    return out + " license=\"" + xml(kLicense) + "\"";
+}
 
 std::string default_experiment() { return "  <DefaultExperiment startTime=\"0\" stopTime=\"12\" stepSize=\"0.0005\"/>\n"; }
 
@@ -147,26 +188,19 @@ std::string states_dependencies2(const Unit& u) {
     return out;
 }
 
-void write2(const Unit& u, std::ostream& os, const std::vector<std::string>& sources) {
+void write2(const Unit& u, std::ostream& os, const std::string& date) {
     os << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
     os << "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"" << u.model_name() << "\" guid=\"" << instantiation_token(u)
-       << "\" description=\"" << xml(u.description()) << "\" generationTool=\"flexarm\" variableNamingConvention=\"structured\""
+       << "\" description=\"" << xml(u.description()) << "\"" << metadata(date) << " variableNamingConvention=\"structured\""
        << " numberOfEventIndicators=\"0\">\n";
-    auto source_files = [&]() {
-        os << "    <SourceFiles>\n";
-        for (const auto& s : sources) os << "      <File name=\"" << xml(s) << "\"/>\n";
-        os << "    </SourceFiles>\n";
-    };
-    if (u.model_exchange()) {
-        os << "  <ModelExchange modelIdentifier=\"" << u.model_name() << "\" canNotUseMemoryManagementFunctions=\"true\">\n";
-        source_files();
-        os << "  </ModelExchange>\n";
-    }
+    // No SourceFiles: FMI 2 lists C files for the importer's C compiler; these sources are C++17
+    // (sources/CMakeLists.txt builds them).
+    const char* state = " canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\"";
+    if (u.model_exchange())
+        os << "  <ModelExchange modelIdentifier=\"" << u.model_name() << "\" canNotUseMemoryManagementFunctions=\"true\"" << state << "/>\n";
     os << "  <CoSimulation modelIdentifier=\"" << u.model_name()
-       << "\" canHandleVariableCommunicationStepSize=\"true\" canNotUseMemoryManagementFunctions=\"true\">\n";
-    source_files();
-    os << "  </CoSimulation>\n";
-    os << unit_definitions(u) << kLogCategories << default_experiment();
+       << "\" canHandleVariableCommunicationStepSize=\"true\" canNotUseMemoryManagementFunctions=\"true\"" << state << "/>\n";
+    os << unit_definitions(u) << kLogCategories2 << default_experiment();
     os << "  <ModelVariables>\n";
     for (std::size_t i = 0; i < u.vars.size(); ++i) {
         const Variable& v = u.vars[i];
@@ -183,7 +217,7 @@ void write2(const Unit& u, std::ostream& os, const std::vector<std::string>& sou
         os << "<" << tag;
         if (v.derivative_of >= 0) os << " derivative=\"" << v.derivative_of + 1 << "\"";
         if (!v.start.empty() || v.type == Type::string && v.causality == Causality::parameter) os << " start=\"" << xml(v.start) << "\"";
-        if (v.type == Type::real && !v.unit.empty()) os << " unit=\"" << xml(v.unit) << "\"";
+        if (v.type == Type::real && !v.unit.empty()) os << " unit=\"" << xml(modelica_unit(v.unit)) << "\"";
         os << "/>\n    </ScalarVariable>\n";
     }
     os << "  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n";
@@ -204,13 +238,14 @@ void write2(const Unit& u, std::ostream& os, const std::vector<std::string>& sou
     os << "    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n";
 }
 
-void write3(const Unit& u, std::ostream& os) {
+void write3(const Unit& u, std::ostream& os, const std::string& date) {
     os << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
     os << "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"" << u.model_name() << "\" instantiationToken=\"" << instantiation_token(u)
-       << "\" description=\"" << xml(u.description()) << "\" generationTool=\"flexarm\" variableNamingConvention=\"structured\">\n";
-    if (u.model_exchange()) os << "  <ModelExchange modelIdentifier=\"" << u.model_name() << "\"/>\n";
-    os << "  <CoSimulation modelIdentifier=\"" << u.model_name() << "\" canHandleVariableCommunicationStepSize=\"true\"/>\n";
-    os << unit_definitions(u) << kLogCategories << default_experiment();
+       << "\" description=\"" << xml(u.description()) << "\"" << metadata(date) << " variableNamingConvention=\"structured\">\n";
+    const char* state = " canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\"";
+    if (u.model_exchange()) os << "  <ModelExchange modelIdentifier=\"" << u.model_name() << "\"" << state << "/>\n";
+    os << "  <CoSimulation modelIdentifier=\"" << u.model_name() << "\" canHandleVariableCommunicationStepSize=\"true\"" << state << "/>\n";
+    os << unit_definitions(u) << kLogCategories3 << default_experiment();
     os << "  <ModelVariables>\n";
     for (std::size_t i = 0; i < u.vars.size(); ++i) {
         const Variable& v = u.vars[i];
@@ -221,7 +256,7 @@ void write3(const Unit& u, std::ostream& os) {
         if (v.causality == Causality::parameter || (v.causality == Causality::local && v.state)) os << " initial=\"exact\"";
         if (v.causality == Causality::output || v.derivative_of >= 0) os << " initial=\"calculated\"";
         if (v.derivative_of >= 0) os << " derivative=\"" << v.derivative_of << "\"";
-        if (v.type == Type::real && !v.unit.empty()) os << " unit=\"" << xml(v.unit) << "\"";
+        if (v.type == Type::real && !v.unit.empty()) os << " unit=\"" << xml(modelica_unit(v.unit)) << "\"";
         if (v.type == Type::string) {
             os << ">\n      <Start value=\"" << xml(v.start) << "\"/>\n    </String>\n";
         } else {
@@ -246,7 +281,7 @@ void write3(const Unit& u, std::ostream& os) {
 void write_build3(const Unit& u, std::ostream& os, const std::vector<std::string>& sources) {
     os << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiBuildDescription fmiVersion=\"3.0\">\n";
     os << "  <BuildConfiguration modelIdentifier=\"" << u.model_name()
-       << "\" description=\"Needs Eigen 3.3 or later on the include path; sources/CMakeLists.txt builds the binary.\">\n";
+       << "\" description=\"C++17; every header is in sources/ (Eigen's under MPL-2.0); sources/CMakeLists.txt builds the binary.\">\n";
     os << "    <SourceFileSet language=\"C++17\">\n";
     for (const auto& s : sources) os << "      <SourceFile name=\"" << xml(s) << "\"/>\n";
     os << "      <IncludeDirectory name=\".\"/>\n";
@@ -257,23 +292,30 @@ void write_build3(const Unit& u, std::ostream& os, const std::vector<std::string
 
 int main(int argc, char** argv) {
     if (argc < 3) {
-        std::cerr << "usage: write_description 2|3 MODEL_DESCRIPTION [BUILD_DESCRIPTION] -- SOURCE_FILE...\n";
+        std::cerr << "usage: write_description 2|3 MODEL_DESCRIPTION [BUILD_DESCRIPTION] [--date=ISO8601] -- SOURCE_FILE...\n";
         return 2;
     }
     const std::string version = argv[1];
     std::vector<std::string> paths, sources;
+    std::string date;
     bool after = false;
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--") after = true;
+        else if (!after && a.rfind("--date=", 0) == 0) date = a.substr(7);
         else (after ? sources : paths).push_back(a);
     }
     const auto unit = make_unit();
+    for (const auto& v : unit->vars)
+        if (v.description.empty()) {
+            std::cerr << "write_description: " << unit->model_name() << ": variable " << v.name << " has no description\n";
+            return 1;
+        }
     std::ofstream md(paths.at(0));
     if (version == "2") {
-        write2(*unit, md, sources);
+        write2(*unit, md, date);
     } else {
-        write3(*unit, md);
+        write3(*unit, md, date);
         if (paths.size() > 1) {
             std::ofstream bd(paths[1]);
             write_build3(*unit, bd, sources);

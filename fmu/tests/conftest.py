@@ -40,3 +40,18 @@ def invalid_cases():
 
 def golden(name):
     return json.loads((SPEC / "golden" / f"{name}.json").read_text())
+
+
+def modelica_unit(unit):
+    """A unit of the description table in the Modelica syntax the FMUs declare: N·m·s²/rad³ -> N.m.s2/rad3."""
+    head, _, inner = unit.partition(" per (")
+    out = head.replace("\u00b7", ".").replace("\u00b2", "2").replace("\u00b3", "3")
+    if inner:
+        inner = modelica_unit(inner[:-1])
+        out = f"{out}/({inner})" if "/" not in out else out.replace("/", "/(", 1) + f".{inner})"
+    return out
+
+
+def flexible_link_row(prop):
+    """A row the description table marks as the flexible link's (not read by the one-joint FMUs)."""
+    return prop.get("description", "").startswith("flexible_link:")

@@ -6,7 +6,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from conftest import core_run, fmu_path, golden, invalid_cases, schema
+from conftest import core_run, flexible_link_row, fmu_path, golden, invalid_cases, modelica_unit, schema
 
 FMUS = ["flexarm_closed_loop.fmu", "flexarm_closed_loop-fmi3.fmu"]
 FMU = FMUS[0]
@@ -15,11 +15,11 @@ FMI3_TYPES = {"Float64": "Real", "Int64": "Integer"}
 ONE_JOINT_SECTIONS = {"plant", "controller", "adaptation", "initial", "reference", "actuator", "disturbance", "sensing", "sim",
                       "limits"}
 # Rows the closed-loop FMU leaves out (fmu/src/table.hpp, fmu_parameter): t_final is the master's,
-# an FMU records no trace, and the stiffness estimate and backstepping add states only simulate()
-# integrates.
+# an FMU records no trace, the stiffness estimate and backstepping add states only simulate()
+# integrates, the FMU runs one plant and one controller kind; and the flexible link's rows.
 NOT_PARAMETERS = {"sim.t_final", "sim.record_every", "adaptation.stiffness", "adaptation.gamma_K",
                   "adaptation.stiffness_filter", "controller.k_z1", "controller.k_z2", "adaptation.gamma_rho",
-                  "adaptation.gamma_beta"}
+                  "adaptation.gamma_beta", "plant.kind", "controller.kind"}
 COLUMNS = ["q", "theta", "J_hat", "b_hat", "q_dot", "theta_dot", "q_ref", "error", "filtered_error", "elastic_torque",
            "desired_torque", "motor_torque"]
 
@@ -33,9 +33,9 @@ def expected_parameters(uses, max_sines=8):
             continue
         for key, p in body["properties"].items():
             name = f"{section}.{key}"
-            if not uses(name):
+            if not uses(name) or flexible_link_row(p):
                 continue
-            unit = p.get("x-unit", "")
+            unit = modelica_unit(p.get("x-unit", ""))
             d = p["default"]
             if p.get("x-string-values") == ["plant"]:
                 out[name] = ("Real", None, unit)  # start: the plant's value (checked below)
@@ -204,12 +204,6 @@ def test_sampled_control_is_refused_naming_the_key(fmu, capsys):
     assert "[ERROR] controller.sample_period: " in capsys.readouterr().out
 
 
-def test_step_that_is_not_a_multiple_of_dt_is_refused(fmu, capsys):
-    with pytest.raises(Exception, match="DoStep"):
-        simulate_fmu(fmu_path(fmu), stop_time=0.01, output_interval=7e-4)
-    assert "must be a whole multiple of sim.dt" in capsys.readouterr().out
-
-
 def test_stop_rule_ends_the_run_like_the_core(capsys):
     trace = core_run("limits.max_deflection=0.02")
     result = simulate_fmu(fmu_path(FMU), stop_time=12.0, output_interval=5e-4, start_values={"limits.max_deflection": 0.02},
@@ -223,13 +217,24 @@ def test_stop_rule_ends_the_run_like_the_core(capsys):
 
 
 def test_stop_rule_ends_the_fmi3_run(capsys):
-    """FMI 3: fmi3DoStep returns fmi3Discard with terminateSimulation and the last successful time."""
-    with pytest.raises(Exception, match="fmi3DoStep"):
-        simulate_fmu(fmu_path(FMUS[1]), stop_time=12.0, output_interval=5e-4, start_values={"limits.max_deflection": 0.02})
-    assert "deflection_limit: |theta - q| exceeds limits.max_deflection at t = 0.014500000000000001 s" in capsys.readouterr().out
+    """FMI 3: fmi3DoStep returns fmi3OK with terminateSimulation and the last successful time (not
+    fmi3Discard, which means "as before the call"); the outputs stay at the last sample that passed."""
+    trace = core_run("limits.max_deflection=0.02")
+    result = simulate_fmu(fmu_path(FMUS[1]), stop_time=12.0, output_interval=5e-4, start_values={"limits.max_deflection": 0.02},
+                          output=COLUMNS)
+    assert "deflection_limit: |theta - q| exceeds limits.max_deflection at t = 0.0145 s" in capsys.readouterr().out
+    # FMPy records the outputs once more at the end of the step that stopped: the last sample's values.
+    assert result["time"][-1] == pytest.approx(result["time"][-2] + 5e-4, abs=1e-15)
+    assert all(result[c][-1] == result[c][-2] for c in COLUMNS)
+    result = result[:-1]
+    assert len(result) == len(trace["t"])
+    compare(result, trace)
 
 
-def test_other_plant_kinds_are_refused_naming_the_key(capsys):
-    with pytest.raises(Exception):
-        simulate_fmu(fmu_path(FMU), stop_time=0.01, start_values={"plant.kind": "flexible_joint"})
-    assert "[ERROR] plant.kind: " in capsys.readouterr().out
+def test_no_parameter_the_one_joint_fmus_do_not_read():
+    """Neither the flexible link's rows nor a kind key with one legal value are parameters."""
+    flexible = {f"plant.{k}" for k, p in schema()["properties"]["plant"]["properties"].items() if flexible_link_row(p)}
+    assert len(flexible) >= 10
+    for name in ("flexarm_closed_loop.fmu", "flexarm_plant-fmi3.fmu", "flexarm_controller.fmu"):
+        params = set(parameters_of(fmu_path(name))[1])
+        assert not params & (flexible | {"plant.kind", "controller.kind"}), name
