@@ -71,6 +71,10 @@ setup_fmu() {
   "${pip[@]}" --no-deps fmpy==0.3.32
   "${pip[@]}" attrs==26.1.0 Jinja2==3.1.6 lark==1.3.1 lxml==6.2.1 msgpack==1.2.4 nbformat==5.11.1 \
     $(grep -E '^(numpy|pytest)==' requirements.txt)
+  # The second importer, fmusim (fmu/third_party/fmusim), against Debian's CVODE, libxml2 and minizip.
+  apt_install libsundials-dev libxml2-dev libminizip-dev
+  cmake -S fmu/third_party/fmusim -B fmu/build/fmusim -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build fmu/build/fmusim >/dev/null
 }
 
 setup_wolfram() { ensure_venv; "$PYTHON" -m pip install -q --disable-pip-version-check --root-user-action=ignore -r wolfram/requirements.txt; }

@@ -1,0 +1,47 @@
+"""A second, independent importer: the Modelica Association's fmusim (Reference-FMUs v0.0.39, built
+by scripts/setup.sh fmu from fmu/third_party/fmusim) runs the closed-loop FMU like the core."""
+import csv
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import BUILD, core_run, fmu_path
+
+FMUSIM = os.environ.get("FLEXARM_FMUSIM", str(BUILD / "fmusim" / "fmusim"))
+COLUMNS = ["q", "theta", "J_hat", "b_hat", "error", "filtered_error", "desired_torque", "motor_torque"]
+
+
+def fmusim(name, stop_time, *args):
+    if not os.access(FMUSIM, os.X_OK):
+        pytest.fail(f"{FMUSIM} is missing: scripts/setup.sh fmu builds it")
+    out = BUILD / f"fmusim-{name}-{stop_time}.csv"
+    proc = subprocess.run([FMUSIM, "--interface-type", "cs", "--stop-time", str(stop_time), "--output-interval", "0.0005",
+                           *args, "--output-file", str(out), fmu_path(name)], capture_output=True, text=True)
+    rows = list(csv.reader(out.read_text().splitlines()))
+    out.unlink()
+    return proc, {c: np.array([float(r[j]) for r in rows[1:]]) for j, c in enumerate(rows[0])}
+
+
+@pytest.mark.parametrize("name", ["flexarm_closed_loop.fmu", "flexarm_closed_loop-fmi3.fmu"])
+def test_fmusim_runs_the_closed_loop_like_the_core(name):
+    """0.3 s, then a stop time off the grid (0.3003 s: fmusim shortens the last step) and a stop rule
+    (fmusim's exit status 0, the trace up to the last sample that passed)."""
+    trace = core_run("sim.t_final=0.3")
+    proc, r = fmusim(name, 0.3003)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert len(r["time"]) == 602 and r["time"][-1] == 0.3003
+    np.testing.assert_allclose(r["time"][:-1], trace["t"], rtol=0, atol=1e-12)
+    for c in COLUMNS:
+        assert np.max(np.abs(r[c][:-1] - trace[c])) <= 1e-12, c
+
+    stopped = core_run("limits.max_deflection=0.01")
+    proc, r = fmusim(name, 0.3, "--start-value", "limits.max_deflection", "0.01")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "deflection_limit" in proc.stdout + proc.stderr
+    n = len(stopped["t"])
+    assert len(r["time"]) == n + 1  # and once more at the end of the step that stopped, the same values
+    for c in COLUMNS:
+        assert np.max(np.abs(r[c][:n] - stopped[c])) <= 1e-12, c
+        assert r[c][n] == r[c][n - 1], c
