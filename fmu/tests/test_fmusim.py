@@ -45,3 +45,27 @@ def test_fmusim_runs_the_closed_loop_like_the_core(name):
     for c in COLUMNS:
         assert np.max(np.abs(r[c][:n] - stopped[c])) <= 1e-12, c
         assert r[c][n] == r[c][n - 1], c
+
+
+def test_fmusim_and_fmpy_take_an_input_jump_off_the_grid_alike(tmp_path):
+    """The plant under a torque step at 0.00125 s (between two dt points): both importers shorten a
+    step there, and the FMU takes it as a short RK4 step, so both traces agree (1e-12) and the motor
+    has accelerated for 0.25 ms at 0.0015 s: theta' = (u / J_m) 0.25 ms, less what the motor's
+    damping and the spring take over 0.25 ms (under 1e-3 of it; a jump taken at a dt point would
+    give 0 or twice that)."""
+    from fmpy import simulate_fmu
+
+    rows = [(0.0, 0.0), (0.00125, 0.0), (0.00125, 0.5), (0.01, 0.5)]
+    inputs = tmp_path / "input.csv"
+    inputs.write_text('"time","applied_torque"\n' + "".join(f"{t},{u}\n" for t, u in rows))
+    proc, r = fmusim("flexarm_plant.fmu", 0.005, "--input-file", str(inputs))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    fp = simulate_fmu(fmu_path("flexarm_plant.fmu"), stop_time=0.005, output_interval=0.0005,
+                      input=np.array(rows, dtype=[("time", float), ("applied_torque", float)]),
+                      output=["q", "q_dot", "theta", "theta_dot"])
+    np.testing.assert_allclose(fp["time"], r["time"], rtol=0, atol=1e-15)
+    for c in ("q", "q_dot", "theta", "theta_dot"):
+        assert np.max(np.abs(fp[c] - r[c])) <= 1e-12, c
+    k = list(np.round(r["time"], 12)).index(0.0015)
+    assert np.all(r["theta_dot"][:k] == 0.0)
+    assert abs(r["theta_dot"][k] - 0.5 / 0.05 * 0.00025) < 1e-3 * 0.0025
