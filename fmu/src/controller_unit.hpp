@@ -85,13 +85,16 @@ public:
         a_hat_ << run.initial.J_hat, run.initial.b_hat;
         t0_ = t0;
         j_ = 0;
+        between_ = false;
         time = t0;
         initialized = true;
         update_outputs();
     }
 
     /// The controller at the current sample from the current inputs (may run several times).
+    /// Between two samples (sampled control) the outputs hold the last sample's values.
     void update_outputs() override {
+        if (between_) return;
         *working_ = *committed_;
         const FlexibleJoint1::State x(in_[0], in_[1], in_[2], in_[3]);
         const Measurement m = measure_sampled(*sensor_, *working_, x, T_ > 0.0 ? T_ : 1.0);
@@ -107,21 +110,33 @@ public:
         out_[saturated_slot_] = saturates(*actuator_, delayed) ? 1.0 : 0.0;
     }
 
+    /// Sampled control (T > 0): the controller samples at t_j = t_start + j T. A communication step
+    /// may end at the next sample instant or before it (a master's shorter step at an input event
+    /// or at its stop time); between samples the outputs are held and nothing is sampled. A step
+    /// past the next sample instant is refused. T = 0: every communication point is a sample.
     void do_step(double t, double h) override {
+        if (!(h > 0.0) || !std::isfinite(h)) throw StepError("communication step must be a finite number > 0 (got " + number_text(h) + ")");
         if (T_ > 0.0) {
-            if (std::fabs(h - T_) > 1e-9 * T_)
-                throw StepError("communication step " + number_text(h) + " s must equal controller.sample_period = " + number_text(T_) + " s");
-            if (std::fabs(t - (t0_ + static_cast<double>(j_) * T_)) > 1e-6 * T_)
-                throw StepError("communication point " + number_text(t) + " s is not the FMU's sample time " +
-                                number_text(t0_ + static_cast<double>(j_) * T_) + " s");
-        } else if (!(h > 0.0)) {
-            throw StepError("communication step must be > 0 (got " + number_text(h) + ")");
+            if (std::fabs(t - time) > 1e-6 * T_)
+                throw StepError("communication point " + number_text(t) + " s is not the FMU's time " + number_text(time) + " s");
+            const double next = t0_ + static_cast<double>(j_ + 1) * T_;
+            if (t + h > next + 1e-9 * T_)
+                throw StepError("communication step from " + number_text(t) + " s to " + number_text(t + h) + " s passes the next controller sample at " +
+                                number_text(next) + " s: a step must end at or before each sample (controller.sample_period = " + number_text(T_) + " s)");
+            if (!between_) commit_sample(T_);
+            if (std::fabs(t + h - next) <= 1e-9 * T_) {
+                ++j_;
+                between_ = false;
+                time = next;
+            } else {
+                between_ = true;
+                time = t + h;
+            }
+            return;
         }
-        if (!frozen_) sampled_update(*controller_, a_hat_, c_.rate, T_ > 0.0 ? T_ : h);
-        *committed_ = *working_;
-        head_ = (head_ + 1) % queue_.size();
+        commit_sample(h);
         ++j_;
-        time = T_ > 0.0 ? t0_ + static_cast<double>(j_) * T_ : t + h;
+        time = t + h;
     }
 
     void save(StateWriter& w) const override {
@@ -140,6 +155,8 @@ public:
         w.put(t0_);
         w.put(j_);
         w.put(time);
+        w.put(between_);
+        for (double v : out_) w.put(v);
     }
     void load(StateReader& r) override {
         std::istringstream rng(r.get_text()), normal(r.get_text());
@@ -159,6 +176,8 @@ public:
         r.get(t0_);
         r.get(j_);
         r.get(time);
+        r.get(between_);
+        for (double& v : out_) r.get(v);  // between samples: the held outputs
         update_outputs();
     }
 
@@ -167,6 +186,14 @@ private:
         std::optional<double>* field;
         double* value;
     };
+
+    /// The sample just taken becomes the controller's state: estimates advanced over `period`
+    /// (unless frozen by saturation), sensor filters and the delay line moved on.
+    void commit_sample(double period) {
+        if (!frozen_) sampled_update(*controller_, a_hat_, c_.rate, period);
+        *committed_ = *working_;
+        head_ = (head_ + 1) % queue_.size();
+    }
 
     Scenario sc_;
     std::deque<double> nominal_;
@@ -184,6 +211,7 @@ private:
     TwoLoopAdaptive::State a_hat_{TwoLoopAdaptive::State::Zero()};
     ControlOutput c_;
     bool frozen_{false};
+    bool between_{false};  ///< sampled control: the FMU's time is between two samples
     double T_{0.0}, t0_{0.0};
     long long j_{0};
 };

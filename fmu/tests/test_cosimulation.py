@@ -85,11 +85,45 @@ def test_controller_refuses_an_invalid_parameter(capsys):
     assert "[ERROR] controller.delay_samples: needs controller.sample_period > 0" in capsys.readouterr().out
 
 
-def test_controller_refuses_a_step_other_than_its_period(capsys):
+def test_controller_refuses_a_step_past_its_next_sample(capsys):
     with pytest.raises(Exception):
-        simulate_fmu(fmu_path("flexarm_controller.fmu"), stop_time=0.01, output_interval=0.001,
+        simulate_fmu(fmu_path("flexarm_controller.fmu"), stop_time=0.01, output_interval=0.003,
                      start_values={"controller.sample_period": 0.002})
-    assert "must equal controller.sample_period" in capsys.readouterr().out
+    assert ("communication step from 0 s to 0.003 s passes the next controller sample at 0.002 s: a step must end at or before "
+            "each sample (controller.sample_period = 0.002 s)") in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_controller_holds_its_outputs_between_samples(fmi):
+    """Steps shorter than the period (a master's step at an input event or its stop time): the
+    outputs hold the last sample's values, nothing is sampled until the next sample instant, and
+    two steps 0.4 T + 0.6 T leave the controller where one step T does."""
+    from master import Unit
+
+    name = "flexarm_controller" + ("-fmi3.fmu" if fmi == 3 else ".fmu")
+    T = 0.002
+    outputs = ["motor_torque", "applied_torque", "J_hat", "b_hat", "filtered_error"]
+    inputs = ["q", "q_dot", "theta", "theta_dot", "q_ref"]
+    runs = []
+    # (step, the plant's q after it)
+    for steps in ([(T, 0.011), (T, 0.012)], [(0.4 * T, 0.5), (0.6 * T, 0.011), (T, 0.012)]):
+        c = Unit(fmu_path(name), "controller", {"controller.sample_period": T})
+        try:
+            c.set_reals(inputs, [0.01, 0.1, 0.02, 0.3, 0.05])
+            first = c.get_reals(outputs)
+            t, rows = 0.0, []
+            for h, q in steps:
+                c.step(t, h)
+                t += h
+                c.set_reals(["q"], [q])
+                rows.append(c.get_reals(outputs))
+            runs.append((first, rows))
+        finally:
+            c.close()
+    (first, whole), (_, split) = runs
+    assert split[0] == first  # held between samples although the input changed
+    assert split[1] == whole[0] and split[2] == whole[1]
+    assert whole[1] != whole[0]
 
 
 def test_plant_alone_keeps_the_elastic_energy_without_damping():

@@ -69,3 +69,15 @@ def test_fmusim_and_fmpy_take_an_input_jump_off_the_grid_alike(tmp_path):
     k = list(np.round(r["time"], 12)).index(0.0015)
     assert np.all(r["theta_dot"][:k] == 0.0)
     assert abs(r["theta_dot"][k] - 0.5 / 0.05 * 0.00025) < 1e-3 * 0.0025
+
+
+def test_fmusim_ends_a_sampled_controller_between_two_samples():
+    """fmusim's last step (0.01 to 0.0103 s) is shorter than controller.sample_period = 1 ms: it is
+    taken, and the outputs hold the sample at 0.01 s."""
+    proc, r = fmusim("flexarm_controller.fmu", 0.0103, "--start-value", "controller.sample_period", "0.001",
+                     "--start-value", "q_ref", "0.1")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert r["time"][-1] == 0.0103 and r["time"][-2] == pytest.approx(0.01, abs=1e-15)
+    for c in ("motor_torque", "b_hat", "applied_torque"):
+        assert r[c][-1] == r[c][-2], c
+    assert r["b_hat"][-1] != r["b_hat"][0]  # the estimates did move (J_hat stays: q_ref is constant)
