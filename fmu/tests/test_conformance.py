@@ -141,6 +141,21 @@ def test_controller_outputs_in_initialization_mode_follow_the_inputs():
         f.close()
 
 
+@pytest.mark.parametrize("name", ["flexarm_closed_loop.fmu", "flexarm_plant-fmi3.fmu"])
+def test_an_invalid_parameter_read_back_in_initialization_mode_can_be_corrected(name, capsys):
+    f = Instance(name)
+    try:
+        f.set(plant__stiffness=-40.0)
+        with pytest.raises(Exception, match="Get(Real|Float64)"):
+            f.get("q")
+        assert "plant.stiffness: must be > 0 (got -40)" in capsys.readouterr().out
+        f.set(plant__stiffness=40.0)
+        assert f.get("q") == [0.0]
+        f.fmu.exitInitializationMode()
+    finally:
+        f.close()
+
+
 # ---- D. any communication step size
 
 def rk4(f, t, x, h):
