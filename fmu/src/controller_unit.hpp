@@ -13,6 +13,7 @@
 #include <array>
 #include <deque>
 #include <optional>
+#include <sstream>
 
 #include "table.hpp"
 
@@ -29,7 +30,8 @@ public:
         applied_slot_ = layout.add("applied_torque", "N·m");
         saturated_slot_ = layout.add("saturated", "1");
         out_.assign(layout.size(), 0.0);
-        for (std::size_t i = 0; i < layout.size(); ++i) add_signal(Causality::output, layout.names()[i], layout.units()[i], "", &out_[i]);
+        for (std::size_t i = 0; i < layout.size(); ++i)
+            add_signal(Causality::output, layout.names()[i], layout.units()[i], signal_doc(layout.names()[i]), &out_[i]);
         static const char* in_names[] = {"q", "q_dot", "theta", "theta_dot", "q_ref", "q_ref_dot", "q_ref_ddot"};
         static const char* in_units[] = {"rad", "rad/s", "rad", "rad/s", "rad", "rad/s", "rad/s²"};
         static const char* in_docs[] = {"Link angle (true; sensing.* applies).",  "Link velocity (true; sensing.* applies).",
@@ -83,13 +85,16 @@ public:
         a_hat_ << run.initial.J_hat, run.initial.b_hat;
         t0_ = t0;
         j_ = 0;
+        between_ = false;
         time = t0;
         initialized = true;
         update_outputs();
     }
 
     /// The controller at the current sample from the current inputs (may run several times).
+    /// Between two samples (sampled control) the outputs hold the last sample's values.
     void update_outputs() override {
+        if (between_) return;
         *working_ = *committed_;
         const FlexibleJoint1::State x(in_[0], in_[1], in_[2], in_[3]);
         const Measurement m = measure_sampled(*sensor_, *working_, x, T_ > 0.0 ? T_ : 1.0);
@@ -105,21 +110,75 @@ public:
         out_[saturated_slot_] = saturates(*actuator_, delayed) ? 1.0 : 0.0;
     }
 
+    /// Sampled control (T > 0): the controller samples at t_j = t_start + j T. A communication step
+    /// may end at the next sample instant or before it (a master's shorter step at an input event
+    /// or at its stop time); between samples the outputs are held and nothing is sampled. A step
+    /// past the next sample instant is refused. T = 0: every communication point is a sample.
     void do_step(double t, double h) override {
+        if (!(h > 0.0) || !std::isfinite(h)) throw StepError("communication step must be a finite number > 0 (got " + number_text(h) + ")");
         if (T_ > 0.0) {
-            if (std::fabs(h - T_) > 1e-9 * T_)
-                throw StepError("communication step " + detail::show(h) + " s must equal controller.sample_period = " + detail::show(T_) + " s");
-            if (std::fabs(t - (t0_ + static_cast<double>(j_) * T_)) > 1e-6 * T_)
-                throw StepError("communication point " + detail::show(t) + " s is not the FMU's sample time " +
-                                detail::show(t0_ + static_cast<double>(j_) * T_) + " s");
-        } else if (!(h > 0.0)) {
-            throw StepError("communication step must be > 0 (got " + detail::show(h) + ")");
+            if (std::fabs(t - time) > 1e-6 * T_)
+                throw StepError("communication point " + number_text(t) + " s is not the FMU's time " + number_text(time) + " s");
+            const double next = t0_ + static_cast<double>(j_ + 1) * T_;
+            if (t + h > next + 1e-9 * T_)
+                throw StepError("communication step from " + number_text(t) + " s to " + number_text(t + h) + " s passes the next controller sample at " +
+                                number_text(next) + " s: a step must end at or before each sample (controller.sample_period = " + number_text(T_) + " s)");
+            if (!between_) commit_sample(T_);
+            if (std::fabs(t + h - next) <= 1e-9 * T_) {
+                ++j_;
+                between_ = false;
+                time = next;
+            } else {
+                between_ = true;
+                time = t + h;
+            }
+            return;
         }
-        if (!frozen_) sampled_update(*controller_, a_hat_, c_.rate, T_ > 0.0 ? T_ : h);
-        *committed_ = *working_;
-        head_ = (head_ + 1) % queue_.size();
+        commit_sample(h);
         ++j_;
-        time = T_ > 0.0 ? t0_ + static_cast<double>(j_) * T_ : t + h;
+        time = t + h;
+    }
+
+    void save(StateWriter& w) const override {
+        std::ostringstream rng, normal;
+        rng << committed_->rng;
+        normal << committed_->normal;
+        w.put_text(rng.str());
+        w.put_text(normal.str());
+        w.put(committed_->started);
+        for (double v : {committed_->q_prev, committed_->theta_prev, committed_->q_dot, committed_->theta_dot}) w.put(v);
+        w.put(static_cast<std::uint64_t>(queue_.size()));
+        for (double v : queue_) w.put(v);
+        w.put(static_cast<std::uint64_t>(head_));
+        w.put(a_hat_[0]);
+        w.put(a_hat_[1]);
+        w.put(t0_);
+        w.put(j_);
+        w.put(time);
+        w.put(between_);
+        for (double v : out_) w.put(v);
+    }
+    void load(StateReader& r) override {
+        std::istringstream rng(r.get_text()), normal(r.get_text());
+        rng >> committed_->rng;
+        normal >> committed_->normal;
+        if (!rng || !normal) throw std::runtime_error("FMU state: the sensor's noise generator does not read back");
+        r.get(committed_->started);
+        for (double* v : {&committed_->q_prev, &committed_->theta_prev, &committed_->q_dot, &committed_->theta_dot}) r.get(*v);
+        std::uint64_t n = 0, head = 0;
+        r.get(n);
+        if (n != queue_.size()) throw std::runtime_error("FMU state: the delay line does not match controller.delay_samples");
+        for (double& v : queue_) r.get(v);
+        r.get(head);
+        head_ = static_cast<std::size_t>(head) % queue_.size();
+        r.get(a_hat_[0]);
+        r.get(a_hat_[1]);
+        r.get(t0_);
+        r.get(j_);
+        r.get(time);
+        r.get(between_);
+        for (double& v : out_) r.get(v);  // between samples: the held outputs
+        update_outputs();
     }
 
 private:
@@ -127,6 +186,14 @@ private:
         std::optional<double>* field;
         double* value;
     };
+
+    /// The sample just taken becomes the controller's state: estimates advanced over `period`
+    /// (unless frozen by saturation), sensor filters and the delay line moved on.
+    void commit_sample(double period) {
+        if (!frozen_) sampled_update(*controller_, a_hat_, c_.rate, period);
+        *committed_ = *working_;
+        head_ = (head_ + 1) % queue_.size();
+    }
 
     Scenario sc_;
     std::deque<double> nominal_;
@@ -144,6 +211,7 @@ private:
     TwoLoopAdaptive::State a_hat_{TwoLoopAdaptive::State::Zero()};
     ControlOutput c_;
     bool frozen_{false};
+    bool between_{false};  ///< sampled control: the FMU's time is between two samples
     double T_{0.0}, t0_{0.0};
     long long j_{0};
 };
