@@ -1,9 +1,8 @@
 // flexarm-cpp end to end (spec/CLI.md): commands, built-in scenarios (from the source tree and
-// once installed), exit codes, one-line messages, the cases of spec/invalid/cli_cases.json.
+// once installed), exit codes, one-line messages. The cases of spec/invalid/cli_cases.json are the contract suite's.
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -202,66 +201,7 @@ TEST(Cli, InstalledToolFindsItsScenarios) {
     EXPECT_TRUE(fs::exists(t / "o" / "summary.json"));
 }
 
-// spec/invalid/cli_cases.json, the cases every tool treats alike (C++ reads TOML and runs the
-// core profile, so "toml" and "core" cases exit 0).
-TEST(Cli, SharedCommandLineCases) {
-    const fs::path file = flexarm::test::spec_path("invalid/cli_cases.json");
-    if (!fs::exists(file)) GTEST_SKIP() << "no spec/invalid/cli_cases.json";
-    const auto cases = nlohmann::json::parse(slurp(file))["cases"];
-    for (const auto& c : cases) {
-        TempDir t("case");
-        fs::create_directory(t / "files");
-        fs::create_directory(t / "cwd");
-        fs::create_directory(t / "files/a_folder");
-        std::vector<std::pair<std::string, std::string>> paths{{"dir", (t / "files/a_folder").string()}};
-        for (const auto& [name, text] : c["files"].items()) {
-            std::string body = text.get<std::string>();
-            if (body == "BIG") body = "{" + std::string(2 * 1024 * 1024, ' ') + "}";
-            if (body == "DEEP") body = "{\"plant\": {\"stiffness\": " + std::string(100000, '[') + std::string(100000, ']') + "}}";
-            write_file(t / "files" / name, body);
-            paths.emplace_back(name, (t / "files" / name).string());
-        }
-        auto expand = [&](std::string s) {
-            for (const auto& [k, v] : paths)
-                for (auto at = s.find("{" + k + "}"); at != std::string::npos; at = s.find("{" + k + "}"))
-                    s.replace(at, k.size() + 2, v);
-            return s;
-        };
-        std::vector<std::string> args;
-        for (const auto& a : c["args"]) args.push_back(expand(a.get<std::string>()));
-        const bool simulates = !args.empty() && args[0] == "run" && c["class"] != "usage";
-        const fs::path out = t / "out";
-        if (simulates) args.insert(args.end(), {"--out", out.string(), "--no-plots"});
-        const int want = c["exit"].is_number() ? c["exit"].get<int>() : 0;
-        const auto start = std::chrono::steady_clock::now();
-        const auto o = cli(args, t / "cwd", 60);
-        const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        const std::string name = c["name"].get<std::string>();
-        EXPECT_FALSE(o.timed_out) << name;
-        EXPECT_EQ(o.status, want) << name << ": " << o.err;
-        if (want == 2) {
-            EXPECT_LT(took, 10.0) << name;
-            EXPECT_EQ(lines_of(o.err).size(), 1u) << name << ": " << o.err;
-            bool named = true;
-            const std::string names = c.value("names", "");
-            if (!names.empty()) {
-                named = false;
-                std::size_t start_at = 0;
-                while (start_at <= names.size()) {
-                    auto bar = names.find('|', start_at);
-                    if (bar == std::string::npos) bar = names.size();
-                    const std::string n = expand(names.substr(start_at, bar - start_at));
-                    if (!n.empty() && o.err.find(n) != std::string::npos) named = true;
-                    start_at = bar + 1;
-                }
-            }
-            EXPECT_TRUE(named) << name << ": " << names << " not in " << o.err;
-            EXPECT_FALSE(fs::exists(out)) << name;
-            EXPECT_FALSE(fs::exists(t / "cwd/out")) << name;
-        } else if (simulates && want == 0) {
-            EXPECT_TRUE(fs::exists(out / "trace.csv") && fs::exists(out / "summary.json")) << name;
-        }
-    }
-}
+// spec/invalid/cli_cases.json, the cases every tool treats alike, are the contract suite's for every
+// CLI, this one included (tests/cross_language/test_cli_contract.py::test_cli_case).
 
 }  // namespace

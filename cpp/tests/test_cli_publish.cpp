@@ -1,20 +1,19 @@
-// Publishing output (spec/CLI.md), through the tool: a folder holding other files is refused,
-// concurrent runs into one --out leave one whole run, planted links are not followed, SIGTERM and
-// SIGINT leave nothing (during the simulation and while the files are written), a full disk
-// exits 1 with the earlier run intact.
+// Publishing output (spec/CLI.md), through the tool, where this CLI's own writer is what is tested:
+// a foreign DIR, a file or "." as DIR, a run replacing the whole folder, planted links not followed,
+// which folders of SIGKILLed runs the next run removes, SIGTERM and SIGINT while the files are written.
+// The contract suite runs the cases every CLI shares, this one included
+// (tests/cross_language/test_cli_contract.py): concurrent runs, signals during the run, a full disk
+// and a write over the file size limit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
-#include <memory>
 #include <filesystem>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -76,20 +75,6 @@ TEST(CliPublish, ARunReplacesTheWholeFolder) {
     expect_no_leftovers(t.path(), "o");
 }
 
-TEST(CliPublish, ConcurrentRunsIntoOneFolderLeaveOneWholeRun) {
-    TempDir t("concurrent");
-    const fs::path out = t / "o";
-    for (int round = 0; round < 3; ++round) {
-        std::vector<std::unique_ptr<Process>> ps;
-        for (int i = 0; i < 4; ++i)
-            ps.push_back(std::make_unique<Process>(
-                FLEXARM_CLI, std::vector<std::string>{"run", "--set", "sim.t_final=" + std::to_string(1 + i), "--out", out.string()}));
-        for (auto& p : ps) EXPECT_EQ(p->wait().status, 0);
-        expect_whole_run(out);
-        expect_no_leftovers(t.path(), "o");
-    }
-}
-
 TEST(CliPublish, PlantedLinksAreNotFollowed) {
     TempDir t("links");
     write_file(t / "victim", "precious");
@@ -143,24 +128,6 @@ TEST(CliPublish, AFolderASigkilledRunLeftIsRemovedByTheNextRunAndNothingElse) {
     EXPECT_EQ(slurp(t / "victim"), "precious");
 }
 
-void signal_during_simulation(int sig) {
-    TempDir t("signal");
-    const fs::path out = t / "o";
-    ASSERT_EQ(cli({"run", "--set", "sim.t_final=0.1", "--out", out.string()}).status, 0);
-    const std::string before = slurp(out / "trace.csv");
-    Process p(FLEXARM_CLI, {"run", "--set", "sim.t_final=2000", "--out", out.string()});
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    ASSERT_TRUE(p.running()) << "finished before the signal";
-    p.signal(sig);
-    const auto o = p.wait(30);
-    EXPECT_EQ(o.status, 128 + sig) << o.err;
-    EXPECT_EQ(slurp(out / "trace.csv"), before);
-    expect_no_leftovers(t.path(), "o");
-}
-
-TEST(CliPublish, SigtermDuringTheRunPublishesNothing) { signal_during_simulation(SIGTERM); }
-TEST(CliPublish, SigintDuringTheRunPublishesNothing) { signal_during_simulation(SIGINT); }
-
 void signal_while_writing(int sig) {
     TempDir t("signal-write");
     const fs::path out = t / "o";
@@ -185,32 +152,5 @@ void signal_while_writing(int sig) {
 
 TEST(CliPublish, SigtermWhileWritingLeavesNoTemporaryFolder) { signal_while_writing(SIGTERM); }
 TEST(CliPublish, SigintWhileWritingLeavesNoTemporaryFolder) { signal_while_writing(SIGINT); }
-
-TEST(CliPublish, AFullDiskExitsOneAndKeepsTheEarlierRun) {
-    TempDir t("full");
-    const fs::path disk = t / "disk";
-    fs::create_directory(disk);
-    if (::mount("tmpfs", disk.c_str(), "tmpfs", 0, "size=64k") != 0)
-        GTEST_SKIP() << "cannot mount a small tmpfs here (needs root): " << std::strerror(errno);
-    struct Unmount {
-        fs::path p;
-        ~Unmount() { ::umount2(p.c_str(), MNT_DETACH); }
-    } unmount{disk};
-    const fs::path out = disk / "o";
-    ASSERT_EQ(cli({"run", "--set", "sim.t_final=0.01", "--out", out.string()}).status, 0);
-    const std::string trace = slurp(out / "trace.csv"), summary = slurp(out / "summary.json");
-    const auto o = cli({"run", "--set", "sim.t_final=1", "--out", out.string()});
-    EXPECT_EQ(o.status, 1);
-    EXPECT_EQ(lines_of(o.err).size(), 1u) << o.err;
-    EXPECT_NE(o.err.find("No space left on device"), std::string::npos) << o.err;
-    EXPECT_EQ(slurp(out / "trace.csv"), trace);
-    EXPECT_EQ(slurp(out / "summary.json"), summary);
-    expect_no_leftovers(disk, "o");
-    // a disk too full for the first run publishes nothing at all
-    const auto o2 = cli({"run", "--set", "sim.t_final=1", "--out", (disk / "p").string()});
-    EXPECT_EQ(o2.status, 1);
-    EXPECT_FALSE(fs::exists(disk / "p"));
-    expect_no_leftovers(disk, "p");
-}
 
 }  // namespace

@@ -82,7 +82,7 @@ def test_cli_case(tmp_path, impl, case):
     assert "Traceback" not in p.stderr and "terminate called" not in p.stderr, p.stderr
     if want == 2:
         names = [_expand(n, paths) for n in case["names"].split("|") if n]
-        assert p.stderr.strip(), f"{impl} {case['name']}: no message"
+        assert len(p.stderr.strip().splitlines()) == 1, f"{impl} {case['name']}: not one line: {p.stderr[-2000:]}"
         assert not names or any(n in p.stderr for n in names), f"{impl} {case['name']}: {names} not named in: {p.stderr}"
         assert not out.exists(), f"{impl} {case['name']}: wrote {out}"
         assert not (cwd / "out").exists(), f"{impl} {case['name']}: wrote out/ in the working folder"
