@@ -72,8 +72,19 @@ setup_fmu() {
   "${pip[@]}" attrs==26.1.0 Jinja2==3.1.6 lark==1.3.1 lxml==6.2.1 msgpack==1.2.4 nbformat==5.11.1 \
     $(grep -E '^(numpy|pytest)==' requirements.txt)
   # The second importer, fmusim (fmu/third_party/fmusim), against Debian's CVODE, libxml2 and minizip.
-  apt_install libsundials-dev libxml2-dev libminizip-dev
-  cmake -S fmu/third_party/fmusim -B fmu/build/fmusim -DCMAKE_BUILD_TYPE=Release >/dev/null
+  # CVODE: the static libraries and headers of Debian's libsundials-dev, unpacked into the build folder
+  # (installing that package pulls in 66 others, MPI, PETSc and Fortran among them: 178 MiB).
+  apt_install libxml2-dev libminizip-dev
+  local sd=fmu/build/sundials arch
+  arch=$(gcc -print-multiarch)
+  if [ ! -e "$sd/usr/include/cvode/cvode.h" ]; then
+    rm -rf "$sd" && mkdir -p "$sd"
+    ( cd "$sd" && { apt-get download -qq libsundials-dev 2>/dev/null || { apt-get update -qq && apt-get download -qq libsundials-dev 2>/dev/null; }; } &&
+      dpkg -x libsundials-dev_*.deb . && rm -f libsundials-dev_*.deb ) ||
+      { echo "setup: could not unpack libsundials-dev for fmusim" >&2; return 1; }
+  fi
+  cmake -S fmu/third_party/fmusim -B fmu/build/fmusim -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_FLAGS=-w -DSUNDIALS_INCLUDE="$PWD/$sd/usr/include" \
+    -DCVODE_LIBRARY="$PWD/$sd/usr/lib/$arch/libsundials_cvode.a" -DNVECSERIAL_LIBRARY="$PWD/$sd/usr/lib/$arch/libsundials_nvecserial.a" >/dev/null
   cmake --build fmu/build/fmusim >/dev/null
 }
 
