@@ -12,10 +12,10 @@ from matplotlib.figure import Figure
 from .beam import link_model, mode_shape_figure
 from .io import atomic_write
 from .linear import linear_figure
-from .numerics import regressor, rk4_step_limit
+from .numerics import regressor
 from .scenario import ScenarioError
 
-__all__ = ["overview_figure", "save_plots", "write_plots", "plain_ticks", "png_writer", "PANELS", "analysis_figures",
+__all__ = ["overview_figure", "save_plots", "write_plots", "start_plots", "PendingPlots", "plain_ticks", "png_writer", "PANELS", "analysis_figures",
            "save_analysis_plots"]
 
 
@@ -173,6 +173,119 @@ def png_writer(fig: Figure, dpi: int = 110) -> Callable[[IO[bytes]], None]:
 
 
 # ------------------------------------------------------------------------------------------------
+# Margins measured once: what constrained layout finds for a column of axes, without its two extra
+# passes over every artist (it costs more than half of a figure's savefig)
+# ------------------------------------------------------------------------------------------------
+
+_PAD = 4.0 / 72  # [in] around the figure and between neighbouring decorations (constrained layout's 3 pt, and 1 more)
+
+
+def _tick_params(axis) -> tuple[bool, float, float, float]:
+    """(labels shown, label size [pt], pad [pt], tick length outside the axes [pt]) of ``axis``'s major
+    ticks, from its settings rather than from Tick objects (the draw makes those)."""
+    import matplotlib as mpl
+
+    kw, name = axis._major_tick_kw, axis.axis_name
+    shown = kw.get("label1On", True) or kw.get("label2On", False)
+    size = mpl.font_manager.FontProperties(size=kw.get("labelsize", mpl.rcParams[f"{name}tick.labelsize"])).get_size_in_points()
+    length = kw.get("size", mpl.rcParams[f"{name}tick.major.size"])
+    direction = kw.get("tickdir", mpl.rcParams[f"{name}tick.direction"])
+    out = length if direction == "out" else length / 2 if direction == "inout" else 0.0
+    return bool(shown), size, kw.get("pad", mpl.rcParams[f"{name}tick.major.pad"]), out
+
+
+def _tick_label_extent(renderer, axis, horizontal: bool) -> float:
+    """[px] The widest (``horizontal``) or tallest tick label ``axis`` will draw, from its locator and
+    formatter as the draw calls them, measured with the renderer's text metrics (cached by font)."""
+    from matplotlib.font_manager import FontProperties
+
+    shown, size, _, _ = _tick_params(axis)
+    if not axis.get_visible() or not shown:
+        return 0.0
+    lo, hi = sorted(axis.get_view_interval())
+    locs = [x for x in axis.get_majorticklocs() if lo - 1e-9 * abs(hi - lo) <= x <= hi + 1e-9 * abs(hi - lo)]
+    labels = [t for t in axis.get_major_formatter().format_ticks(locs) if t]
+    if not labels:
+        return 0.0
+    if not horizontal:  # a text's line is as tall as "lp" (how matplotlib lays out every line), digits or not
+        labels = labels + ["lp"]
+    prop = FontProperties(size=size)
+    ext = [renderer.get_text_width_height_descent(t, prop, ismath=False) for t in labels]
+    return max(w for w, _, _ in ext) if horizontal else max(h for _, h, _ in ext)
+
+
+def _text_height(renderer, text) -> float:
+    """[px] The height of a drawn text across its reading direction (0 for an empty one)."""
+    if not text.get_text() or not text.get_visible():
+        return 0.0
+    bb = text.get_window_extent(renderer)
+    return bb.width if text.get_rotation() % 180 == 90 else bb.height
+
+
+def _fit_column(fig: Figure) -> Figure:
+    """Lay out a figure of one column of axes (``fig.subplots(n, 1)``, twin axes allowed) with margins
+    measured from its own texts: titles, axis labels and the tick labels its locators will draw.
+    Such a figure comes out as constrained layout lays it out (a few points more white at most),
+    but it is drawn once when saved: constrained layout adds a layout pass that measures every
+    artist twice, more than half of savefig's time. Ticks are made plain first (:func:`plain_ticks`)."""
+    import matplotlib as mpl
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    plain_ticks(fig)
+    fig.set_layout_engine("none")
+    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
+    renderer = canvas.get_renderer()
+    dpi = fig.dpi
+    pt = dpi / 72  # px per point
+    W, H = fig.get_size_inches()
+    rows = sorted({ax.get_subplotspec().rowspan.start for ax in fig.axes
+                   if ax.get_subplotspec() is not None and ax.get_visible()})
+    for ax in fig.axes:  # the titles at the axes' top (nothing is drawn above an axes here): matplotlib
+        if ax.get_title():  # otherwise measures every axis again at each draw to place them
+            ax.set_title(ax.get_title(), y=1.0, fontsize=ax.title.get_fontsize())
+    sup = fig._suptitle
+    top_sup = 0.0
+    if sup is not None and sup.get_text():  # the suptitle one pad below the top, the axes one pad below it
+        sup.set_y(1 - _PAD / H)
+        top_sup = _text_height(renderer, sup) / dpi + _PAD
+    for _ in range(2):  # tick locations depend on the axes' length: once more with the fitted one
+        left = right = 0.0
+        above = {r: 0.0 for r in rows}
+        below = {r: 0.0 for r in rows}
+        for ax in fig.axes:
+            spec = ax.get_subplotspec()
+            if spec is None or not ax.get_visible():
+                continue
+            r = spec.rowspan.start
+            y = ax.yaxis  # its tick labels and label, left (or right: a twin's)
+            width, label = _tick_label_extent(renderer, y, True), _text_height(renderer, y.label)
+            _, _, pad, out = _tick_params(y)
+            need = (width + (pad + out) * pt + (label + y.labelpad * pt if label else 0.0)) / dpi
+            if y.get_label_position() == "right" or y.get_ticks_position() == "right":
+                right = max(right, need)
+            else:
+                left = max(left, need)
+            title = max(_text_height(renderer, t) for t in (ax.title, ax._left_title, ax._right_title))
+            if title:
+                above[r] = max(above[r], title / dpi + mpl.rcParams["axes.titlepad"] / 72)
+            if not ax.xaxis.get_visible():  # a twin's hidden x axis
+                continue
+            height = _tick_label_extent(renderer, ax.xaxis, False)
+            xl = _text_height(renderer, ax.xaxis.label)
+            _, _, pad, out = _tick_params(ax.xaxis)
+            below[r] = max(below[r], (out * pt + (height + pad * pt if height else 0.0)
+                                      + (xl + ax.xaxis.labelpad * pt if xl else 0.0)) / dpi)
+        n = len(rows)
+        top_in = _PAD + top_sup + above[rows[0]]
+        bottom_in = _PAD + below[rows[-1]]
+        gap = max([below[a] + above[b] + _PAD for a, b in zip(rows, rows[1:])] or [0.0])
+        axes_h = max((H - top_in - bottom_in - (n - 1) * gap) / n, 0.1 * H / n)
+        fig.subplots_adjust(left=min((_PAD + left) / W, 0.45), right=max(1 - (_PAD + right) / W, 0.55),
+                            top=1 - top_in / H, bottom=bottom_in / H, hspace=gap / axes_h if n > 1 else 0.2)
+    return fig
+
+
+# ------------------------------------------------------------------------------------------------
 # An n-joint arm: small multiples, one axis per joint and per unit
 # ------------------------------------------------------------------------------------------------
 
@@ -310,10 +423,11 @@ def _arm_overview_figure(r) -> Figure:
 
 
 def overview_figure(result) -> Figure:
-    """All panels stacked in one figure (an arm: one column per joint)."""
+    """All panels stacked in one figure (an arm: one column per joint). A one-joint run's or a link's
+    figure has its margins fitted to its texts at its size (no layout engine): resized, it keeps them."""
     if _is_arm(result):
         return _arm_overview_figure(result)
-    fig = Figure(figsize=(9, 13), layout="constrained")
+    fig = Figure(figsize=(9, 13))
     axes = fig.subplots(len(PANELS), 1, sharex=True)
     for ax, draw in zip(axes, PANELS.values()):
         draw(ax, result)
@@ -322,41 +436,203 @@ def overview_figure(result) -> Figure:
         ax.set_xlabel("")
     status = "" if result.summary.ok else f" — stopped: {result.summary.status} at t = {result.summary.stop_time:g} s"
     fig.suptitle(f"flexarm: {result.scenario.name}{status}")
-    return fig
+    return _fit_column(fig)
 
 
 def _png(fig: Figure) -> Callable[[IO[bytes]], None]:
     return png_writer(fig, 110)
 
 
-def _figures(result) -> Iterator[tuple[str, Figure]]:
-    """(file name, figure) of every plot: overview.png, then one PNG per panel."""
-    yield "overview.png", overview_figure(result)
+def _names(result) -> list[str]:
+    """The file names of every plot of ``result``, in the order they are drawn."""
+    names = ["overview.png", *(f"{stem}.png" for stem in PANELS)]
+    return names + ["mode_shapes.png"] if not _is_arm(result) and _is_link(result) else names
+
+
+def _figure(result, name: str) -> Figure:
+    """The figure of one of :func:`_names`."""
+    if name == "overview.png":
+        return overview_figure(result)
+    if name == "mode_shapes.png":
+        return mode_shape_figure(link_model(result.scenario))
+    stem = name[: -len(".png")]
     if _is_arm(result):
-        for stem in PANELS:
-            yield f"{stem}.png", _arm_estimates_figure(result) if stem == "estimates" else _arm_panel_figure(result, stem)
-        return
-    for stem, draw in PANELS.items():
-        fig = Figure(figsize=(8, 3.6), layout="constrained")
-        ax = fig.subplots()
-        draw(ax, result)
-        _finish(ax)
-        yield f"{stem}.png", fig
-    if _is_link(result):
-        yield "mode_shapes.png", mode_shape_figure(link_model(result.scenario))
+        return _arm_estimates_figure(result) if stem == "estimates" else _arm_panel_figure(result, stem)
+    fig = Figure(figsize=(8, 3.6))
+    ax = fig.subplots()
+    PANELS[stem](ax, result)
+    _finish(ax)
+    return _fit_column(fig)
 
 
-def write_plots(result, write: Callable[[str, Callable[[IO[bytes]], None]], object]) -> list[str]:
+def _figures(result, skip: tuple[str, ...] = ()) -> Iterator[tuple[str, Figure]]:
+    """(file name, figure) of every plot but those in ``skip``: overview.png, then one PNG per panel."""
+    for name in _names(result):
+        if name not in skip:
+            yield name, _figure(result, name)
+
+
+#: What a forked child draws beside this process (about half of the drawing: the overview has as
+#: many axes as the five panels together, and the estimates panel a twin axis).
+_CHILD_PLOTS = ("overview.png", "estimates.png")
+
+
+def _can_fork() -> bool:
+    """A second core and fork(): the overview can be drawn beside the panels."""
+    import os
+    import threading
+
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    # fork() copies only this thread: with others running, a lock one of them holds could stay held
+    return hasattr(os, "fork") and cores >= 2 and threading.active_count() == 1
+
+
+class _PlotWorker:
+    """Plots drawn in a forked child while this process draws the others: the child inherits the
+    run, draws the figures ``names`` and sends their PNGs through a pipe. Whatever goes wrong in the
+    child (it exits non-zero, or sends less), :meth:`pngs` returns None and the caller draws the
+    figures itself, so an error is raised where it would be without the worker."""
+
+    def __init__(self, result, names: tuple[str, ...]):
+        import os
+        import signal
+
+        self.pid = None
+        read, write = os.pipe()
+        try:
+            pid = os.fork()
+        except OSError:
+            os.close(read)
+            os.close(write)
+            self.fd, self.names = None, names
+            return
+        if pid == 0:  # the child: never returns, never runs the parent's exit handlers
+            code = 1
+            try:
+                os.close(read)
+                for sig in (signal.SIGINT, signal.SIGTERM):
+                    signal.signal(sig, signal.SIG_DFL)
+                for name in names:  # each PNG as its length (8 bytes, big-endian) and its bytes
+                    buf = __import__("io").BytesIO()
+                    _png(_figure(result, name))(buf)
+                    data = memoryview(len(buf.getvalue()).to_bytes(8, "big") + buf.getvalue())
+                    while data:
+                        data = data[os.write(write, data):]
+                code = 0
+            except BaseException:  # noqa: BLE001 - reported by the parent drawing the figure itself
+                pass
+            finally:
+                os._exit(code)
+        os.close(write)
+        self.pid, self.fd, self.names = pid, read, names
+
+    def pngs(self) -> dict[str, bytes] | None:
+        """name -> PNG, or None when the child did not make them all."""
+        import os
+
+        if self.fd is None:
+            return None
+        chunks = []
+        try:
+            while True:
+                chunk = os.read(self.fd, 1 << 20)
+                if not chunk:
+                    break
+                chunks.append(chunk)
+        finally:
+            os.close(self.fd)
+            self.fd = None
+            status = self._reap()
+        data, out = b"".join(chunks), {}
+        for name in self.names:
+            size = int.from_bytes(data[:8], "big")
+            if status != 0 or len(data) < 8 + size:
+                return None
+            out[name], data = data[8:8 + size], data[8 + size:]
+        return out if not data else None
+
+    def _reap(self) -> int | None:
+        import os
+
+        if self.pid is None:
+            return None
+        pid, self.pid = self.pid, None
+        _, status = os.waitpid(pid, 0)
+        return os.waitstatus_to_exitcode(status)
+
+    def close(self) -> None:
+        """Stop the child if it is still running (an error or an interruption here): never raises."""
+        import os
+        import signal
+
+        try:
+            if self.fd is not None:
+                os.close(self.fd)
+                self.fd = None
+            if self.pid is not None:
+                os.kill(self.pid, signal.SIGKILL)
+                self._reap()
+        except OSError:
+            pass
+
+
+class PendingPlots:
+    """The plots of a run, under way: made by :func:`start_plots`, finished by :meth:`write` (or
+    dropped by :meth:`close`). With a worker, some figures (:data:`_CHILD_PLOTS`) are drawn in a
+    forked child from the start on, while this process writes the trace and draws the others."""
+
+    def __init__(self, result, parallel: bool | None = None):
+        if parallel is None:
+            parallel = _can_fork()
+        self.result = result
+        self.worker = _PlotWorker(result, _CHILD_PLOTS) if parallel and not _is_arm(result) else None
+
+    def write(self, write: Callable[[str, Callable[[IO[bytes]], None]], object]) -> list[str]:
+        """Hand every plot to ``write(name, fill)``; returns the names, in :func:`_names`' order."""
+        if self.worker is None:
+            names = []
+            for name, fig in _figures(self.result):
+                write(name, _png(fig))
+                names.append(name)
+            return names
+        try:
+            for name, fig in _figures(self.result, skip=_CHILD_PLOTS):
+                write(name, _png(fig))
+            drawn = self.worker.pngs()
+        finally:
+            self.close()
+        for name in _CHILD_PLOTS:
+            if drawn is None:  # the child failed: drawn here, where an error, if any, is raised
+                write(name, _png(_figure(self.result, name)))
+            else:
+                write(name, lambda fh, data=drawn[name]: fh.write(data))
+        return _names(self.result)
+
+    def close(self) -> None:
+        """Stop the worker, if any (never raises)."""
+        if self.worker is not None:
+            self.worker.close()
+
+
+def start_plots(result, parallel: bool | None = None) -> PendingPlots:
+    """Begin the plots of ``result``: with ``parallel`` (default: when there is a second core) half
+    of a one-joint run's or a link's figures are drawn in a forked child process from now on; the
+    files are the same either way."""
+    return PendingPlots(result, parallel)
+
+
+def write_plots(result, write: Callable[[str, Callable[[IO[bytes]], None]], object], *,
+                parallel: bool | None = None) -> list[str]:
     """Hand every plot to ``write(name, fill)`` (``fill(file)`` writes the PNG); returns the names.
 
     The command line passes :meth:`flexarm.io.OutputFolder.write`, so the plots are published with
-    the trace or not at all.
+    the trace or not at all (it starts them with :func:`start_plots` before it writes the trace).
+    ``parallel``: as for :func:`start_plots`.
     """
-    names = []
-    for name, fig in _figures(result):
-        write(name, _png(fig))
-        names.append(name)
-    return names
+    return start_plots(result, parallel).write(write)
 
 
 def save_plots(result, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
@@ -377,13 +653,13 @@ def analysis_figures(a) -> dict[str, Figure]:
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     ax1.plot(ly.t, ly.V, label="V(t)")
     ax1.set_yscale("log")
-    ax1.set_ylabel("V")
+    ax1.set_ylabel("V [J]")
     ax1.set_title("Lyapunov function")
     if ly.applicable:
         ax2.plot(ly.t, ly.Vdot, label="dV/dt (from the trace)")
         ax2.plot(ly.t, ly.identity, "--", label=r"$-(k_s+b_\ell)s^2 + s\varepsilon_\tau$")
         ax2.set_ylim(np.percentile(ly.identity, 0.5) * 1.2, max(np.percentile(ly.identity, 99.5) * 1.2, 1e-12))
-    ax2.set_ylabel("dV/dt")
+    ax2.set_ylabel("dV/dt [W]")
     figs["analysis_lyapunov"] = fig
     fig = Figure(figsize=(8, 6), layout="constrained")
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
@@ -405,33 +681,86 @@ def analysis_figures(a) -> dict[str, Figure]:
     ax.plot(ex.t, ex.lambda_min, label="run: [q_r'', q_r']")
     ax.plot(ex.t, ex.lambda_min_reference, "--", label="closed form: [q_d'', q_d']")
     ax.axhline(ex.lambda_min_long_window, color="0.5", ls=":", label="long-window limit")
-    ax.set_ylabel(r"$\lambda_{min}$ of the windowed Gram matrix")
+    ax.set_ylabel(r"$\lambda_{min}$ of the windowed Gram matrix [SI units of $\varphi\varphi^T$]")
     ax.set_title(f"Excitation (W = {ex.window:.3g} s)")
     figs["analysis_excitation"] = fig
-    fig = Figure(figsize=(8, 4), layout="constrained")
-    ax = fig.subplots()
-    theta = np.linspace(0, 2 * np.pi, 721)
-    rr = np.array([rk4_step_limit(complex(np.cos(x), np.sin(x))) if np.cos(x) <= 0 else np.nan for x in theta])
-    ax.plot(rr * np.cos(theta), rr * np.sin(theta), color="0.3", label="RK4 stability boundary")
-    z = np.array(st.eigenvalues_initial) * st.dt
-    ax.plot(z.real, z.imag, "x", color="tab:red", label=f"lambda dt at t = 0 (dt = {st.dt:g} s)")
-    ax.set_xlabel("Re z")
-    ax.set_ylabel("Im z")
-    ax.set_aspect("equal")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small")
-    ax.set_title(f"Step-size stability: largest stable dt {st.dt_max:.3g} s")
-    figs["analysis_step"] = fig
+    figs["analysis_step"] = _step_figure(st)
     for f in figs.values():
         for ax in f.axes:
             ax.grid(True, alpha=0.4)
             if ax.get_legend_handles_labels()[0] and ax.get_legend() is None:
                 ax.legend(loc="best", fontsize="small")
-        f.axes[-1].set_xlabel("time [s]" if f is not figs["analysis_step"] else "Re z")
+        if f is not figs["analysis_step"]:  # the step figure labels its own axes
+            f.axes[-1].set_xlabel("time [s]")
     try:  # Bode, margins, poles and zeros (flexarm.linear); a loop linearize cannot read gets no figure
         figs["analysis_linear"] = linear_figure(r.scenario)
     except ScenarioError:
         pass
     return figs
+
+
+def _rk4_boundary(points: int = 361, reach: float = 3.0, grid: int = 1500) -> np.ndarray:
+    """The RK4 stability boundary |1 + z + z²/2 + z³/6 + z⁴/24| = 1 in the left half-plane (complex z):
+    along each ray from the origin, the first |z| where |R(z)| exceeds 1 (as
+    flexarm.numerics.rk4_step_limit does for one ray; here every ray at once), refined by bisection."""
+    def amplification(z):  # rk4_amplification by Horner's rule: the same polynomial, fewer operations
+        return np.abs(1 + z * (1 + z * (0.5 + z * (1 / 6 + z / 24))))
+
+    u = np.exp(1j * np.linspace(0.5 * np.pi, 1.5 * np.pi, points))[:, None]
+    r = np.linspace(reach / grid, reach, grid)
+    amp = amplification(u * r)
+    first = np.argmax(amp > 1.0 + 1e-12, axis=1)  # every ray leaves the region before |z| = 3
+    lo, hi = r[np.maximum(first - 1, 0)], r[first]
+    lo[first == 0] = 0.0
+    u = u[:, 0]
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        out = amplification(u * mid) > 1.0 + 1e-12
+        hi, lo = np.where(out, mid, hi), np.where(out, lo, mid)
+    return 0.5 * (lo + hi) * u
+
+
+def _step_figure(st) -> Figure:
+    """Step-size stability in two panels: the frozen loop's eigenvalues at t = 0 in the λ-plane [1/s],
+    where a pole map is readable, and the RK4 stability region in z = λ·dt, with λ·dt at the run's dt
+    and at the largest stable dt at t = 0 (the limiting eigenvalue then sits on the boundary).
+
+    At the run's dt every λ·dt is a few hundredths from the origin beside a region about 2.8 wide, so
+    the z-plane alone would show every eigenvalue at the origin."""
+    fig = Figure(figsize=(10, 4.4), layout="constrained")
+    ax_l, ax_z = fig.subplots(1, 2)
+    lam = np.array(st.eigenvalues_initial, dtype=complex)
+    if lam.size:
+        ax_l.plot(lam.real, lam.imag, "x", color="tab:red", ms=8, mew=1.5, label="eigenvalues λ at t = 0")
+        span = max(np.max(np.abs(lam)), 1e-12)
+        ax_l.set_xlim(min(lam.real.min(), 0.0) - 0.12 * span, max(lam.real.max(), 0.0) + 0.12 * span)
+        tall = max(0.6 * span, 1.15 * float(np.abs(lam.imag).max()))
+        ax_l.set_ylim(-tall, tall)
+    ax_l.axvline(0.0, color="0.5", lw=0.8)
+    ax_l.set_xlabel("Re λ [1/s]")
+    ax_l.set_ylabel("Im λ [rad/s]")
+    ax_l.set_title("Frozen closed loop at t = 0")
+    edge = _rk4_boundary()
+    ax_z.plot(edge.real, edge.imag, color="0.3", label="RK4 stability boundary")
+    z = lam * st.dt
+    ax_z.plot(z.real, z.imag, "x", color="tab:red", ms=8, mew=1.5, label=f"λ·dt at the run's dt = {st.dt:g} s")
+    if np.isfinite(st.dt_max_initial) and st.dt_max_initial > 0:
+        zm = lam * st.dt_max_initial
+        ax_z.plot(zm.real, zm.imag, "o", mfc="none", color="tab:blue",
+                  label=f"λ·dt at the largest stable dt = {st.dt_max_initial:.3g} s")
+    # the region (about 2.8 wide) in full, and every λ·dt, also one outside it (a dt too large)
+    reach = np.abs(z[np.isfinite(z)]) if z.size else np.zeros(1)
+    r = max(3.2, 1.1 * float(reach.max(initial=0.0)))
+    ax_z.set_xlim(-r, max(0.6, 1.1 * float(z.real.max(initial=0.0))))
+    ax_z.set_ylim(-r, r)
+    ax_z.set_aspect("equal")
+    ax_z.set_xlabel("Re λ·dt [-]")
+    ax_z.set_ylabel("Im λ·dt [-]")
+    ax_z.set_title("RK4 stability region")
+    for ax in (ax_l, ax_z):  # below each panel, clear of the marks
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize="small", frameon=False)
+    fig.suptitle(f"Step-size stability: largest stable dt {st.dt_max:.3g} s along the run")
+    return fig
 
 
 def save_analysis_plots(a, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
