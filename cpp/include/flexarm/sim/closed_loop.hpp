@@ -23,6 +23,7 @@
 #include "../plant/flexible_joint_1.hpp"
 #include "../reference.hpp"
 #include "../sensing/sensor.hpp"
+#include "runner.hpp"
 #include "signals.hpp"
 
 namespace flexarm {
@@ -138,116 +139,179 @@ inline void write_loop_signals(const LoopSignals& S, const TwoLoopAdaptive::Stat
     S.put(S.d_motor, in.d_motor, sig);
 }
 
-/// (loop, t, q_d(t), X[6]) => X'[6] under continuous control. When `sig` is given it receives the
+/// The lesson's law with the model's K: the controller's state is [J_hat, b_hat].
+struct TwoLoopLaw {
+    static constexpr int nx = TwoLoopAdaptive::nx;
+    using State = TwoLoopAdaptive::State;
+    using Output = ControlOutput;
+    const LoopModel& L;
+    State initial() const { return L.initial.template tail<2>(); }
+    void control(double, const ReferenceSample& r, const Measurement& m, const State& a, Output& c) const {
+        flexarm::control(L.controller, r, m, a, c);
+    }
+    static ControlOutput& servo(Output& c) { return c; }
+    bool freezes() const { return L.controller.freeze_on_saturation; }
+    template <typename R>
+    void rates(double, const State&, const Output& c, double, const Measurement&, R&& adot) const {
+        adot = c.rate;
+    }
+    static TwoLoopAdaptive::State estimates(const State& a) { return a; }
+    void write(const LoopSignals&, const State&, const Output&, double*) const {}
+    template <typename A>
+    void post_step(A&& a) const {
+        clamp_into(L.controller.box, a);
+    }
+};
+
+/// The lesson's law with the stiffness estimate (adaptation.stiffness = "estimate"): the controller's
+/// state is [J_hat, b_hat, K_hat, H[u], H[theta'], H[theta - q]].
+struct StiffnessEstimatingLaw {
+    static constexpr int nx = TwoLoopAdaptive::nx + StiffnessEstimator::nx;
+    using State = Eigen::Matrix<double, nx, 1>;
+    using Output = ControlOutput;
+    const LoopModel& L;
+    State initial() const {
+        State a;
+        a << L.initial.template tail<2>(), L.estimator.initial(L.controller.K);
+        return a;
+    }
+    void control(double, const ReferenceSample& r, const Measurement& m, const State& a, Output& c) const {
+        const TwoLoopAdaptive::State a_hat = a.template head<2>();
+        flexarm::control(L.controller, a[2 + StiffnessEstimator::kKHat], r, m, a_hat, c);
+    }
+    static ControlOutput& servo(Output& c) { return c; }
+    bool freezes() const { return L.controller.freeze_on_saturation; }
+    template <typename R>
+    void rates(double t, const State& a, const Output& c, double u, const Measurement& m, R&& adot) const {
+        const StiffnessEstimator::State e = a.template tail<StiffnessEstimator::nx>();
+        StiffnessEstimator::State edot;
+        L.estimator.derivative(t, e, u, m.theta_dot, m.theta - m.q, edot);
+        adot << c.rate, edot;
+    }
+    static TwoLoopAdaptive::State estimates(const State& a) { return a.template head<2>(); }
+    void write(const LoopSignals& S, const State& a, const Output&, double* sig) const { S.put(S.K_hat, a[2 + StiffnessEstimator::kKHat], sig); }
+    template <typename A>
+    void post_step(A&& a) const {
+        auto a_hat = a.template head<2>();
+        clamp_into(L.controller.box, a_hat);
+    }
+};
+
+/// The backstepping inner loop (controller.inner_loop = "backstepping"): the controller's state is
+/// [J_hat, b_hat, rho_hat, beta_hat]. No projection and no freeze: the proof needs smooth update laws,
+/// and V' <= 0 keeps every estimate bounded.
+struct BacksteppingLaw {
+    static constexpr int nx = Backstepping::nx;
+    using State = Backstepping::State;
+    using Output = BacksteppingOutput;
+    const LoopModel& L;
+    State initial() const { return Backstepping::initial(L.initial[4], L.initial[5]); }
+    void control(double t, const ReferenceSample&, const Measurement& m, const State& a, Output& b) const {
+        backstepping_control(L.backstepping, reference_derivatives(L.reference, t), m, a, b);
+    }
+    static ControlOutput& servo(Output& b) { return b.c; }
+    bool freezes() const { return false; }
+    template <typename R>
+    void rates(double, const State&, const Output& b, double, const Measurement&, R&& adot) const {
+        adot << b.c.rate[0], b.c.rate[1], b.rho_rate, b.beta_rate;
+    }
+    static TwoLoopAdaptive::State estimates(const State& a) { return a.template head<2>(); }
+    void write(const LoopSignals& S, const State& a, const Output& b, double* sig) const {
+        S.put(S.rho_hat, a[2], sig);
+        S.put(S.beta_hat, a[3], sig);
+        S.put(S.z2, b.z2, sig);
+    }
+    template <typename A>
+    void post_step(A&&) const {}
+};
+
+/// The closed loop's state under continuous control with a law: [q, q', theta, theta', the law's state].
+template <typename Law>
+using JointLoopState = Eigen::Matrix<double, FlexibleJoint1::nx + Law::nx, 1>;
+
+/// (loop, law, t, q_d(t), X) => X' under continuous control. When `sig` is given it receives the
 /// signals at (t, X); `saturated_out` whether the command saturates there.
-inline void loop_derivative(const LoopModel& L, const LoopSignals& S, double t, const ReferenceSample& r, const LoopModel::State& X,
-                            LoopModel::State& Xdot, double* sig = nullptr, bool* saturated_out = nullptr) {
+template <typename Law>
+inline void joint_derivative(const LoopModel& L, const LoopSignals& S, const Law& law, double t, const ReferenceSample& r,
+                             const JointLoopState<Law>& X, JointLoopState<Law>& Xdot, double* sig = nullptr, bool* saturated_out = nullptr) {
     const FlexibleJoint1::State xp = X.template head<4>();
-    const TwoLoopAdaptive::State a_hat = X.template tail<2>();
+    const typename Law::State a = X.template tail<Law::nx>();
     const Measurement m = measure_continuous(L.sensor, xp);
-    ControlOutput c;
-    control(L.controller, r, m, a_hat, c);
+    typename Law::Output out;
+    law.control(t, r, m, a, out);
+    ControlOutput& c = Law::servo(out);
     const double u = apply_actuator(L.actuator, c.motor_torque);
     const bool sat = saturates(L.actuator, c.motor_torque);
-    if (sat && L.controller.freeze_on_saturation) c.rate.setZero();
+    if (sat && law.freezes()) c.rate.setZero();
     const PlantInput in = disturbance_input(L, t, u);
     FlexibleJoint1::State xpdot;
     plant_derivative(L.plant, xp, in, xpdot);
     Xdot.template head<4>() = xpdot;
-    Xdot.template tail<2>() = c.rate;
-    if (sig) write_loop_signals(S, a_hat, c, u, sat, m, in, sig);
+    law.rates(t, a, out, u, m, Xdot.template tail<Law::nx>());
+    if (sig) {
+        write_loop_signals(S, Law::estimates(a), c, u, sat, m, in, sig);
+        law.write(S, a, out, sig);
+    }
     if (saturated_out) *saturated_out = sat;
 }
 
-/// The continuous loop as simulate_continuous() steps it: X = [q, q', theta, theta', J_hat, b_hat].
-struct ContinuousLoop {
-    using State = LoopModel::State;
+/// (loop, t, q_d(t), X[6]) => X'[6] under continuous control with the lesson's law.
+inline void loop_derivative(const LoopModel& L, const LoopSignals& S, double t, const ReferenceSample& r, const LoopModel::State& X,
+                            LoopModel::State& Xdot, double* sig = nullptr, bool* saturated_out = nullptr) {
+    joint_derivative(L, S, TwoLoopLaw{L}, t, r, X, Xdot, sig, saturated_out);
+}
+
+/// What the runner needs of every one-joint loop (sim/runner.hpp).
+struct JointLoopBase {
     const LoopModel& L;
     const LoopSignals& S;
-    State initial() const { return L.initial; }
-    void derivative(double t, const ReferenceSample& r, const State& x, State& xdot, double* sig) const {
-        loop_derivative(L, S, t, r, x, xdot, sig);
+    Timing timing() const { return {L.dt, L.steps, L.record_every, L.steps_per_sample, L.limits}; }
+    const SignalLayout& layout() const { return S.layout; }
+    static SummaryColumns summary_columns() { return SummaryColumns::profile(); }
+    static int joints() { return 1; }
+    template <typename X>
+    void stop_outputs(const X& x, PlantOutputs* y) const {
+        y[0] = plant_outputs(L.plant, x.template head<4>());
     }
-    void post_step(State& x) const {
-        auto a_hat = x.template tail<2>();
-        clamp_into(L.controller.box, a_hat);
+    void track(Recorder&) const {}
+    void finish(Summary&, const Recorder&, const Trace&, long long) const {}
+    /// The signals of a sample computed from the plant state: t, q_d, e and the plant's.
+    template <typename X>
+    void write_plant_sample(double t, double q_ref, const X& x, double* sig) const {
+        sig[S.t] = t;
+        sig[S.q_ref] = q_ref;
+        sig[S.error] = x[0] - q_ref;
+        S.plant.write(plant_outputs(L.plant, x.template head<4>()), sig);
     }
 };
 
-/// The continuous loop with the stiffness estimate (adaptation.stiffness = "estimate"):
-/// X = [q, q', theta, theta', J_hat, b_hat, K_hat, H[u], H[theta'], H[theta - q]].
-struct StiffnessEstimatingLoop {
-    static constexpr int nx = LoopModel::nx + StiffnessEstimator::nx;
-    using State = Eigen::Matrix<double, nx, 1>;
-    const LoopModel& L;
-    const LoopSignals& S;
-    State initial() const {
-        State x;
-        x << L.initial, L.estimator.initial(L.controller.K);
-        return x;
-    }
-    void derivative(double t, const ReferenceSample& r, const State& X, State& Xdot, double* sig) const {
-        const FlexibleJoint1::State xp = X.template head<4>();
-        const TwoLoopAdaptive::State a_hat = X.template segment<2>(4);
-        const StiffnessEstimator::State e = X.template tail<StiffnessEstimator::nx>();
-        const Measurement m = measure_continuous(L.sensor, xp);
-        ControlOutput c;
-        control(L.controller, e[StiffnessEstimator::kKHat], r, m, a_hat, c);
-        const double u = apply_actuator(L.actuator, c.motor_torque);
-        const bool sat = saturates(L.actuator, c.motor_torque);
-        if (sat && L.controller.freeze_on_saturation) c.rate.setZero();
-        const PlantInput in = disturbance_input(L, t, u);
-        FlexibleJoint1::State xpdot;
-        plant_derivative(L.plant, xp, in, xpdot);
-        StiffnessEstimator::State edot;
-        L.estimator.derivative(t, e, u, m.theta_dot, m.theta - m.q, edot);
-        Xdot.template head<4>() = xpdot;
-        Xdot.template segment<2>(4) = c.rate;
-        Xdot.template tail<StiffnessEstimator::nx>() = edot;
-        if (sig) {
-            write_loop_signals(S, a_hat, c, u, sat, m, in, sig);
-            S.put(S.K_hat, e[StiffnessEstimator::kKHat], sig);
-        }
-    }
-    void post_step(State& x) const {
-        auto a_hat = x.template segment<2>(4);
-        clamp_into(L.controller.box, a_hat);
-    }
-};
+/// The one joint under continuous control with a law: the golden semantics. The reference at t_k,
+/// t_k + dt/2 and t_k + dt comes from one grid of half steps: a sin/cos pair per sine every 32 steps,
+/// angle addition from that exact anchor in between (no drift).
+template <typename Law>
+struct JointContinuousLoop : JointLoopBase {
+    using State = JointLoopState<Law>;
+    Law law;
+    ReferenceGrid grid;
+    ReferenceSample r0, rh, r1;
 
-/// The continuous loop with the backstepping inner loop (controller.inner_loop = "backstepping"):
-/// X = [q, q', theta, theta', J_hat, b_hat, rho_hat, beta_hat]. No projection: the proof needs
-/// smooth update laws, and V' <= 0 keeps every estimate bounded.
-struct BacksteppingLoop {
-    static constexpr int nx = FlexibleJoint1::nx + Backstepping::nx;
-    using State = Eigen::Matrix<double, nx, 1>;
-    const LoopModel& L;
-    const LoopSignals& S;
+    JointContinuousLoop(const LoopModel& L, const LoopSignals& S) : JointLoopBase{L, S}, law{L}, grid(L.reference, L.dt), r0(grid.at(0)) {}
     State initial() const {
         State x;
-        x << L.initial.template head<4>(), Backstepping::initial(L.initial[4], L.initial[5]);
+        x << L.initial.template head<4>(), law.initial();
         return x;
     }
-    void derivative(double t, const ReferenceSample&, const State& X, State& Xdot, double* sig) const {
-        const FlexibleJoint1::State xp = X.template head<4>();
-        const Backstepping::State a = X.template tail<Backstepping::nx>();
-        const Measurement m = measure_continuous(L.sensor, xp);
-        BacksteppingOutput b;
-        backstepping_control(L.backstepping, reference_derivatives(L.reference, t), m, a, b);
-        const double u = apply_actuator(L.actuator, b.c.motor_torque);
-        const bool sat = saturates(L.actuator, b.c.motor_torque);
-        const PlantInput in = disturbance_input(L, t, u);
-        FlexibleJoint1::State xpdot;
-        plant_derivative(L.plant, xp, in, xpdot);
-        Xdot << xpdot, b.c.rate[0], b.c.rate[1], b.rho_rate, b.beta_rate;
-        if (sig) {
-            write_loop_signals(S, a.template head<2>(), b.c, u, sat, m, in, sig);
-            S.put(S.rho_hat, a[2], sig);
-            S.put(S.beta_hat, a[3], sig);
-            S.put(S.z2, b.z2, sig);
-        }
+    void begin_sample(long long k) {
+        if (k > 0) r0 = r1;
+        if (k == L.steps) return;
+        rh = grid.at(2 * k + 1);
+        r1 = grid.at(2 * k + 2);
     }
-    void post_step(State&) const {}
+    void derivative(int stage, double t, const State& x, State& xdot, double* sig) const {
+        joint_derivative(L, S, law, t, stage == 0 ? r0 : (stage == 3 ? r1 : rh), x, xdot, sig);
+    }
+    void post_step(State& x) const { law.post_step(x.template tail<Law::nx>()); }
+    void write_sample(double t, const State& x, double* sig) const { write_plant_sample(t, r0.q, x, sig); }
 };
 
 }  // namespace flexarm

@@ -16,50 +16,11 @@
 #include "closed_loop.hpp"
 #include "recorder.hpp"
 #include "rk4.hpp"
+#include "runner.hpp"
 #include "stability.hpp"
 #include "stop_rules.hpp"
 
 namespace flexarm {
-
-/// The figures of one run (spec/SEMANTICS.md "Outputs"), plus the core-v2 extras.
-struct Summary {
-    std::string status{"ok"};  ///< "ok", "diverged", or a stop rule's status
-    std::string reason{};
-    double stop_time{0.0};  ///< t of the failing sample, or t_N [s]
-    long long steps{0};     ///< samples - 1
-    double rms_error{0.0}, max_abs_error{0.0};
-    double J_hat_final{0.0}, b_hat_final{0.0};
-    double q_final{0.0}, q_dot_final{0.0}, theta_final{0.0}, theta_dot_final{0.0};
-    double peak_deflection{0.0};      ///< max |theta - q| over the samples [rad]
-    double peak_elastic_torque{0.0};  ///< max |tau_s| over the samples [N·m]
-    double saturation_fraction{0.0};  ///< share of the samples whose command saturated
-    /// plant.kind = "flexible_link" only (sim/flexible_link_loop.hpp): the link's own figures.
-    struct Link {
-        double first_frequency{0.0};  ///< lowest non-zero frequency of the simulated link on its hub [rad/s]
-        double composite_index{0.0};  ///< J_c = the sum of the four terms below
-        double cost_error{0.0};       ///< int Q_q e^2 dt (trapezoid over every sample)
-        double cost_modal{0.0};       ///< int eta^T Q_eta eta dt
-        double cost_modal_rate{0.0};  ///< int eta'^T Q_d eta' dt
-        double cost_effort{0.0};      ///< int R u^2 dt, u the applied hub torque
-        double peak_tip_deflection{0.0};  ///< max |w(L)| [m]
-        double omitted_energy_peak{0.0};  ///< max over the samples of the energy of the modes above link.design_modes [J]
-        double omitted_energy_mean{0.0};  ///< its mean over the samples [J]
-        bool payload{false};              ///< link.payload = estimate: the two figures below are reported
-        double tip_mass_hat_final{0.0};   ///< m_hat at the end [kg]
-        double tip_mass_error{0.0};       ///< m_hat at the end - plant.tip_mass [kg]
-    };
-    std::optional<Link> link;
-    /// plant.kind = "flexible_joint" only: the arm's lowest elastic mode at q0, links and motors free, without
-    /// gravity's stiffness (ArmLoopModel::elastic_modes) [rad/s].
-    std::optional<double> arm_first_frequency;
-    bool ok() const { return status == "ok"; }
-};
-
-struct Result {
-    Trace trace;
-    Summary summary;
-    std::vector<std::pair<std::string, std::string>> warnings;  ///< (key, message), see warnings()
-};
 
 namespace detail {
 
@@ -94,100 +55,30 @@ inline void finish_summary(Summary& sm, const Recorder& rec, const SummaryTracks
     sm.b_hat_final = (*tr.column("b_hat"))[row];
 }
 
-/// (rules, new plant state) => the first rule it breaks (non-finite first), or nullptr.
+/// (rules, new loop state, its plant part) => the first rule it breaks (non-finite first), or nullptr.
 template <typename X>
 const char* check_stop(const std::vector<const StopRule*>& rules, const Limits& limits, const LoopModel& L, const X& next,
                        const FlexibleJoint1::State& xp, const char** reason) {
-    for (int i = 0; i < next.size(); ++i)
-        if (!std::isfinite(next[i])) {
-            *reason = "non-finite state";
-            return "diverged";
-        }
-    if (!rules.empty()) {
-        const PlantOutputs y = plant_outputs(L.plant, xp);
-        for (const StopRule* r : rules)
-            if (r->violated(limits, y)) {
-                *reason = r->reason;
-                return r->status;
-            }
-    }
-    return nullptr;
+    PlantOutputs y{};
+    if (!rules.empty()) y = plant_outputs(L.plant, xp);
+    return first_stop(rules, limits, next, &y, 1, reason);
 }
 
 }  // namespace detail
 
-namespace detail {
-
-/// Continuous control over a loop kind (ContinuousLoop, StiffnessEstimatingLoop): the golden
-/// semantics. All memory is allocated before the first step.
-template <typename Loop>
-Result run_continuous(const LoopModel& L, const LoopSignals& S, const Loop& loop) {
-    using X = typename Loop::State;
-    const long long n = L.steps;
-    const double dt = L.dt;
-    Recorder rec(S.layout, static_cast<std::size_t>(n + 1), L.record_every);
-    const SummaryTracks tracks = track_summary(rec, S.layout);
-    std::vector<double> sig(S.layout.size(), 0.0);
-    const auto rules = active_stop_rules(L.limits);
-    Rk4Data<X> w;
-    X x = loop.initial(), next, xd;
-    Result res;
-    Summary& sm = res.summary;
-    sm.stop_time = static_cast<double>(n) * dt;
-    long long last = n;
-    // The reference at t_k, t_k + dt/2 and t_k + dt from one grid of half steps: a sin/cos pair per
-    // sine every 32 steps, angle addition from that exact anchor in between (no drift).
-    ReferenceGrid grid(L.reference, dt);
-    ReferenceSample r0 = grid.at(0), rh, r1;
-    auto f = [&](int stage, double t, const X& xs, X& xdot) {
-        const ReferenceSample& r = stage == 0 ? r0 : (stage == 3 ? r1 : rh);
-        loop.derivative(t, r, xs, xdot, stage == 0 ? sig.data() : nullptr);
-    };
-    auto record = [&](long long k, double t, const X& xk, const ReferenceSample& r) {
-        sig[S.t] = t;
-        sig[S.q_ref] = r.q;
-        sig[S.error] = xk[0] - r.q;
-        S.plant.write(plant_outputs(L.plant, xk.template head<4>()), sig.data());
-        rec.record(static_cast<std::size_t>(k), sig.data());
-    };
-    for (long long k = 0; k < n; ++k) {
-        const double t = static_cast<double>(k) * dt;
-        if (k > 0) r0 = r1;
-        rh = grid.at(2 * k + 1);
-        r1 = grid.at(2 * k + 2);
-        rk4_step(f, t, x, dt, w, next);
-        loop.post_step(next);
-        record(k, t, x, r0);
-        const char* reason = nullptr;
-        if (const char* status = check_stop(rules, L.limits, L, next, next.template head<4>(), &reason)) {
-            sm.status = status;
-            sm.reason = reason;
-            sm.stop_time = static_cast<double>(k + 1) * dt;
-            last = k;
-            break;
-        }
-        x = next;
-    }
-    if (sm.ok()) {
-        // The last sample's controller signals need one more evaluation at (t_N, x_N).
-        const double t = static_cast<double>(n) * dt;
-        r0 = grid.at(2 * n);
-        loop.derivative(t, r0, x, xd, sig.data());
-        record(n, t, x, r0);
-    }
-    res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    finish_summary(sm, rec, tracks, res.trace, last);
-    return res;
-}
-
-}  // namespace detail
-
-/// Continuous control (the golden semantics), with the model's K or the stiffness estimate.
+/// Continuous control (the golden semantics), with the model's K, the stiffness estimate or backstepping.
 inline Result simulate_continuous(const LoopModel& L) {
     const LoopSignals S(L);
-    if (L.backstepping_on) return detail::run_continuous(L, S, BacksteppingLoop{L, S});
-    if (L.estimate_stiffness) return detail::run_continuous(L, S, StiffnessEstimatingLoop{L, S});
-    return detail::run_continuous(L, S, ContinuousLoop{L, S});
+    if (L.backstepping_on) {
+        JointContinuousLoop<BacksteppingLaw> loop(L, S);
+        return run_continuous(loop);
+    }
+    if (L.estimate_stiffness) {
+        JointContinuousLoop<StiffnessEstimatingLaw> loop(L, S);
+        return run_continuous(loop);
+    }
+    JointContinuousLoop<TwoLoopLaw> loop(L, S);
+    return run_continuous(loop);
 }
 
 /// What an outside controller may report at a sample, recorded in the trace (NaN = not given).

@@ -1,0 +1,319 @@
+// The one runner: run_continuous<Loop> and run_sampled<Loop> own the grid t_k = k dt, the stepping,
+// recording (record_every), the stop rules, the divergence stop (the trace kept up to the last finite
+// sample) and the common summary (spec/SEMANTICS.md). A loop supplies its state, derivative,
+// controller sample, signals and summary extras:
+//
+//   every loop:       Timing timing(); const SignalLayout& layout(); SummaryColumns summary_columns();
+//                     int joints(); void stop_outputs(x, PlantOutputs* y /* joints() entries */);
+//                     void track(Recorder&); void finish(Summary&, const Recorder&, const Trace&, long long last)
+//   continuous:       using State; State initial(); void begin_sample(k);
+//                     void derivative(stage, t, x, xdot, double* sig /* signals at (t, x) when given */);
+//                     void post_step(State& next); void write_sample(t, x, sig)
+//   sampled:          using PlantState; PlantState plant_initial(); void measure(t, x, sig);
+//                     void control(t, x, sig) /* the built-in law: command, update, hold */;
+//                     void plant_derivative(stage, t, x, xdot) /* under the held command */; void write_sample(t, x, sig)
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "../core/parameters.hpp"
+#include "recorder.hpp"
+#include "rk4.hpp"
+#include "stop_rules.hpp"
+
+namespace flexarm {
+
+/// The figures of one run (spec/SEMANTICS.md "Outputs"), plus the core-v2 extras.
+struct Summary {
+    std::string status{"ok"};  ///< "ok", "diverged", or a stop rule's status
+    std::string reason{};
+    double stop_time{0.0};  ///< t of the failing sample, or t_N [s]
+    long long steps{0};     ///< samples - 1
+    double rms_error{0.0}, max_abs_error{0.0};
+    double J_hat_final{0.0}, b_hat_final{0.0};
+    double q_final{0.0}, q_dot_final{0.0}, theta_final{0.0}, theta_dot_final{0.0};
+    double peak_deflection{0.0};      ///< max |theta - q| over the samples [rad]
+    double peak_elastic_torque{0.0};  ///< max |tau_s| over the samples [N·m]
+    double saturation_fraction{0.0};  ///< share of the samples whose command saturated
+    /// plant.kind = "flexible_link" only (sim/flexible_link_loop.hpp): the link's own figures.
+    struct Link {
+        double first_frequency{0.0};  ///< lowest non-zero frequency of the simulated link on its hub [rad/s]
+        double composite_index{0.0};  ///< J_c = the sum of the four terms below
+        double cost_error{0.0};       ///< int Q_q e^2 dt (trapezoid over every sample)
+        double cost_modal{0.0};       ///< int eta^T Q_eta eta dt
+        double cost_modal_rate{0.0};  ///< int eta'^T Q_d eta' dt
+        double cost_effort{0.0};      ///< int R u^2 dt, u the applied hub torque
+        double peak_tip_deflection{0.0};  ///< max |w(L)| [m]
+        double omitted_energy_peak{0.0};  ///< max over the samples of the energy of the modes above link.design_modes [J]
+        double omitted_energy_mean{0.0};  ///< its mean over the samples [J]
+        bool payload{false};              ///< link.payload = estimate: the two figures below are reported
+        double tip_mass_hat_final{0.0};   ///< m_hat at the end [kg]
+        double tip_mass_error{0.0};       ///< m_hat at the end - plant.tip_mass [kg]
+    };
+    std::optional<Link> link;
+    /// plant.kind = "flexible_joint" only: the arm's lowest elastic mode at q0, links and motors free, without
+    /// gravity's stiffness (ArmLoopModel::elastic_modes) [rad/s].
+    std::optional<double> arm_first_frequency;
+    bool ok() const { return status == "ok"; }
+};
+
+struct Result {
+    Trace trace;
+    Summary summary;
+    std::vector<std::pair<std::string, std::string>> warnings;  ///< (key, message), see warnings()
+};
+
+/// The grid and limits of a run.
+struct Timing {
+    double dt;                   ///< [s]
+    long long steps;             ///< N
+    long long record_every;      ///< the trace keeps every this-th sample and the last
+    long long steps_per_sample;  ///< m; 0 = continuous
+    Limits limits;
+};
+
+/// The trace columns the common summary reads, one entry per joint in the per-joint lists. The final
+/// figures (q_final, ..., b_hat_final) are those of the one joint, or not a number with several.
+struct SummaryColumns {
+    std::vector<std::string> error, elastic_torque, q, q_dot, theta, theta_dot;
+    std::string J_hat, b_hat, saturated;
+    /// The one-joint profile's names.
+    static SummaryColumns profile() {
+        return {{"error"}, {"elastic_torque"}, {"q"}, {"q_dot"}, {"theta"}, {"theta_dot"}, "J_hat", "b_hat", "saturated"};
+    }
+};
+
+/// (rules, limits, new state, its plant outputs y[joints] when rules are active) => the first rule it
+/// breaks (a non-finite entry first, then each rule over the joints in turn), or nullptr.
+template <typename X>
+const char* first_stop(const std::vector<const StopRule*>& rules, const Limits& limits, const X& next, const PlantOutputs* y,
+                       int joints, const char** reason) {
+    for (int i = 0; i < next.size(); ++i)
+        if (!std::isfinite(next[i])) {
+            *reason = "non-finite state";
+            return "diverged";
+        }
+    for (const StopRule* r : rules)
+        for (int j = 0; j < joints; ++j)
+            if (r->violated(limits, y[j])) {
+                *reason = r->reason;
+                return r->status;
+            }
+    return nullptr;
+}
+
+namespace detail {
+
+/// The recorder's running figures of the common summary (over every sample, whatever the stride).
+struct CommonTracks {
+    SummaryColumns columns;
+    std::vector<std::size_t> error, elastic_torque, deflection;
+    std::size_t saturated{0};
+    bool has_saturated{false};
+};
+
+inline CommonTracks track_common(Recorder& rec, const SignalLayout& layout, SummaryColumns columns) {
+    CommonTracks k;
+    for (std::size_t j = 0; j < columns.error.size(); ++j) {
+        k.error.push_back(rec.track(layout, columns.error[j]));
+        k.elastic_torque.push_back(rec.track(layout, columns.elastic_torque[j]));
+        k.deflection.push_back(rec.track_difference(layout, columns.theta[j], columns.q[j]));
+    }
+    k.has_saturated = layout.find(columns.saturated) < layout.size();
+    if (k.has_saturated) k.saturated = rec.track(layout, columns.saturated);
+    k.columns = std::move(columns);
+    return k;
+}
+
+/// RMS over every sample and joint, peaks, saturation share; the final figures from the trace's last
+/// row (always kept).
+inline void finish_common(Summary& sm, const Recorder& rec, const CommonTracks& k, const Trace& tr, long long last) {
+    const std::size_t n = k.error.size();
+    const double samples = static_cast<double>(rec.samples());
+    double sum_sq = 0.0, max_abs = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+        const ColumnFigures& e = rec.figures(k.error[j]);
+        sum_sq += e.sum_sq;
+        max_abs = std::max(max_abs, e.max_abs);
+        sm.peak_deflection = std::max(sm.peak_deflection, rec.max_difference(k.deflection[j]));
+        sm.peak_elastic_torque = std::max(sm.peak_elastic_torque, rec.figures(k.elastic_torque[j]).max_abs);
+    }
+    sm.steps = last;
+    sm.rms_error = std::sqrt(sum_sq / (samples * static_cast<double>(n)));
+    sm.max_abs_error = max_abs;
+    if (k.has_saturated) sm.saturation_fraction = rec.figures(k.saturated).sum / samples;
+    const auto row = tr.size() - 1;
+    auto final_of = [&](const std::string& name) { return n == 1 ? (*tr.column(name))[row] : std::numeric_limits<double>::quiet_NaN(); };
+    const SummaryColumns& c = k.columns;
+    sm.q_final = final_of(c.q[0]);
+    sm.q_dot_final = final_of(c.q_dot[0]);
+    sm.theta_final = final_of(c.theta[0]);
+    sm.theta_dot_final = final_of(c.theta_dot[0]);
+    sm.J_hat_final = final_of(c.J_hat);
+    sm.b_hat_final = final_of(c.b_hat);
+}
+
+/// What both runners share: the recorder, the signal buffer, the stop rules and the result.
+template <typename Loop>
+struct RunBase {
+    Loop& loop;
+    Timing timing;
+    Recorder rec;
+    CommonTracks tracks;
+    std::vector<double> sig;
+    std::vector<const StopRule*> rules;
+    std::vector<PlantOutputs> outputs;
+    Result res;
+    long long last;
+
+    explicit RunBase(Loop& l)
+        : loop(l), timing(l.timing()), rec(l.layout(), static_cast<std::size_t>(timing.steps + 1), timing.record_every),
+          tracks(track_common(rec, l.layout(), l.summary_columns())), sig(l.layout().size(), 0.0), rules(active_stop_rules(timing.limits)),
+          outputs(static_cast<std::size_t>(l.joints())), last(timing.steps) {
+        loop.track(rec);
+        res.summary.stop_time = static_cast<double>(timing.steps) * timing.dt;
+    }
+    double time(long long k) const { return static_cast<double>(k) * timing.dt; }
+    /// (k, state after step k) => true, with the status set, when it breaks a rule: the run ends at sample k.
+    template <typename X>
+    bool stops(long long k, const X& next) {
+        if (!rules.empty()) loop.stop_outputs(next, outputs.data());
+        const char* reason = nullptr;
+        const char* status = first_stop(rules, timing.limits, next, outputs.data(), loop.joints(), &reason);
+        if (!status) return false;
+        res.summary.status = status;
+        res.summary.reason = reason;
+        res.summary.stop_time = time(k + 1);
+        last = k;
+        return true;
+    }
+    Result finish() {
+        res.trace = rec.finish(static_cast<std::size_t>(last + 1));
+        finish_common(res.summary, rec, tracks, res.trace, last);
+        loop.finish(res.summary, rec, res.trace, last);
+        return std::move(res);
+    }
+};
+
+template <typename X>
+void size_like(Rk4Data<X>& w, const X& x) {
+    for (X* v : {&w.k1, &w.k2, &w.k3, &w.k4, &w.stage}) v->setZero(x.size());
+}
+
+}  // namespace detail
+
+/// Continuous control: the loop's derivative (controller in every RK4 stage) integrated at dt over
+/// the grid. All memory is allocated before the first step.
+template <typename Loop>
+Result run_continuous(Loop& loop) {
+    using X = typename Loop::State;
+    detail::RunBase<Loop> run(loop);
+    const long long n = run.timing.steps;
+    const double dt = run.timing.dt;
+    double* sig = run.sig.data();
+    Rk4Data<X> w;
+    X x = loop.initial(), next = x;
+    detail::size_like(w, x);
+    auto f = [&](int stage, double t, const X& xs, X& xdot) { loop.derivative(stage, t, xs, xdot, stage == 0 ? sig : nullptr); };
+    bool stopped = false;
+    for (long long k = 0; k < n; ++k) {
+        const double t = run.time(k);
+        loop.begin_sample(k);
+        rk4_step(f, t, x, dt, w, next);
+        loop.post_step(next);
+        loop.write_sample(t, x, sig);
+        run.rec.record(static_cast<std::size_t>(k), sig);
+        if ((stopped = run.stops(k, next))) break;
+        if constexpr (X::SizeAtCompileTime == Eigen::Dynamic)
+            x.swap(next);
+        else
+            x = next;
+    }
+    if (!stopped) {  // the last sample's controller signals need one more evaluation at (t_N, x_N)
+        const double t = run.time(n);
+        loop.begin_sample(n);
+        loop.derivative(0, t, x, w.k1, sig);
+        loop.write_sample(t, x, sig);
+        run.rec.record(static_cast<std::size_t>(n), sig);
+    }
+    return run.finish();
+}
+
+/// Sampled control, one controller sample at a time:
+///   while (!run.done()) { /* the law at run.time(), on what loop.measure() saw */ ...; run.advance(); }
+/// The loop's measure() runs at every controller sample; advance() records the samples and integrates
+/// the plant under the held command up to the next controller sample (or t_N), checking the stop rules
+/// after every plant step.
+template <typename Loop>
+class SampledRunner {
+public:
+    using X = typename Loop::PlantState;
+
+    explicit SampledRunner(Loop& loop) : run_(loop), x_(loop.plant_initial()), next_(x_) {
+        detail::size_like(w_, x_);
+        loop.measure(0.0, x_, run_.sig.data());
+    }
+
+    bool done() const { return finished_; }
+    double time() const { return run_.time(k_); }
+    const X& state() const { return x_; }
+    double* signals() { return run_.sig.data(); }
+
+    /// Records sample k, k + 1, ... integrating between, up to the next controller sample (measured
+    /// there), t_N or a stop.
+    void advance() {
+        Loop& loop = run_.loop;
+        const long long n = run_.timing.steps, m = run_.timing.steps_per_sample;
+        double* sig = run_.sig.data();
+        auto f = [&](int stage, double t, const X& xs, X& xdot) { loop.plant_derivative(stage, t, xs, xdot); };
+        do {
+            const double t = time();
+            loop.write_sample(t, x_, sig);
+            run_.rec.record(static_cast<std::size_t>(k_), sig);
+            if (k_ == n) {
+                finished_ = true;
+                return;
+            }
+            rk4_step(f, t, x_, run_.timing.dt, w_, next_);
+            if (run_.stops(k_, next_)) {
+                finished_ = true;
+                return;
+            }
+            x_.swap(next_);
+            ++k_;
+        } while (k_ % m != 0);
+        loop.measure(time(), x_, sig);
+    }
+
+    /// The trace and summary; call once, after done().
+    Result finish() { return run_.finish(); }
+
+private:
+    detail::RunBase<Loop> run_;
+    X x_, next_;
+    Rk4Data<X> w_;
+    long long k_{0};
+    bool finished_{false};
+};
+
+/// Sampled control with the loop's own law.
+template <typename Loop>
+Result run_sampled(Loop& loop) {
+    SampledRunner<Loop> run(loop);
+    while (!run.done()) {
+        loop.control(run.time(), run.state(), run.signals());
+        run.advance();
+    }
+    return run.finish();
+}
+
+}  // namespace flexarm
