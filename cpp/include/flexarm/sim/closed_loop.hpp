@@ -314,4 +314,57 @@ struct JointContinuousLoop : JointLoopBase {
     void write_sample(double t, const State& x, double* sig) const { write_plant_sample(t, r0.q, x, sig); }
 };
 
+/// The one joint under sampled control: at each controller sample the sensors measure, a law (the
+/// built-in one, or a caller's through hold()) commands u, the command is delayed by whole samples,
+/// saturated and held while the plant integrates at dt.
+struct JointSampledLoop : JointLoopBase {
+    using PlantState = FlexibleJoint1::State;
+    SensorData sensor_data;
+    std::vector<double> queue;  ///< delay line: the command of sample j acts from sample j + delay on; zero before
+    std::size_t head{0};
+    double applied{0.0};
+    Measurement meas{};     ///< at the current controller sample
+    ReferenceSample ref{};  ///< q_d, q_d', q_d'' there
+    TwoLoopAdaptive::State a_hat;  ///< the built-in law's estimates
+    ControlOutput c{};
+
+    JointSampledLoop(const LoopModel& L, const LoopSignals& S)
+        : JointLoopBase{L, S}, sensor_data(L.sensor), queue(static_cast<std::size_t>(L.delay + 1), 0.0), a_hat(L.initial.template tail<2>()) {}
+    PlantState plant_initial() const { return L.initial.template head<4>(); }
+    void measure(double t, const PlantState& x, double* sig) {
+        ref = reference(L.reference, t);
+        meas = measure_sampled(L.sensor, sensor_data, x, L.sample_period);
+        S.write_measurement(meas, sig);
+    }
+    /// (commanded u, estimates in use, controller signals) => the held command and its signals.
+    void hold(double u_cmd, const TwoLoopAdaptive::State& a_used, const ControlOutput& out, double* sig) {
+        S.controller.write(a_used, out, sig);
+        queue[head] = u_cmd;
+        head = (head + 1) % queue.size();
+        const double u_delayed = queue[head];  // the oldest entry: delay samples ago
+        applied = apply_actuator(L.actuator, u_delayed);
+        S.put(S.applied_torque, applied, sig);
+        S.put(S.saturated, saturates(L.actuator, u_delayed) ? 1.0 : 0.0, sig);
+    }
+    /// The built-in law: u from the estimates now, then the estimates' update (unless frozen).
+    void control(double, const PlantState&, double* sig) {
+        flexarm::control(L.controller, ref, meas, a_hat, c);
+        const bool frozen = L.controller.freeze_on_saturation && saturates(L.actuator, c.motor_torque);
+        const TwoLoopAdaptive::State used = a_hat;
+        if (!frozen) sampled_update(L.controller, a_hat, c.rate, L.sample_period);
+        hold(c.motor_torque, used, c, sig);
+    }
+    void plant_derivative(int, double t, const PlantState& x, PlantState& xdot) const {
+        flexarm::plant_derivative(L.plant, x, disturbance_input(L, t, applied), xdot);
+    }
+    void write_sample(double t, const PlantState& x, double* sig) const {
+        write_plant_sample(t, reference(L.reference, t).q, x, sig);
+        if (L.disturbed) {
+            const PlantInput in = disturbance_input(L, t, applied);
+            S.put(S.d_link, in.d_link, sig);
+            S.put(S.d_motor, in.d_motor, sig);
+        }
+    }
+};
+
 }  // namespace flexarm

@@ -95,23 +95,18 @@ public:
     using X = LoopModel::State;
     using XP = FlexibleJoint1::State;
 
-    explicit SampledRun(const LoopModel& L)
-        : L_(L), S_(L), rec_(S_.layout, static_cast<std::size_t>(L.steps + 1), L.record_every),
-          tracks_(detail::track_summary(rec_, S_.layout)), sig_(S_.layout.size(), 0.0),
-          rules_(active_stop_rules(L.limits)), sensor_data_(L.sensor), queue_(static_cast<std::size_t>(L.delay + 1), 0.0),
-          xp_(L.initial.template head<4>()) {
-        res_.summary.stop_time = static_cast<double>(L.steps) * L.dt;
-        sample();
-    }
+    explicit SampledRun(const LoopModel& L) : S_(L), loop_(L, S_), run_(loop_) {}
+    SampledRun(const SampledRun&) = delete;
+    SampledRun& operator=(const SampledRun&) = delete;
 
-    bool done() const { return finished_; }
-    double time() const { return static_cast<double>(k_) * L_.dt; }
+    bool done() const { return run_.done(); }
+    double time() const { return run_.time(); }
     /// The measurement at the current controller sample.
-    const Measurement& measurement() const { return meas_; }
+    const Measurement& measurement() const { return loop_.meas; }
     /// q_d, q_d', q_d'' at the current controller sample.
-    const ReferenceSample& reference_now() const { return ref_; }
+    const ReferenceSample& reference_now() const { return loop_.ref; }
     /// The true plant state [q, q', theta, theta'] now.
-    const XP& plant_state() const { return xp_; }
+    const XP& plant_state() const { return run_.state(); }
 
     /// (commanded u, signals to record) => advances to the next controller sample or the end.
     void advance(double u_cmd, const ExternalSignals& s) {
@@ -126,111 +121,24 @@ public:
 
     /// (commanded u, estimates in use, controller signals) => as above, for the built-in controller.
     void advance(double u_cmd, const TwoLoopAdaptive::State& a_hat, const ControlOutput& c) {
-        S_.controller.write(a_hat, c, sig_.data());
-        // Delay line: the command of sample j acts from sample j + delay on; zero before.
-        queue_[head_] = u_cmd;
-        head_ = (head_ + 1) % queue_.size();
-        const double u_delayed = queue_[head_];  // the oldest entry: delay samples ago
-        applied_ = apply_actuator(L_.actuator, u_delayed);
-        sat_ = saturates(L_.actuator, u_delayed) ? 1.0 : 0.0;
-        S_.put(S_.applied_torque, applied_, sig_.data());
-        S_.put(S_.saturated, sat_, sig_.data());
-        const long long m = L_.steps_per_sample;
-        for (long long i = 0; i < m && !finished_; ++i) step();
-        if (!finished_) sample();
+        loop_.hold(u_cmd, a_hat, c, run_.signals());
+        run_.advance();
     }
 
     /// The trace and summary; call once, after done().
-    Result finish() {
-        res_.trace = rec_.finish(static_cast<std::size_t>(last_ + 1));
-        detail::finish_summary(res_.summary, rec_, tracks_, res_.trace, last_);
-        return std::move(res_);
-    }
+    Result finish() { return run_.finish(); }
 
 private:
-    /// Measures and reads the reference at the current sample k_ (a controller sample).
-    void sample() {
-        ref_ = reference(L_.reference, time());
-        meas_ = measure_sampled(L_.sensor, sensor_data_, xp_, L_.sample_period);
-        S_.write_measurement(meas_, sig_.data());
-    }
-
-    /// Records sample k_ and integrates one plant step; sets finished_ at t_N or on a stop.
-    void record_now() {
-        const double t = time();
-        const ReferenceSample r = reference(L_.reference, t);
-        sig_[S_.t] = t;
-        sig_[S_.q_ref] = r.q;
-        sig_[S_.error] = xp_[0] - r.q;
-        S_.plant.write(plant_outputs(L_.plant, xp_), sig_.data());
-        if (L_.disturbed) {
-            const PlantInput in = disturbance_input(L_, t, applied_);
-            S_.put(S_.d_link, in.d_link, sig_.data());
-            S_.put(S_.d_motor, in.d_motor, sig_.data());
-        }
-        rec_.record(static_cast<std::size_t>(k_), sig_.data());
-    }
-
-    void step() {
-        record_now();
-        if (k_ == L_.steps) {
-            finished_ = true;
-            last_ = k_;
-            return;
-        }
-        const double t = time();
-        auto f = [&](int, double ts, const XP& xs, XP& xd) { plant_derivative(L_.plant, xs, disturbance_input(L_, ts, applied_), xd); };
-        rk4_step(f, t, xp_, L_.dt, w_, next_);
-        const char* reason = nullptr;
-        if (const char* status = detail::check_stop(rules_, L_.limits, L_, next_, next_, &reason)) {
-            res_.summary.status = status;
-            res_.summary.reason = reason;
-            res_.summary.stop_time = static_cast<double>(k_ + 1) * L_.dt;
-            finished_ = true;
-            last_ = k_;
-            return;
-        }
-        xp_ = next_;
-        ++k_;
-        if (k_ == L_.steps && L_.steps % L_.steps_per_sample != 0) {  // t_N between samples: record and end
-            record_now();
-            finished_ = true;
-            last_ = k_;
-        }
-    }
-
-    const LoopModel& L_;
     LoopSignals S_;
-    Recorder rec_;
-    detail::SummaryTracks tracks_;
-    std::vector<double> sig_;
-    std::vector<const StopRule*> rules_;
-    SensorData sensor_data_;
-    std::vector<double> queue_;
-    std::size_t head_{0};
-    XP xp_, next_;
-    Rk4Data<XP> w_;
-    long long k_{0}, last_{0};
-    bool finished_{false};
-    double applied_{0.0}, sat_{0.0};
-    Measurement meas_{};
-    ReferenceSample ref_{};
-    Result res_;
+    JointSampledLoop loop_;
+    SampledRunner<JointSampledLoop> run_;
 };
 
 /// Sampled control with the built-in controller.
 inline Result simulate_sampled(const LoopModel& L) {
-    SampledRun run(L);
-    TwoLoopAdaptive::State a_hat = L.initial.template tail<2>();
-    ControlOutput c;
-    while (!run.done()) {
-        control(L.controller, run.reference_now(), run.measurement(), a_hat, c);
-        const bool frozen = L.controller.freeze_on_saturation && saturates(L.actuator, c.motor_torque);
-        const TwoLoopAdaptive::State used = a_hat;
-        if (!frozen) sampled_update(L.controller, a_hat, c.rate, L.sample_period);
-        run.advance(c.motor_torque, used, c);
-    }
-    return run.finish();
+    const LoopSignals S(L);
+    JointSampledLoop loop(L, S);
+    return run_sampled(loop);
 }
 
 #ifdef FLEXARM_WITH_PINOCCHIO
