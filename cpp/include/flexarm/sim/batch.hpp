@@ -43,7 +43,7 @@ inline constexpr const char* kInvalidStatus = "invalid";
 
 namespace detail {
 
-/// Running figures of finish_summary(), one sample at a time.
+/// Running figures of the common summary (detail::finish_common), one sample at a time.
 struct SummaryAccumulator {
     double sum_sq{0.0}, max_abs{0.0}, peak_deflection{0.0}, peak_torque{0.0};
     long long saturated{0}, samples{0};

@@ -349,35 +349,15 @@ inline void link_control(const LinkLoop& L, const ReferenceSample& r, const Meas
     if (!L.plant.elastic) c.desired_torque += strain, c.motor_torque = c.desired_torque;
 }
 
-template <typename X>
-const char* check_link_stop(const std::vector<const StopRule*>& rules, const LinkLoop& L, const X& next, const char** reason) {
-    for (int i = 0; i < next.size(); ++i)
-        if (!std::isfinite(next[i])) {
-            *reason = "non-finite state";
-            return "diverged";
-        }
-    if (!rules.empty()) {
-        const PlantOutputs p = LinkLoopSignals::profile_outputs(L.plant, link_outputs(L.plant, next));
-        for (const StopRule* rule : rules)
-            if (rule->violated(L.limits, p)) {
-                *reason = rule->reason;
-                return rule->status;
-            }
-    }
-    return nullptr;
-}
-
-/// The recorder's figures a link summary needs: the one-joint ones, |w(L)| and the squares J_c integrates.
+/// The recorder's figures a link summary adds: |w(L)| and the squares J_c integrates.
 struct LinkSummaryTracks {
-    SummaryTracks joint;
     std::size_t tip_deflection, error, effort, omitted;
     std::vector<std::size_t> eta, eta_dot;
     std::string effort_column;
 };
 
 inline LinkSummaryTracks track_link_summary(Recorder& rec, const SignalLayout& layout, const FlexibleLink& m) {
-    LinkSummaryTracks k{track_summary(rec, layout), rec.track(layout, "tip_deflection"), rec.track(layout, "error"), 0,
-                        rec.track(layout, "omitted_energy"), {}, {}, {}};
+    LinkSummaryTracks k{rec.track(layout, "tip_deflection"), rec.track(layout, "error"), 0, rec.track(layout, "omitted_energy"), {}, {}, {}};
     // u in J_c is the torque the hub receives: the saturated, delayed command when those options are on.
     k.effort_column = layout.find("applied_torque") < layout.size() ? "applied_torque" : "motor_torque";
     k.effort = rec.track(layout, k.effort_column);
@@ -395,11 +375,10 @@ inline double integral_of_square(const ColumnFigures& f, const Trace& tr, const 
     return dt * (f.sum_sq - 0.5 * (c->front() * c->front() + c->back() * c->back()));
 }
 
-/// The profile's figures, with peak_deflection the largest |w(L)| / L [rad], and the link's own:
-/// its first frequency on the hub and the composite index J_c of link.cost_*.
-inline void finish_link_summary(Summary& sm, const Recorder& rec, const LinkSummaryTracks& k, const Trace& tr, long long last,
-                                const FlexibleLink& m, const LinkControlParameters& w, double dt) {
-    finish_summary(sm, rec, k.joint, tr, last);
+/// After the common figures: peak_deflection the largest |w(L)| / L [rad], and the link's own: its first
+/// frequency on the hub and the composite index J_c of link.cost_*.
+inline void finish_link_summary(Summary& sm, const Recorder& rec, const LinkSummaryTracks& k, const Trace& tr, const FlexibleLink& m,
+                                const LinkControlParameters& w, double dt) {
     Summary::Link f;
     f.peak_tip_deflection = rec.figures(k.tip_deflection).max_abs;
     sm.peak_deflection = f.peak_tip_deflection / m.geometry.length;
@@ -418,29 +397,37 @@ inline void finish_link_summary(Summary& sm, const Recorder& rec, const LinkSumm
     sm.link = f;
 }
 
+/// What the runner needs of both link loops (sim/runner.hpp).
+struct LinkLoopBase {
+    const LinkLoop& L;
+    const LinkLoopSignals& S;
+    LinkSummaryTracks tracks{};
+    int nx, zf, pf;  ///< the plant's states; where the notch's and the prefilter's start
+
+    LinkLoopBase(const LinkLoop& L, const LinkLoopSignals& S, int filters_at) : L(L), S(S), nx(L.plant.nx()), zf(filters_at), pf(zf + L.notch_states()) {}
+    Timing timing() const { return {L.dt, L.steps, L.record_every, L.steps_per_sample, L.limits}; }
+    const SignalLayout& layout() const { return S.layout; }
+    static SummaryColumns summary_columns() { return SummaryColumns::profile(); }
+    static int joints() { return 1; }
+    void stop_outputs(const Eigen::VectorXd& x, PlantOutputs* y) const { y[0] = LinkLoopSignals::profile_outputs(L.plant, link_outputs(L.plant, x)); }
+    void track(Recorder& rec) { tracks = track_link_summary(rec, S.layout, L.plant); }
+    void finish(Summary& sm, const Recorder& rec, const Trace& tr, long long) const { finish_link_summary(sm, rec, tracks, tr, L.plant, L.weights, L.dt); }
+    /// The reference the error is taken from: the unshaped, unfiltered one.
+    ReferenceSample unfiltered(const ReferenceSample& r, double t) const {
+        return L.shaper.active() || L.prefilter.active() ? reference(L.reference, t) : r;
+    }
+};
+
 }  // namespace detail
 
-/// Continuous control: controller in every RK4 stage, estimates integrated with the plant.
-inline Result simulate_link_continuous(const LinkLoop& L) {
-    using X = Eigen::VectorXd;
-    const int nx = L.plant.nx();
-    const long long N = L.steps;
-    const LinkLoopSignals S(L);
-    Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
-    const detail::LinkSummaryTracks tracks = detail::track_link_summary(rec, S.layout, L.plant);
-    std::vector<double> sig(S.layout.size(), 0.0);
-    const auto rules = active_stop_rules(L.limits);
-    Rk4Data<X> w;
-    for (X* v : {&w.k1, &w.k2, &w.k3, &w.k4, &w.stage}) v->setZero(nx + 2 + L.filter_states);
-    X x = L.initial, next = L.initial;
-    Result res;
-    Summary& sm = res.summary;
-    sm.stop_time = static_cast<double>(N) * L.dt;
-    long long last = N;
-    const int zf = nx + 2, pf = zf + L.notch_states();  // the notch's and the prefilter's states
-    auto eval = [&](double t, const X& xs, X& xd, double* out) {
+/// The link under continuous control: controller in every RK4 stage; X = [x, J_hat, b_hat, filter states].
+struct LinkContinuousLoop : detail::LinkLoopBase {
+    using State = Eigen::VectorXd;
+    LinkContinuousLoop(const LinkLoop& L, const LinkLoopSignals& S) : LinkLoopBase(L, S, L.plant.nx() + 2) {}
+    State initial() const { return L.initial; }
+    void begin_sample(long long) const {}
+    void derivative(int, double t, const State& xs, State& xd, double* out) const {
         const ReferenceSample r0 = L.command(t), r = L.filtered_command(r0, xs.data() + pf);
-        const ReferenceSample rd = L.shaper.active() || L.prefilter.active() ? reference(L.reference, t) : r;
         const Measurement m = measure_continuous(L.sensor, L.sensed(xs));
         const TwoLoopAdaptive::State a_hat = xs.template segment<2>(nx);
         ControlOutput c;
@@ -455,6 +442,7 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
         if (L.notch.active()) L.notch.derivative(xs.data() + zf, c.motor_torque, xd.data() + zf);
         if (L.prefilter.active()) L.prefilter.derivative(xs.data() + pf, r0.q, xd.data() + pf);
         if (out) {
+            const ReferenceSample rd = unfiltered(r, t);
             out[S.t] = t;
             out[S.q_ref] = rd.q;
             out[S.error] = xs[0] - rd.q;
@@ -471,137 +459,101 @@ inline Result simulate_link_continuous(const LinkLoop& L) {
             S.put(S.theta_dot_measured, m.theta_dot, out);
             S.write_disturbance(L, t, out);
         }
-    };
-    for (long long k = 0; k < N; ++k) {
-        const double t = static_cast<double>(k) * L.dt;
-        rk4_step([&](int stage, double ts, const X& xs, X& xd) { eval(ts, xs, xd, stage == 0 ? sig.data() : nullptr); }, t, x, L.dt, w, next);
-        auto a_hat = next.segment<2>(nx);
+    }
+    void post_step(State& x) const {
+        auto a_hat = x.segment<2>(nx);
         clamp_into(L.controller.box, a_hat);
-        rec.record(static_cast<std::size_t>(k), sig.data());
-        const char* reason = nullptr;
-        if (const char* status = detail::check_link_stop(rules, L, next, &reason)) {
-            sm.status = status;
-            sm.reason = reason;
-            sm.stop_time = static_cast<double>(k + 1) * L.dt;
-            last = k;
-            break;
-        }
-        x.swap(next);
     }
-    if (sm.ok()) {
-        eval(static_cast<double>(N) * L.dt, x, w.k1, sig.data());
-        rec.record(static_cast<std::size_t>(N), sig.data());
-    }
-    res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    detail::finish_link_summary(sm, rec, tracks, res.trace, last, L.plant, L.weights, L.dt);
-    return res;
-}
+    void write_sample(double, const State&, double*) const {}  // derivative() wrote the sample's signals
+};
 
-/// Sampled control: the controller runs every sample_period on the measured angle, its command is held
-/// (zero-order hold), delayed by whole samples and saturated; the plant integrates at dt between.
-inline Result simulate_link_sampled(const LinkLoop& L) {
-    using X = Eigen::VectorXd;
-    const int nx = L.plant.nx();
-    const long long N = L.steps, m = L.steps_per_sample;
-    const LinkLoopSignals S(L);
-    Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
-    const detail::LinkSummaryTracks tracks = detail::track_link_summary(rec, S.layout, L.plant);
-    std::vector<double> sig(S.layout.size(), 0.0);
-    const auto rules = active_stop_rules(L.limits);
-    SensorData sensor_data(L.sensor);
-    std::vector<double> queue(static_cast<std::size_t>(L.delay + 1), 0.0);
-    std::size_t head = 0;
-    Rk4Data<X> w;
-    const int fs = L.filter_states, zf = nx, pf = nx + L.notch_states();  // filter states follow the plant's
-    for (X* v : {&w.k1, &w.k2, &w.k3, &w.k4, &w.stage}) v->setZero(nx + fs);
-    X x(nx + fs);
-    x.head(nx) = L.initial.head(nx);
-    x.tail(fs) = L.initial.tail(fs);
-    X next = x;
-    TwoLoopAdaptive::State a_hat = L.initial.segment<2>(nx);
-    Result res;
-    Summary& sm = res.summary;
-    sm.stop_time = static_cast<double>(N) * L.dt;
-    long long last = N;
-    double applied = 0.0, held = 0.0;  // held: the delayed command the notch filters between samples
-    for (long long k = 0; k <= N; ++k) {
-        const double t = static_cast<double>(k) * L.dt;
+/// The link under sampled control: the controller runs every sample_period on the measured angle, its
+/// command is held (zero-order hold), delayed by whole samples and saturated; the plant and the filters
+/// (x = [plant, filter states]) integrate at dt between.
+struct LinkSampledLoop : detail::LinkLoopBase {
+    using PlantState = Eigen::VectorXd;
+    SensorData sensor_data;
+    std::vector<double> queue;
+    std::size_t head{0};
+    TwoLoopAdaptive::State a_hat;
+    Measurement meas{};
+    double applied{0.0}, held{0.0};  // held: the delayed command the notch filters between samples
+
+    LinkSampledLoop(const LinkLoop& L, const LinkLoopSignals& S)
+        : LinkLoopBase(L, S, L.plant.nx()), sensor_data(L.sensor), queue(static_cast<std::size_t>(L.delay + 1), 0.0),
+          a_hat(L.initial.segment<2>(L.plant.nx())) {}
+    PlantState plant_initial() const {
+        const int fs = L.filter_states;
+        PlantState x(nx + fs);
+        x.head(nx) = L.initial.head(nx);
+        x.tail(fs) = L.initial.tail(fs);
+        return x;
+    }
+    void measure(double, const PlantState& x, double* sig) {
+        meas = measure_sampled(L.sensor, sensor_data, L.sensed(x), L.sample_period);
+        S.put(S.q_measured, meas.q, sig);
+        S.put(S.q_dot_measured, meas.q_dot, sig);
+        S.put(S.theta_measured, meas.theta, sig);
+        S.put(S.theta_dot_measured, meas.theta_dot, sig);
+    }
+    void control(double t, const PlantState& x, double* sig) {
         const ReferenceSample r = L.filtered_command(L.command(t), x.data() + pf);
-        const ReferenceSample rd = L.shaper.active() || L.prefilter.active() ? reference(L.reference, t) : r;
-        if (k % m == 0) {  // a controller sample
-            const Measurement meas =
-                measure_sampled(L.sensor, sensor_data, L.sensed(x), L.sample_period);
-            ControlOutput c;
-            const double strain = detail::strain_feedback(L, x);  // the gauge, read at the sample
-            detail::link_control(L, r, meas, a_hat, strain, c);
-            S.controller.write(a_hat, c, sig.data());
-            S.put(S.strain_feedback, strain, sig.data());
-            S.put(S.tip_mass_hat, L.tip_mass_of(a_hat[0]), sig.data());
-            const bool frozen = L.controller.freeze_on_saturation && saturates(L.actuator, c.motor_torque);
-            if (!frozen) sampled_update(L.controller, a_hat, c.rate, L.sample_period);
-            queue[head] = c.motor_torque;
-            head = (head + 1) % queue.size();
-            const double u_delayed = queue[head];
-            held = u_delayed;
-            if (!L.notch.active()) {
-                applied = apply_actuator(L.actuator, u_delayed);
-                S.put(S.applied_torque, applied, sig.data());
-                S.put(S.saturated, saturates(L.actuator, u_delayed) ? 1.0 : 0.0, sig.data());
-            }
-            S.put(S.q_measured, meas.q, sig.data());
-            S.put(S.q_dot_measured, meas.q_dot, sig.data());
-            S.put(S.theta_measured, meas.theta, sig.data());
-            S.put(S.theta_dot_measured, meas.theta_dot, sig.data());
+        ControlOutput c;
+        const double strain = detail::strain_feedback(L, x);  // the gauge, read at the sample
+        detail::link_control(L, r, meas, a_hat, strain, c);
+        S.controller.write(a_hat, c, sig);
+        S.put(S.strain_feedback, strain, sig);
+        S.put(S.tip_mass_hat, L.tip_mass_of(a_hat[0]), sig);
+        const bool frozen = L.controller.freeze_on_saturation && saturates(L.actuator, c.motor_torque);
+        if (!frozen) sampled_update(L.controller, a_hat, c.rate, L.sample_period);
+        queue[head] = c.motor_torque;
+        head = (head + 1) % queue.size();
+        held = queue[head];
+        if (!L.notch.active()) {
+            applied = apply_actuator(L.actuator, held);
+            S.put(S.applied_torque, applied, sig);
+            S.put(S.saturated, saturates(L.actuator, held) ? 1.0 : 0.0, sig);
         }
+    }
+    void plant_derivative(int, double ts, const PlantState& xs, PlantState& xd) const {
+        double u = applied;
+        if (L.notch.active()) {
+            u = apply_actuator(L.actuator, L.notch.output(xs.data() + zf, held));
+            L.notch.derivative(xs.data() + zf, held, xd.data() + zf);
+        }
+        link_derivative(L.plant, xs, L.input(u, ts), xd);
+        if (L.prefilter.active()) L.prefilter.derivative(xs.data() + pf, L.command(ts).q, xd.data() + pf);
+    }
+    void write_sample(double t, const PlantState& x, double* sig) const {
+        const ReferenceSample r = L.filtered_command(L.command(t), x.data() + pf), rd = unfiltered(r, t);
         if (L.notch.active()) {  // the notch filters the held command continuously: the hub torque moves within a sample
             const double u_cmd = L.notch.output(x.data() + zf, held);
-            S.put(S.applied_torque, apply_actuator(L.actuator, u_cmd), sig.data());
-            S.put(S.saturated, saturates(L.actuator, u_cmd) ? 1.0 : 0.0, sig.data());
+            S.put(S.applied_torque, apply_actuator(L.actuator, u_cmd), sig);
+            S.put(S.saturated, saturates(L.actuator, u_cmd) ? 1.0 : 0.0, sig);
         }
         sig[S.t] = t;
         sig[S.q_ref] = rd.q;
         sig[S.error] = x[0] - rd.q;
-        S.put(S.q_command, r.q, sig.data());
-        S.write_plant(L, x, sig.data());
-        S.write_disturbance(L, t, sig.data());
-        rec.record(static_cast<std::size_t>(k), sig.data());
-        if (k == N) break;
-        if (!L.filtered())
-            rk4_step([&](int, double ts, const X& xs, X& xd) { link_derivative(L.plant, xs, L.input(applied, ts), xd); }, t, x, L.dt,
-                     w, next);
-        else
-            rk4_step(
-                [&](int, double ts, const X& xs, X& xd) {
-                    double u = applied;
-                    if (L.notch.active()) {
-                        u = apply_actuator(L.actuator, L.notch.output(xs.data() + zf, held));
-                        L.notch.derivative(xs.data() + zf, held, xd.data() + zf);
-                    }
-                    link_derivative(L.plant, xs, L.input(u, ts), xd);
-                    if (L.prefilter.active()) L.prefilter.derivative(xs.data() + pf, L.command(ts).q, xd.data() + pf);
-                },
-                t, x, L.dt, w, next);
-        const char* reason = nullptr;
-        if (const char* status = detail::check_link_stop(rules, L, next, &reason)) {
-            sm.status = status;
-            sm.reason = reason;
-            sm.stop_time = static_cast<double>(k + 1) * L.dt;
-            last = k;
-            break;
-        }
-        x.swap(next);
+        S.put(S.q_command, r.q, sig);
+        S.write_plant(L, x, sig);
+        S.write_disturbance(L, t, sig);
     }
-    res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    detail::finish_link_summary(sm, rec, tracks, res.trace, last, L.plant, L.weights, L.dt);
-    return res;
-}
+};
 
 /// Runs a validated flexible-link scenario (continuous or sampled, as the scenario says).
 inline Result simulate_flexible_link(const Scenario& sc) {
     validate_link_modes(sc);  // before the model is built on them
     const LinkLoop L(sc);
     validate_flexible_link(sc, &L.plant);
-    Result res = L.sampled() ? simulate_link_sampled(L) : simulate_link_continuous(L);
+    const LinkLoopSignals S(L);
+    Result res;
+    if (L.sampled()) {
+        LinkSampledLoop loop(L, S);
+        res = run_sampled(loop);
+    } else {
+        LinkContinuousLoop loop(L, S);
+        res = run_continuous(loop);
+    }
     if (L.payload && res.summary.link) {
         res.summary.link->payload = true;
         res.summary.link->tip_mass_hat_final = L.tip_mass_of(res.summary.J_hat_final);

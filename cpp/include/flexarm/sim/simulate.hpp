@@ -24,37 +24,6 @@ namespace flexarm {
 
 namespace detail {
 
-/// The recorder's running figures a one-joint summary needs (over every sample, whatever the stride).
-struct SummaryTracks {
-    std::size_t error, elastic_torque, saturated, deflection;
-};
-
-/// Tracks error, elastic_torque, saturated and |theta - q| in `rec`.
-inline SummaryTracks track_summary(Recorder& rec, const SignalLayout& layout) {
-    return {rec.track(layout, "error"), rec.track(layout, "elastic_torque"), rec.track(layout, "saturated"),
-            rec.track_difference(layout, "theta", "q")};
-}
-
-/// Peaks, saturation share and RMS from the recorder's figures; the final figures from the trace's
-/// last row (always kept).
-inline void finish_summary(Summary& sm, const Recorder& rec, const SummaryTracks& k, const Trace& tr, long long last) {
-    const double samples = static_cast<double>(rec.samples());
-    const ColumnFigures& e = rec.figures(k.error);
-    sm.steps = last;
-    sm.rms_error = std::sqrt(e.sum_sq / samples);
-    sm.max_abs_error = e.max_abs;
-    sm.peak_deflection = rec.max_difference(k.deflection);
-    sm.peak_elastic_torque = rec.figures(k.elastic_torque).max_abs;
-    if (tr.column("saturated")) sm.saturation_fraction = rec.figures(k.saturated).sum / samples;
-    const auto row = tr.size() - 1;
-    sm.q_final = (*tr.column("q"))[row];
-    sm.q_dot_final = (*tr.column("q_dot"))[row];
-    sm.theta_final = (*tr.column("theta"))[row];
-    sm.theta_dot_final = (*tr.column("theta_dot"))[row];
-    sm.J_hat_final = (*tr.column("J_hat"))[row];
-    sm.b_hat_final = (*tr.column("b_hat"))[row];
-}
-
 /// (rules, new loop state, its plant part) => the first rule it breaks (non-finite first), or nullptr.
 template <typename X>
 const char* check_stop(const std::vector<const StopRule*>& rules, const Limits& limits, const LoopModel& L, const X& next,
