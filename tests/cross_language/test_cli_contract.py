@@ -82,7 +82,7 @@ def test_cli_case(tmp_path, impl, case):
     assert "Traceback" not in p.stderr and "terminate called" not in p.stderr, p.stderr
     if want == 2:
         names = [_expand(n, paths) for n in case["names"].split("|") if n]
-        assert p.stderr.strip(), f"{impl} {case['name']}: no message"
+        assert len(p.stderr.strip().splitlines()) == 1, f"{impl} {case['name']}: not one line: {p.stderr[-2000:]}"
         assert not names or any(n in p.stderr for n in names), f"{impl} {case['name']}: {names} not named in: {p.stderr}"
         assert not out.exists(), f"{impl} {case['name']}: wrote {out}"
         assert not (cwd / "out").exists(), f"{impl} {case['name']}: wrote out/ in the working folder"
@@ -110,8 +110,15 @@ def _leftovers(folder: pathlib.Path) -> list[str]:
 @pytest.mark.parametrize("impl", CONTRACT)
 def test_a_signal_publishes_nothing_and_leaves_no_temporary_file(tmp_path, impl, sig, code, to):
     """The signal sent to the tool (a wrapper hands it on), or to its process group as a terminal's
-    Ctrl-C is: exit 128 + signal, nothing published, no temporary file, no process left running."""
+    Ctrl-C is: exit 128 + signal, nothing published, no temporary file, no process left running. With
+    SIGTERM an earlier run is in the folder first: it is left exactly as it was."""
     out = tmp_path / "out"
+    earlier = {}
+    if sig == signal.SIGTERM:
+        p = _run(impl, ["run", "--set", f"sim.t_final={SHORT_T[impl] / 10}", "--out", str(out), "--no-plots"], tmp_path)
+        assert p.returncode == 0, f"{impl}: the earlier run: exit {p.returncode}\n{p.stderr[-800:]}"
+        earlier = {f.name: f.read_bytes() for f in out.iterdir()}
+        assert set(earlier) >= {"trace.csv", "summary.json"}, f"{impl}: {sorted(earlier)}"
     proc = subprocess.Popen(_cli(impl) + ["run", "--set", "sim.t_final=2000", "--out", str(out), "--no-plots"],
                             cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
@@ -133,7 +140,10 @@ def test_a_signal_publishes_nothing_and_leaves_no_temporary_file(tmp_path, impl,
     assert rc == code, f"{impl}: exit {rc} after {sig.name}"
     assert left_running == [], f"{impl}: {left_running} still running after the tool exited"
     assert "Traceback" not in proc.stderr.read()
-    assert not out.exists(), f"{impl}: published after {sig.name}"
+    if earlier:
+        assert {f.name: f.read_bytes() for f in out.iterdir()} == earlier, f"{impl}: the earlier run changed after {sig.name}"
+    else:
+        assert not out.exists(), f"{impl}: published after {sig.name}"
     assert _leftovers(tmp_path) == [], f"{impl}: left {_leftovers(tmp_path)}"
 
 
@@ -174,6 +184,27 @@ def test_a_full_disk_fails_and_publishes_nothing(tmp_path, impl):
         assert _leftovers(disk) == [], f"{impl}: left {_leftovers(disk)}"
     finally:
         subprocess.run(["umount", str(disk)], capture_output=True)
+
+
+# The file size limit of the write that fails: the Java VM writes its own files of up to 32 KiB.
+FILE_LIMIT_KIB = {"java": 64}
+
+
+@pytest.mark.parametrize("impl", CONTRACT)
+def test_a_write_over_the_file_size_limit_fails_and_publishes_nothing(tmp_path, impl):
+    """A write that fails as on a full disk, without mounting one (ulimit -f: the trace outgrows the
+    limit): exit 1 with one line, nothing published, no temporary folder, the earlier run untouched."""
+    out = tmp_path / "out"
+    p = _run(impl, ["run", "--set", f"sim.t_final={SHORT_T[impl] / 10}", "--out", str(out), "--no-plots"], tmp_path)
+    assert p.returncode == 0, f"{impl}: the earlier run: exit {p.returncode}\n{p.stderr[-800:]}"
+    earlier = {f.name: f.read_bytes() for f in out.iterdir()}
+    limited = ["bash", "-c", f'ulimit -f {FILE_LIMIT_KIB.get(impl, 4)} && exec "$@"', "bash"]
+    p = subprocess.run(limited + _cli(impl) + ["run", "--set", f"sim.t_final={SHORT_T[impl]}", "--out", str(out), "--no-plots"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=TIMEOUT.get(impl, 120))
+    assert p.returncode == 1, f"{impl}: exit {p.returncode} when the write fails\n{p.stdout[-800:]}\n{p.stderr[-800:]}"
+    assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr, f"{impl}: {p.stderr[-2000:]}"
+    assert {f.name: f.read_bytes() for f in out.iterdir()} == earlier, f"{impl}: the earlier run changed"
+    assert _leftovers(tmp_path) == [], f"{impl}: left {_leftovers(tmp_path)}"
 
 
 @pytest.mark.parametrize("impl", CONTRACT)
