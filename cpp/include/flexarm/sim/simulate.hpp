@@ -16,178 +16,38 @@
 #include "closed_loop.hpp"
 #include "recorder.hpp"
 #include "rk4.hpp"
+#include "runner.hpp"
 #include "stability.hpp"
 #include "stop_rules.hpp"
 
 namespace flexarm {
 
-/// The figures of one run (spec/SEMANTICS.md "Outputs"), plus the core-v2 extras.
-struct Summary {
-    std::string status{"ok"};  ///< "ok", "diverged", or a stop rule's status
-    std::string reason{};
-    double stop_time{0.0};  ///< t of the failing sample, or t_N [s]
-    long long steps{0};     ///< samples - 1
-    double rms_error{0.0}, max_abs_error{0.0};
-    double J_hat_final{0.0}, b_hat_final{0.0};
-    double q_final{0.0}, q_dot_final{0.0}, theta_final{0.0}, theta_dot_final{0.0};
-    double peak_deflection{0.0};      ///< max |theta - q| over the samples [rad]
-    double peak_elastic_torque{0.0};  ///< max |tau_s| over the samples [N·m]
-    double saturation_fraction{0.0};  ///< share of the samples whose command saturated
-    /// plant.kind = "flexible_link" only (sim/flexible_link_loop.hpp): the link's own figures.
-    struct Link {
-        double first_frequency{0.0};  ///< lowest non-zero frequency of the simulated link on its hub [rad/s]
-        double composite_index{0.0};  ///< J_c = the sum of the four terms below
-        double cost_error{0.0};       ///< int Q_q e^2 dt (trapezoid over every sample)
-        double cost_modal{0.0};       ///< int eta^T Q_eta eta dt
-        double cost_modal_rate{0.0};  ///< int eta'^T Q_d eta' dt
-        double cost_effort{0.0};      ///< int R u^2 dt, u the applied hub torque
-        double peak_tip_deflection{0.0};  ///< max |w(L)| [m]
-        double omitted_energy_peak{0.0};  ///< max over the samples of the energy of the modes above link.design_modes [J]
-        double omitted_energy_mean{0.0};  ///< its mean over the samples [J]
-        bool payload{false};              ///< link.payload = estimate: the two figures below are reported
-        double tip_mass_hat_final{0.0};   ///< m_hat at the end [kg]
-        double tip_mass_error{0.0};       ///< m_hat at the end - plant.tip_mass [kg]
-    };
-    std::optional<Link> link;
-    /// plant.kind = "flexible_joint" only: the arm's lowest elastic mode at q0, links and motors free, without
-    /// gravity's stiffness (ArmLoopModel::elastic_modes) [rad/s].
-    std::optional<double> arm_first_frequency;
-    bool ok() const { return status == "ok"; }
-};
-
-struct Result {
-    Trace trace;
-    Summary summary;
-    std::vector<std::pair<std::string, std::string>> warnings;  ///< (key, message), see warnings()
-};
-
 namespace detail {
 
-/// The recorder's running figures a one-joint summary needs (over every sample, whatever the stride).
-struct SummaryTracks {
-    std::size_t error, elastic_torque, saturated, deflection;
-};
-
-/// Tracks error, elastic_torque, saturated and |theta - q| in `rec`.
-inline SummaryTracks track_summary(Recorder& rec, const SignalLayout& layout) {
-    return {rec.track(layout, "error"), rec.track(layout, "elastic_torque"), rec.track(layout, "saturated"),
-            rec.track_difference(layout, "theta", "q")};
-}
-
-/// Peaks, saturation share and RMS from the recorder's figures; the final figures from the trace's
-/// last row (always kept).
-inline void finish_summary(Summary& sm, const Recorder& rec, const SummaryTracks& k, const Trace& tr, long long last) {
-    const double samples = static_cast<double>(rec.samples());
-    const ColumnFigures& e = rec.figures(k.error);
-    sm.steps = last;
-    sm.rms_error = std::sqrt(e.sum_sq / samples);
-    sm.max_abs_error = e.max_abs;
-    sm.peak_deflection = rec.max_difference(k.deflection);
-    sm.peak_elastic_torque = rec.figures(k.elastic_torque).max_abs;
-    if (tr.column("saturated")) sm.saturation_fraction = rec.figures(k.saturated).sum / samples;
-    const auto row = tr.size() - 1;
-    sm.q_final = (*tr.column("q"))[row];
-    sm.q_dot_final = (*tr.column("q_dot"))[row];
-    sm.theta_final = (*tr.column("theta"))[row];
-    sm.theta_dot_final = (*tr.column("theta_dot"))[row];
-    sm.J_hat_final = (*tr.column("J_hat"))[row];
-    sm.b_hat_final = (*tr.column("b_hat"))[row];
-}
-
-/// (rules, new plant state) => the first rule it breaks (non-finite first), or nullptr.
+/// (rules, new loop state, its plant part) => the first rule it breaks (non-finite first), or nullptr.
 template <typename X>
 const char* check_stop(const std::vector<const StopRule*>& rules, const Limits& limits, const LoopModel& L, const X& next,
                        const FlexibleJoint1::State& xp, const char** reason) {
-    for (int i = 0; i < next.size(); ++i)
-        if (!std::isfinite(next[i])) {
-            *reason = "non-finite state";
-            return "diverged";
-        }
-    if (!rules.empty()) {
-        const PlantOutputs y = plant_outputs(L.plant, xp);
-        for (const StopRule* r : rules)
-            if (r->violated(limits, y)) {
-                *reason = r->reason;
-                return r->status;
-            }
-    }
-    return nullptr;
+    PlantOutputs y{};
+    if (!rules.empty()) y = plant_outputs(L.plant, xp);
+    return first_stop(rules, limits, next, &y, 1, reason);
 }
 
 }  // namespace detail
 
-namespace detail {
-
-/// Continuous control over a loop kind (ContinuousLoop, StiffnessEstimatingLoop): the golden
-/// semantics. All memory is allocated before the first step.
-template <typename Loop>
-Result run_continuous(const LoopModel& L, const LoopSignals& S, const Loop& loop) {
-    using X = typename Loop::State;
-    const long long n = L.steps;
-    const double dt = L.dt;
-    Recorder rec(S.layout, static_cast<std::size_t>(n + 1), L.record_every);
-    const SummaryTracks tracks = track_summary(rec, S.layout);
-    std::vector<double> sig(S.layout.size(), 0.0);
-    const auto rules = active_stop_rules(L.limits);
-    Rk4Data<X> w;
-    X x = loop.initial(), next, xd;
-    Result res;
-    Summary& sm = res.summary;
-    sm.stop_time = static_cast<double>(n) * dt;
-    long long last = n;
-    // The reference at t_k, t_k + dt/2 and t_k + dt from one grid of half steps: a sin/cos pair per
-    // sine every 32 steps, angle addition from that exact anchor in between (no drift).
-    ReferenceGrid grid(L.reference, dt);
-    ReferenceSample r0 = grid.at(0), rh, r1;
-    auto f = [&](int stage, double t, const X& xs, X& xdot) {
-        const ReferenceSample& r = stage == 0 ? r0 : (stage == 3 ? r1 : rh);
-        loop.derivative(t, r, xs, xdot, stage == 0 ? sig.data() : nullptr);
-    };
-    auto record = [&](long long k, double t, const X& xk, const ReferenceSample& r) {
-        sig[S.t] = t;
-        sig[S.q_ref] = r.q;
-        sig[S.error] = xk[0] - r.q;
-        S.plant.write(plant_outputs(L.plant, xk.template head<4>()), sig.data());
-        rec.record(static_cast<std::size_t>(k), sig.data());
-    };
-    for (long long k = 0; k < n; ++k) {
-        const double t = static_cast<double>(k) * dt;
-        if (k > 0) r0 = r1;
-        rh = grid.at(2 * k + 1);
-        r1 = grid.at(2 * k + 2);
-        rk4_step(f, t, x, dt, w, next);
-        loop.post_step(next);
-        record(k, t, x, r0);
-        const char* reason = nullptr;
-        if (const char* status = check_stop(rules, L.limits, L, next, next.template head<4>(), &reason)) {
-            sm.status = status;
-            sm.reason = reason;
-            sm.stop_time = static_cast<double>(k + 1) * dt;
-            last = k;
-            break;
-        }
-        x = next;
-    }
-    if (sm.ok()) {
-        // The last sample's controller signals need one more evaluation at (t_N, x_N).
-        const double t = static_cast<double>(n) * dt;
-        r0 = grid.at(2 * n);
-        loop.derivative(t, r0, x, xd, sig.data());
-        record(n, t, x, r0);
-    }
-    res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    finish_summary(sm, rec, tracks, res.trace, last);
-    return res;
-}
-
-}  // namespace detail
-
-/// Continuous control (the golden semantics), with the model's K or the stiffness estimate.
+/// Continuous control (the golden semantics), with the model's K, the stiffness estimate or backstepping.
 inline Result simulate_continuous(const LoopModel& L) {
     const LoopSignals S(L);
-    if (L.backstepping_on) return detail::run_continuous(L, S, BacksteppingLoop{L, S});
-    if (L.estimate_stiffness) return detail::run_continuous(L, S, StiffnessEstimatingLoop{L, S});
-    return detail::run_continuous(L, S, ContinuousLoop{L, S});
+    if (L.backstepping_on) {
+        JointContinuousLoop<BacksteppingLaw> loop(L, S);
+        return run_continuous(loop);
+    }
+    if (L.estimate_stiffness) {
+        JointContinuousLoop<StiffnessEstimatingLaw> loop(L, S);
+        return run_continuous(loop);
+    }
+    JointContinuousLoop<TwoLoopLaw> loop(L, S);
+    return run_continuous(loop);
 }
 
 /// What an outside controller may report at a sample, recorded in the trace (NaN = not given).
@@ -204,23 +64,18 @@ public:
     using X = LoopModel::State;
     using XP = FlexibleJoint1::State;
 
-    explicit SampledRun(const LoopModel& L)
-        : L_(L), S_(L), rec_(S_.layout, static_cast<std::size_t>(L.steps + 1), L.record_every),
-          tracks_(detail::track_summary(rec_, S_.layout)), sig_(S_.layout.size(), 0.0),
-          rules_(active_stop_rules(L.limits)), sensor_data_(L.sensor), queue_(static_cast<std::size_t>(L.delay + 1), 0.0),
-          xp_(L.initial.template head<4>()) {
-        res_.summary.stop_time = static_cast<double>(L.steps) * L.dt;
-        sample();
-    }
+    explicit SampledRun(const LoopModel& L) : S_(L), loop_(L, S_), run_(loop_) {}
+    SampledRun(const SampledRun&) = delete;
+    SampledRun& operator=(const SampledRun&) = delete;
 
-    bool done() const { return finished_; }
-    double time() const { return static_cast<double>(k_) * L_.dt; }
+    bool done() const { return run_.done(); }
+    double time() const { return run_.time(); }
     /// The measurement at the current controller sample.
-    const Measurement& measurement() const { return meas_; }
+    const Measurement& measurement() const { return loop_.meas; }
     /// q_d, q_d', q_d'' at the current controller sample.
-    const ReferenceSample& reference_now() const { return ref_; }
+    const ReferenceSample& reference_now() const { return loop_.ref; }
     /// The true plant state [q, q', theta, theta'] now.
-    const XP& plant_state() const { return xp_; }
+    const XP& plant_state() const { return run_.state(); }
 
     /// (commanded u, signals to record) => advances to the next controller sample or the end.
     void advance(double u_cmd, const ExternalSignals& s) {
@@ -235,111 +90,24 @@ public:
 
     /// (commanded u, estimates in use, controller signals) => as above, for the built-in controller.
     void advance(double u_cmd, const TwoLoopAdaptive::State& a_hat, const ControlOutput& c) {
-        S_.controller.write(a_hat, c, sig_.data());
-        // Delay line: the command of sample j acts from sample j + delay on; zero before.
-        queue_[head_] = u_cmd;
-        head_ = (head_ + 1) % queue_.size();
-        const double u_delayed = queue_[head_];  // the oldest entry: delay samples ago
-        applied_ = apply_actuator(L_.actuator, u_delayed);
-        sat_ = saturates(L_.actuator, u_delayed) ? 1.0 : 0.0;
-        S_.put(S_.applied_torque, applied_, sig_.data());
-        S_.put(S_.saturated, sat_, sig_.data());
-        const long long m = L_.steps_per_sample;
-        for (long long i = 0; i < m && !finished_; ++i) step();
-        if (!finished_) sample();
+        loop_.hold(u_cmd, a_hat, c, run_.signals());
+        run_.advance();
     }
 
     /// The trace and summary; call once, after done().
-    Result finish() {
-        res_.trace = rec_.finish(static_cast<std::size_t>(last_ + 1));
-        detail::finish_summary(res_.summary, rec_, tracks_, res_.trace, last_);
-        return std::move(res_);
-    }
+    Result finish() { return run_.finish(); }
 
 private:
-    /// Measures and reads the reference at the current sample k_ (a controller sample).
-    void sample() {
-        ref_ = reference(L_.reference, time());
-        meas_ = measure_sampled(L_.sensor, sensor_data_, xp_, L_.sample_period);
-        S_.write_measurement(meas_, sig_.data());
-    }
-
-    /// Records sample k_ and integrates one plant step; sets finished_ at t_N or on a stop.
-    void record_now() {
-        const double t = time();
-        const ReferenceSample r = reference(L_.reference, t);
-        sig_[S_.t] = t;
-        sig_[S_.q_ref] = r.q;
-        sig_[S_.error] = xp_[0] - r.q;
-        S_.plant.write(plant_outputs(L_.plant, xp_), sig_.data());
-        if (L_.disturbed) {
-            const PlantInput in = disturbance_input(L_, t, applied_);
-            S_.put(S_.d_link, in.d_link, sig_.data());
-            S_.put(S_.d_motor, in.d_motor, sig_.data());
-        }
-        rec_.record(static_cast<std::size_t>(k_), sig_.data());
-    }
-
-    void step() {
-        record_now();
-        if (k_ == L_.steps) {
-            finished_ = true;
-            last_ = k_;
-            return;
-        }
-        const double t = time();
-        auto f = [&](int, double ts, const XP& xs, XP& xd) { plant_derivative(L_.plant, xs, disturbance_input(L_, ts, applied_), xd); };
-        rk4_step(f, t, xp_, L_.dt, w_, next_);
-        const char* reason = nullptr;
-        if (const char* status = detail::check_stop(rules_, L_.limits, L_, next_, next_, &reason)) {
-            res_.summary.status = status;
-            res_.summary.reason = reason;
-            res_.summary.stop_time = static_cast<double>(k_ + 1) * L_.dt;
-            finished_ = true;
-            last_ = k_;
-            return;
-        }
-        xp_ = next_;
-        ++k_;
-        if (k_ == L_.steps && L_.steps % L_.steps_per_sample != 0) {  // t_N between samples: record and end
-            record_now();
-            finished_ = true;
-            last_ = k_;
-        }
-    }
-
-    const LoopModel& L_;
     LoopSignals S_;
-    Recorder rec_;
-    detail::SummaryTracks tracks_;
-    std::vector<double> sig_;
-    std::vector<const StopRule*> rules_;
-    SensorData sensor_data_;
-    std::vector<double> queue_;
-    std::size_t head_{0};
-    XP xp_, next_;
-    Rk4Data<XP> w_;
-    long long k_{0}, last_{0};
-    bool finished_{false};
-    double applied_{0.0}, sat_{0.0};
-    Measurement meas_{};
-    ReferenceSample ref_{};
-    Result res_;
+    JointSampledLoop loop_;
+    SampledRunner<JointSampledLoop> run_;
 };
 
 /// Sampled control with the built-in controller.
 inline Result simulate_sampled(const LoopModel& L) {
-    SampledRun run(L);
-    TwoLoopAdaptive::State a_hat = L.initial.template tail<2>();
-    ControlOutput c;
-    while (!run.done()) {
-        control(L.controller, run.reference_now(), run.measurement(), a_hat, c);
-        const bool frozen = L.controller.freeze_on_saturation && saturates(L.actuator, c.motor_torque);
-        const TwoLoopAdaptive::State used = a_hat;
-        if (!frozen) sampled_update(L.controller, a_hat, c.rate, L.sample_period);
-        run.advance(c.motor_torque, used, c);
-    }
-    return run.finish();
+    const LoopSignals S(L);
+    JointSampledLoop loop(L, S);
+    return run_sampled(loop);
 }
 
 #ifdef FLEXARM_WITH_PINOCCHIO
