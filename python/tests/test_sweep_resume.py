@@ -51,9 +51,11 @@ def test_sigkill_then_resume_loses_and_repeats_no_row(tmp_path):
     assert resumed.equals(run_sweep(sweep, progress=False))
 
 
-def test_sigterm_keeps_the_written_chunks_and_exits_143(tmp_path):
+@pytest.mark.parametrize("threads", ["1", "2"])
+def test_sigterm_keeps_the_written_chunks_and_exits_143(tmp_path, threads):
+    """Also with the variants on two threads of the core: SIGTERM is not left waiting for them."""
     out = tmp_path / "stopped"
-    proc = _sweep(out)
+    proc = _sweep(out, "--threads", threads)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and proc.poll() is None:
         if (out / "parts").is_dir() and list((out / "parts").glob("part-*.parquet")):
