@@ -368,15 +368,15 @@ def set_values():
 
 def _set_reference(text: str, impl: str):
     """The Python reader's outcome of ``--set TEXT`` on the benchmark: (valid, key or changed core keys).
-    For the Python tool, whose `scenario validate` checks what a run checks before it allocates (an
-    arm's URDF and model, the trace size: spec/CLI.md), those checks too."""
+    For the Python and C++ tools, whose `scenario validate` checks what a run checks before it allocates
+    (an arm's URDF and model, the trace size: spec/CLI.md), those checks too."""
     from flexarm.scenario import ScenarioError, load_scenario, parse_override
     from flexarm.simulation import check_run
 
     try:
         key, value = parse_override(text)
         scenario = load_scenario(None, [(key, value)])
-        if impl == "python":
+        if impl in CORE_PROFILE:
             check_run(scenario)
     except ScenarioError as exc:
         return False, exc.key, []
