@@ -105,9 +105,12 @@ def test_the_trace_size_rule_counts_the_columns_of_the_plant_alike(tmp_path, com
     """A flexible link's 22 columns (not the profile's 13) are counted, before anything is allocated,
     by every tool that runs the core profile, with the same words; scenario validate says it as run
     does, and nothing is written."""
+    tools = sorted(CORE_PROFILE & set(CONTRACT))
+    if not tools:
+        pytest.skip(f"no tool of the core profile among {CONTRACT} (FLEXARM_TOOLS)")
     args = ["--set", 'plant.kind="flexible_link"', "--set", "sim.t_final=3500"]
     errors = {}
-    for impl in sorted(CORE_PROFILE & set(CONTRACT)):
+    for impl in tools:
         out = tmp_path / f"out-{impl}"
         argv = ["run", "benchmark", *args, "--out", str(out), "--no-plots"] if command == "run" else \
             ["scenario", "validate", "benchmark", *args]
@@ -128,7 +131,10 @@ def test_a_relative_arm_urdf_names_the_file_beside_the_scenario_file_alike(tmp_p
     work.mkdir()
     (robots / "mine.urdf").write_text((SPEC / "urdf" / "two_link_planar.urdf").read_text())
     (robots / "arm.toml").write_text('name = "arm"\n[plant]\nkind = "flexible_joint"\n[arm]\nurdf = "mine.urdf"\n')
-    for impl in sorted(CORE_PROFILE & TOML_READERS & set(CONTRACT)):
+    tools = sorted(CORE_PROFILE & TOML_READERS & set(CONTRACT))
+    if not tools:
+        pytest.skip(f"no tool that reads an arm among {CONTRACT} (FLEXARM_TOOLS)")
+    for impl in tools:
         p = _run(impl, ["scenario", "show", str(robots / "arm.toml")], work)
         assert p.returncode == 0, f"{impl}: {p.stderr}"
         assert f'urdf = "{robots / "mine.urdf"}"' in p.stdout.splitlines(), f"{impl}: {p.stdout[-600:]}"
