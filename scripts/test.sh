@@ -50,9 +50,10 @@ contract_slice() {
 test_java() { java/test.sh && contract_slice java; }
 test_octave() { octave/test.sh && contract_slice octave; }
 test_wolfram() { wolfram/test.sh && contract_slice wolfram; }
-# In the lane, Wolfram's work is three jobs of one core each (its own suite, the command-line cases
-# of the contract, the rest of its slice), so the foreground can take one when it is done first.
-jobs_of() { case "$1" in wolfram) echo wolfram wolfram_cases wolfram_rest ;; *) echo "$1" ;; esac; }
+# In the lane, Wolfram's work is three jobs of one core each (its own suite, the rest of its slice,
+# the command-line cases of the contract: the longest first), so the foreground can take one when it
+# is done first.
+jobs_of() { case "$1" in wolfram) echo wolfram wolfram_rest wolfram_cases ;; *) echo "$1" ;; esac; }
 job_java() { test_java; }
 job_octave() { test_octave; }
 job_wolfram() { wolfram/test.sh; }
