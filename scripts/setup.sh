@@ -78,8 +78,10 @@ setup_fmu() {
   local sd=fmu/build/sundials arch
   arch=$(gcc -print-multiarch)
   if [ ! -e "$sd/usr/include/cvode/cvode.h" ]; then
+    local sudo=""
+    [ "$(id -u)" -ne 0 ] && sudo="sudo"
     rm -rf "$sd" && mkdir -p "$sd"
-    ( cd "$sd" && { apt-get download -qq libsundials-dev 2>/dev/null || { apt-get update -qq && apt-get download -qq libsundials-dev 2>/dev/null; }; } &&
+    ( cd "$sd" && { apt-get download -qq libsundials-dev 2>/dev/null || { $sudo apt-get update -qq && apt-get download -qq libsundials-dev 2>/dev/null; }; } &&
       dpkg -x libsundials-dev_*.deb . && rm -f libsundials-dev_*.deb ) ||
       { echo "setup: could not unpack libsundials-dev for fmusim" >&2; return 1; }
   fi
