@@ -199,3 +199,14 @@ def test_the_step_figure_is_a_readable_pole_map(bench):
     at_limit = next(line for line in z.lines if "largest stable" in line.get_label())
     radius = np.abs(at_limit.get_xdata() + 1j * at_limit.get_ydata()).max()
     assert 2.5 < radius < 3.0  # on the boundary, not at the origin
+
+
+def test_a_stopped_run_is_analysed_from_a_t0_before_its_end():
+    """A run stopped by a safety limit ends before t_final: a t0 past its last sample is refused naming
+    t0 (not a numpy error about an empty array), and a t0 before it gives the analyses."""
+    overrides = {"limits.max_deflection": 0.05}
+    with pytest.raises(flexarm.ScenarioError) as err:
+        fa.analyze("benchmark", overrides=overrides)
+    assert err.value.key == "t0" and "t = 0.027 s" in str(err.value) and "deflection_limit" in str(err.value)
+    a = fa.analyze("benchmark", overrides=overrides, t0=0.01)
+    assert a.result.summary.status == "deflection_limit" and len(a.result) == 55

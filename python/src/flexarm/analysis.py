@@ -146,6 +146,10 @@ def analyze(source: Result | Scenario | str | pathlib.Path | Mapping[str, Any] |
         raise ScenarioError("window", f"must be in (0, t_final = {sc.sim.t_final:g}] (got {window})")
     if len(result) < 3:
         raise ScenarioError("sim.t_final", "the run has fewer than 3 samples")
+    t_end = float(result.t[-1])  # a stopped run ends before t_final
+    if not t0 < t_end:
+        raise ScenarioError("t0", f"must be before the run's last sample, t = {t_end:g} s, for the bounds after "
+                                  f"it (got {t0:g}; the run {result.summary.status})")
     with np.errstate(all="ignore"):  # a diverged run's trace overflows; its figures become inf/nan
         return analyze_joint(result, float(t0), window, points)
 
