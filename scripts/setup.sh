@@ -8,15 +8,16 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 VENV="$PWD/.venv"
 PYTHON=${PYTHON:-$VENV/bin/python}
 
+# apt-get install and update need root: through sudo when this is not root
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
 apt_install() {
   local missing=()
   for pkg in "$@"; do dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg"); done
   [ ${#missing[@]} -eq 0 ] && return 0
-  local sudo=""
-  [ "$(id -u)" -ne 0 ] && sudo="sudo"
   echo "setup: apt-get install ${missing[*]}"
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 }
 
 # Pinocchio for the n-joint arm (plant.kind = "flexible_joint"): its PyPI wheels, pinned, into the
@@ -78,10 +79,8 @@ setup_fmu() {
   local sd=fmu/build/sundials arch
   arch=$(gcc -print-multiarch)
   if [ ! -e "$sd/usr/include/cvode/cvode.h" ]; then
-    local sudo=""
-    [ "$(id -u)" -ne 0 ] && sudo="sudo"
     rm -rf "$sd" && mkdir -p "$sd"
-    ( cd "$sd" && { apt-get download -qq libsundials-dev 2>/dev/null || { $sudo apt-get update -qq && apt-get download -qq libsundials-dev 2>/dev/null; }; } &&
+    ( cd "$sd" && { apt-get download -qq libsundials-dev 2>/dev/null || { $SUDO apt-get update -qq && apt-get download -qq libsundials-dev 2>/dev/null; }; } &&
       dpkg -x libsundials-dev_*.deb . && rm -f libsundials-dev_*.deb ) ||
       { echo "setup: could not unpack libsundials-dev for fmusim" >&2; return 1; }
   fi
