@@ -294,3 +294,19 @@ def test_the_summary_gives_the_arms_lowest_elastic_mode(tmp_path):
     s = json.loads((tmp_path / "res" / "summary.json").read_text())
     assert s["elastic_frequency"] == pytest.approx(w[0], rel=1e-10) and s["first_mode_frequency"] == s["elastic_frequency"]
     assert "first elastic mode" in p.stdout
+
+
+def test_sampled_arm_stops_when_its_estimates_turn_non_finite_before_the_plant_does():
+    # Gains near the largest double overflow the estimates at the first update; with two samples of
+    # delay the command built from them reaches the plant two samples later, so the estimates alone
+    # must stop the run, in the step after the controller sample that first used them.
+    dt = 2e-4
+    res = flexarm.simulate(SPEC / "scenarios" / "core" / "two_link_planar.toml", sim__t_final=0.05, controller__sample_period=1e-3,
+                           controller__delay_samples=2, adaptation__gamma_J=1.7e308, adaptation__gamma_b=1.7e308)
+    assert (res.summary.status, res.summary.reason) == ("diverged", "non-finite state")
+    estimates = np.column_stack([res.columns[name] for name in res.columns if "_hat_" in name])
+    plant = np.column_stack([arm.joint_array(res, name) for name in ("q", "q_dot", "theta", "theta_dot", "applied_torque")])
+    assert np.isfinite(plant).all()
+    bad = ~np.isfinite(estimates).all(axis=1)
+    assert bad[-1] and not bad[:-1].any()
+    assert res.summary.stop_time == pytest.approx(res.columns["t"][-1] + dt, abs=1e-12)

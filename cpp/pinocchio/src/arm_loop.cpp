@@ -1,7 +1,7 @@
 // The n-joint arm's closed loop (arm_loop.hpp): the scenario's [arm] section checked against the
-// URDF, the controller, the plant, and the continuous and sampled runs with the canonical grid,
-// stop rules, trace and summary of spec/SEMANTICS.md. Pinocchio is reached only through
-// arm_dynamics.hpp.
+// URDF, the controller, the plant, and its continuous and sampled loops, which the one runner
+// (sim/runner.hpp) steps with the canonical grid, stop rules, trace and summary of spec/SEMANTICS.md.
+// Pinocchio is reached only through arm_dynamics.hpp.
 #include "flexarm/arm/arm_loop.hpp"
 
 #include <dlfcn.h>
@@ -821,91 +821,44 @@ void clamp_estimates(const ArmLoopModel& L, Eigen::Ref<VectorXd> a) {
         for (int j = 0; j < L.n; ++j) project_physically_consistent(a.segment(kBodyParameters * j, kBodyParameters));
 }
 
-/// (rules, X) => status of the first rule broken (non-finite first), or nullptr.
-const char* check_stop(const ArmLoopModel& L, const std::vector<const StopRule*>& rules, const VectorXd& X, VectorXd& tau, const char** reason) {
-    if (!X.allFinite()) {
-        *reason = "non-finite state";
-        return "diverged";
-    }
-    if (rules.empty()) return nullptr;
-    const int n = L.n;
-    arm_elastic_torque(L, X, tau);
-    for (const StopRule* r : rules)
-        for (int j = 0; j < n; ++j) {
-            const PlantOutputs y{X[j], X[n + j], X[2 * n + j], X[3 * n + j], tau[j]};
-            if (r->violated(L.limits, y)) {
-                *reason = r->reason;
-                return r->status;
-            }
-        }
-    return nullptr;
-}
-
 void joint_reference(const ArmLoopModel& L, const ReferenceSample& r, VectorXd& q_d) { q_d = L.ref_offset + L.ref_scale * r.q; }
 
-/// The recorder's running figures an arm summary needs, per joint.
-struct ArmSummaryTracks {
-    std::vector<std::size_t> error, elastic_torque, deflection;
-    std::size_t saturated{0};
+/// What the runner needs of both arm loops (sim/runner.hpp): the grid, the signals, the per-joint
+/// stop outputs and the arm's own summary figure.
+struct ArmLoopBase {
+    const ArmLoopModel& L;
+    const ArmSignals& S;
+    ArmLoopData d;
+
+    ArmLoopBase(const ArmLoopModel& model, const ArmSignals& signals) : L(model), S(signals), d(model) {}
+    Timing timing() const { return {L.dt, L.steps, L.record_every, L.steps_per_sample, L.limits}; }
+    const SignalLayout& layout() const { return S.layout; }
+    SummaryColumns summary_columns() const {
+        const auto& names = S.layout.names();
+        auto block = [&](std::size_t first) { return std::vector<std::string>(names.begin() + first, names.begin() + first + L.n); };
+        SummaryColumns c{block(S.error), block(S.elastic_torque), block(S.q), block(S.q_dot), block(S.theta), block(S.theta_dot),
+                         names[S.estimates + 9], names[S.estimates + kBodyParameters], ""};
+        if (S.saturated != kNoSlot) c.saturated = names[S.saturated];
+        return c;
+    }
+    int joints() const { return L.n; }
+    void stop_outputs(const VectorXd& x, PlantOutputs* y) {
+        const int n = L.n;
+        arm_elastic_torque(L, x, d.tau_s);
+        for (int j = 0; j < n; ++j) y[j] = {x[j], x[n + j], x[2 * n + j], x[3 * n + j], d.tau_s[j]};
+    }
+    void track(Recorder&) const {}
+    void finish(Summary& sm, const Recorder&, const Trace&, long long) const { sm.arm_first_frequency = L.elastic_modes()[0]; }
 };
 
-ArmSummaryTracks track_summary(const ArmLoopModel& L, const ArmSignals& S, Recorder& rec) {
-    ArmSummaryTracks k;
-    const auto& names = S.layout.names();
-    for (int j = 0; j < L.n; ++j) {
-        k.error.push_back(rec.track(S.layout, names[S.error + j]));
-        k.elastic_torque.push_back(rec.track(S.layout, names[S.elastic_torque + j]));
-        k.deflection.push_back(rec.track_difference(S.layout, names[S.theta + j], names[S.q + j]));
-    }
-    if (S.saturated != kNoSlot) k.saturated = rec.track(S.layout, names[S.saturated]);
-    return k;
-}
-
-void finish_summary(const ArmLoopModel& L, const ArmSignals& S, const Recorder& rec, const ArmSummaryTracks& tracks, Summary& sm,
-                    const Trace& tr, long long last) {
-    const int n = L.n;
-    const std::size_t samples = rec.samples();
-    double sum_sq = 0.0, max_abs = 0.0;
-    for (int j = 0; j < n; ++j) {
-        const ColumnFigures& e = rec.figures(tracks.error[static_cast<std::size_t>(j)]);
-        sum_sq += e.sum_sq;
-        max_abs = std::max(max_abs, e.max_abs);
-        sm.peak_deflection = std::max(sm.peak_deflection, rec.max_difference(tracks.deflection[static_cast<std::size_t>(j)]));
-        sm.peak_elastic_torque = std::max(sm.peak_elastic_torque, rec.figures(tracks.elastic_torque[static_cast<std::size_t>(j)]).max_abs);
-    }
-    sm.steps = last;
-    sm.rms_error = std::sqrt(sum_sq / static_cast<double>(samples * static_cast<std::size_t>(n)));
-    sm.max_abs_error = max_abs;
-    if (S.saturated != kNoSlot) sm.saturation_fraction = rec.figures(tracks.saturated).sum / static_cast<double>(samples);
-    // The one-joint figures are those of the joint when there is one, else not a number.
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    const auto k = tr.size() - 1;
-    auto col = [&](std::size_t slot) -> const std::vector<double>& { return *tr.column(S.layout.names()[slot]); };
-    auto one = [&](std::size_t slot) { return n == 1 ? col(slot)[k] : nan; };
-    sm.q_final = one(S.q);
-    sm.q_dot_final = one(S.q_dot);
-    sm.theta_final = one(S.theta);
-    sm.theta_dot_final = one(S.theta_dot);
-    sm.J_hat_final = one(S.estimates + 9);
-    sm.b_hat_final = one(S.estimates + kBodyParameters);
-}
-
-Result run_continuous(const ArmLoopModel& L) {
-    const long long N = L.steps;
-    const double dt = L.dt;
-    const ArmSignals S(L);
-    Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
-    const ArmSummaryTracks tracks = track_summary(L, S, rec);
-    std::vector<double> sig(S.layout.size(), 0.0);
-    const auto rules = active_stop_rules(L.limits);
-    ArmLoopData d(L);
-    Rk4Data<VectorXd> w;
-    VectorXd x = L.initial, next(x.size()), xd(x.size());
-    Result res;
-    Summary& sm = res.summary;
-    sm.stop_time = static_cast<double>(N) * dt;
-    long long last = N;
-    auto f = [&](int stage, double t, const VectorXd& xs, VectorXd& xdot) {
+/// The arm under continuous control: X = [q, q', theta, theta', a_hat], the law in every RK4 stage,
+/// the estimates clamped (and projected) after each step.
+struct ArmContinuousLoop : ArmLoopBase {
+    using State = VectorXd;
+    using ArmLoopBase::ArmLoopBase;
+    State initial() const { return L.initial; }
+    void begin_sample(long long) const {}
+    void derivative(int stage, double t, const State& xs, State& xdot, double* sig) {
         xdot.resize(xs.size());
         const ReferenceSample r = reference(L.reference, t);
         const VectorXd& seen = arm_measure(L, d, xs, false);
@@ -915,108 +868,67 @@ Result run_continuous(const ArmLoopModel& L) {
         arm_plant_derivative(L, d, t, xs, d.u_applied, xdot);
         xdot.tail(L.na) = d.c.rate;
         if (stage == 0) {
-            S.write_control(L, d.c, xs.tail(L.na), d.u_applied, sat, t, sig.data());
-            S.write_measured(L, seen, sig.data());
-            S.write_plant(L, t, d.c.q_d, xs, d.tau_s, sig.data());
+            S.write_control(L, d.c, xs.tail(L.na), d.u_applied, sat, t, sig);
+            S.write_measured(L, seen, sig);
+            S.write_plant(L, t, d.c.q_d, xs, d.tau_s, sig);
         }
-    };
-    for (long long k = 0; k < N; ++k) {
-        const double t = static_cast<double>(k) * dt;
-        rk4_step(f, t, x, dt, w, next);
-        clamp_estimates(L, next.tail(L.na));
-        rec.record(static_cast<std::size_t>(k), sig.data());
-        const char* reason = nullptr;
-        if (const char* status = check_stop(L, rules, next, d.tau_s, &reason)) {
-            sm.status = status;
-            sm.reason = reason;
-            sm.stop_time = static_cast<double>(k + 1) * dt;
-            last = k;
-            break;
-        }
-        x = next;
     }
-    if (sm.ok()) {
-        f(0, static_cast<double>(N) * dt, x, xd);
-        rec.record(static_cast<std::size_t>(N), sig.data());
-    }
-    res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    finish_summary(L, S, rec, tracks, sm, res.trace, last);
-    return res;
-}
+    void post_step(State& next) const { clamp_estimates(L, next.tail(L.na)); }
+    void write_sample(double, const State&, double*) const {}  // derivative() wrote the sample at stage 0
+};
 
-Result run_sampled(const ArmLoopModel& L) {
-    const long long N = L.steps, m = L.steps_per_sample;
-    const double dt = L.dt;
-    const int n = L.n;
-    const ArmSignals S(L);
-    Recorder rec(S.layout, static_cast<std::size_t>(N + 1), L.record_every);
-    const ArmSummaryTracks tracks = track_summary(L, S, rec);
-    std::vector<double> sig(S.layout.size(), 0.0);
-    const auto rules = active_stop_rules(L.limits);
-    ArmLoopData d(L);
-    Rk4Data<VectorXd> w;
-    const int np = 4 * n;
-    VectorXd xp = L.initial.head(np), next(np), a_hat = L.initial.tail(L.na), held = VectorXd::Zero(n);
-    std::vector<VectorXd> queue(static_cast<std::size_t>(L.delay + 1), VectorXd::Zero(n));
-    std::size_t head = 0;
-    VectorXd X(L.initial.size());  // [plant, a_hat] for the controller
-    Result res;
-    Summary& sm = res.summary;
-    sm.stop_time = static_cast<double>(N) * dt;
-    long long last = N;
-    auto f = [&](int, double t, const VectorXd& xs, VectorXd& xdot) {
-        xdot.resize(np);
+/// The arm under sampled control: at each controller sample the sensors measure, the law commands u
+/// and adapts once, the command is delayed by whole samples (a delay line of vectors), saturated and
+/// held while the plant [q, q', theta, theta'] integrates at dt.
+struct ArmSampledLoop : ArmLoopBase {
+    using PlantState = VectorXd;
+    VectorXd X;      ///< [plant, a_hat] as the controller saw it at the last controller sample
+    VectorXd a_hat;  ///< the estimates
+    VectorXd held, q_d;
+    std::vector<VectorXd> queue;  ///< the command of sample j acts from sample j + delay on; zero before
+    std::size_t head{0};
+    const VectorXd* seen{nullptr};
+
+    ArmSampledLoop(const ArmLoopModel& model, const ArmSignals& signals)
+        : ArmLoopBase(model, signals), X(model.initial.size()), a_hat(model.initial.tail(model.na)), held(VectorXd::Zero(model.n)), q_d(model.n),
+          queue(static_cast<std::size_t>(model.delay + 1), VectorXd::Zero(model.n)) {}
+    int plant_size() const { return 4 * L.n; }
+    PlantState plant_initial() const { return L.initial.head(plant_size()); }
+    void measure(double, const PlantState& x, double* sig) {
+        X.head(plant_size()) = x;
+        X.tail(L.na) = a_hat;
+        seen = &arm_measure(L, d, X, true);
+        S.write_measured(L, *seen, sig);
+    }
+    /// The built-in law: u from the estimates now, the delayed command held, then the estimates' update (unless frozen).
+    void control(double t, const PlantState&, double* sig) {
+        arm_control(L, d, reference(L.reference, t), *seen);
+        queue[head] = d.c.u;
+        head = (head + 1) % queue.size();
+        const bool sat = actuate(L, queue[head], held);
+        S.write_control(L, d.c, a_hat, held, sat, t, sig);
+        if (!(L.freeze_on_saturation && saturates_any(L, d.c.u))) {  // the command now, as the one-joint loop
+            a_hat += L.sample_period * d.c.rate;
+            clamp_estimates(L, a_hat);
+        }
+    }
+    /// The estimates the controller last used are finite (the runner checks the plant state).
+    bool finite() const { return X.tail(L.na).allFinite(); }
+    void plant_derivative(int, double t, const PlantState& xs, PlantState& xdot) {
+        xdot.resize(plant_size());
         arm_plant_derivative(L, d, t, xs, held, xdot);
-    };
-    VectorXd q_d(n);
-    auto record = [&](long long k) {
-        const double t = static_cast<double>(k) * dt;
+    }
+    void write_sample(double t, const PlantState& x, double* sig) {
         joint_reference(L, reference(L.reference, t), q_d);
-        X.head(np) = xp;
+        X.head(plant_size()) = x;
         arm_elastic_torque(L, X, d.tau_s);
-        S.write_plant(L, t, q_d, X, d.tau_s, sig.data());
+        S.write_plant(L, t, q_d, X, d.tau_s, sig);
         if (L.disturbed) {
             sig[S.d_link] = disturbance(L.disturbance.link, t);
             sig[S.d_motor] = disturbance(L.disturbance.motor, t);
         }
-        rec.record(static_cast<std::size_t>(k), sig.data());
-    };
-    for (long long k = 0;; ++k) {
-        const double t = static_cast<double>(k) * dt;
-        if (k % m == 0) {  // a controller sample: measure, command, adapt once
-            X.head(np) = xp;
-            X.tail(L.na) = a_hat;
-            const VectorXd& seen = arm_measure(L, d, X, true);
-            S.write_measured(L, seen, sig.data());
-            arm_control(L, d, reference(L.reference, t), seen);
-            queue[head] = d.c.u;
-            head = (head + 1) % queue.size();
-            const bool sat = actuate(L, queue[head], held);
-            S.write_control(L, d.c, a_hat, held, sat, t, sig.data());
-            if (!(L.freeze_on_saturation && saturates_any(L, d.c.u))) {  // the command now, as the one-joint loop
-                a_hat += L.sample_period * d.c.rate;
-                clamp_estimates(L, a_hat);
-            }
-        }
-        record(k);
-        if (k == N) break;
-        rk4_step(f, t, xp, dt, w, next);
-        X.head(np) = next;
-        const char* reason = nullptr;
-        if (const char* status = check_stop(L, rules, X, d.tau_s, &reason)) {
-            sm.status = status;
-            sm.reason = reason;
-            sm.stop_time = static_cast<double>(k + 1) * dt;
-            last = k;
-            break;
-        }
-        xp = next;
     }
-    res.trace = rec.finish(static_cast<std::size_t>(last + 1));
-    finish_summary(L, S, rec, tracks, sm, res.trace, last);
-    return res;
-}
-
+};
 }  // namespace
 
 
@@ -1112,12 +1024,19 @@ std::vector<std::pair<std::string, std::string>> arm_warnings(const ArmLoopModel
     return out;
 }
 
-Result simulate_arm(const ArmLoopModel& L) { return L.sampled() ? run_sampled(L) : run_continuous(L); }
+Result simulate_arm(const ArmLoopModel& L) {
+    const ArmSignals S(L);
+    if (L.sampled()) {
+        ArmSampledLoop loop(L, S);
+        return run_sampled(loop);
+    }
+    ArmContinuousLoop loop(L, S);
+    return run_continuous(loop);
+}
 
 Result simulate_arm(const Scenario& sc) {
     const ArmLoopModel L(sc);
     Result res = simulate_arm(L);
-    res.summary.arm_first_frequency = L.elastic_modes()[0];
     res.warnings = arm_warnings(L);
     return res;
 }

@@ -5,6 +5,7 @@
 //
 //   every loop:       Timing timing(); const SignalLayout& layout(); SummaryColumns summary_columns();
 //                     int joints(); void stop_outputs(x, PlantOutputs* y /* joints() entries */);
+//                     optionally bool finite() /* false: the run diverges (checked before the stop rules) */;
 //                     void track(Recorder&); void finish(Summary&, const Recorder&, const Trace&, long long last)
 //   continuous:       using State; State initial(); void begin_sample(k);
 //                     void derivative(stage, t, x, xdot, double* sig /* signals at (t, x) when given */);
@@ -20,6 +21,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -162,6 +164,13 @@ inline void finish_common(Summary& sm, const Recorder& rec, const CommonTracks& 
     sm.b_hat_final = final_of(c.b_hat);
 }
 
+/// Whether the loop has its own finiteness check, `bool finite()` (what the state leaves out: the
+/// arm's estimates under sampled control, say); a loop that fails it diverges.
+template <typename Loop, typename = void>
+struct has_finite_check : std::false_type {};
+template <typename Loop>
+struct has_finite_check<Loop, std::void_t<decltype(bool(std::declval<const Loop&>().finite()))>> : std::true_type {};
+
 /// What both runners share: the recorder, the signal buffer, the stop rules and the result.
 template <typename Loop>
 struct RunBase {
@@ -188,7 +197,10 @@ struct RunBase {
     bool stops(long long k, const X& next) {
         if (!rules.empty()) loop.stop_outputs(next, outputs.data());
         const char* reason = nullptr;
-        const char* status = first_stop(rules, timing.limits, next, outputs.data(), loop.joints(), &reason);
+        const char* status = nullptr;
+        if constexpr (has_finite_check<Loop>::value)
+            if (!loop.finite()) status = "diverged", reason = "non-finite state";
+        if (!status) status = first_stop(rules, timing.limits, next, outputs.data(), loop.joints(), &reason);
         if (!status) return false;
         res.summary.status = status;
         res.summary.reason = reason;
