@@ -23,6 +23,7 @@
 #include "scenario_input.hpp"
 #include "scenario_json.hpp"
 #include "scenario_toml.hpp"
+#include "sha256.hpp"
 
 #ifndef FLEXARM_SCENARIO_DIR
 #define FLEXARM_SCENARIO_DIR ""
@@ -56,8 +57,10 @@ const char* kUsage =
     "                 'SCENARIO: invalid: KEY: RULE', exit 2 if any is invalid\n"
     "--set KEY=VALUE  override one key (plant.stiffness=10, sim.t_final=1, name=my_run);\n"
     "                 VALUE is read as a TOML value, else taken as a string\n"
-    "--out DIR        output folder for trace.csv and summary.json (default: out/<scenario name>);\n"
-    "                 it is replaced as a whole, so it may hold only flexarm's outputs\n"
+    "--out DIR        output folder for trace.csv and summary.json (default: out/<scenario name>,\n"
+    "                 with --set out/<scenario name>-<first 8 hex digits of the SHA-256 of the\n"
+    "                 --set texts joined by line feeds>); it is replaced as a whole, so it may hold\n"
+    "                 only flexarm's outputs\n"
     "--no-plots       accepted; this tool draws no plots\n"
     "exit status: 0 ok, 1 environment failure (nothing published), 2 invalid input or usage,\n"
     "             3 run stopped (its trace and summary are published), 130/143 interrupted\n";
@@ -267,6 +270,15 @@ int finish_stdout(int status) {
     return status;
 }
 
+/// The default DIR (spec/CLI.md, "Publishing output"): out/<name>, or out/<name>-<hash> with
+/// --set, <hash> the first 8 hex digits of the SHA-256 of the --set texts as given, joined by "\n".
+std::string default_out_dir(const std::string& name, const std::vector<std::string>& sets) {
+    if (sets.empty()) return "out/" + name;
+    std::string text;
+    for (std::size_t i = 0; i < sets.size(); ++i) text += (i ? "\n" : "") + sets[i];
+    return "out/" + name + "-" + flexarm::cli::sha256_hex(text).substr(0, 8);
+}
+
 int run(const Args& a) {
     if (a.command == Command::list) {
         const auto names = builtin_names();
@@ -301,7 +313,7 @@ int run(const Args& a) {
         return finish_stdout(kExitOk);
     }
 
-    const flexarm::cli::Target target = flexarm::cli::target_of(a.out_dir.empty() ? "out/" + sc.name : a.out_dir);
+    const flexarm::cli::Target target = flexarm::cli::target_of(a.out_dir.empty() ? default_out_dir(sc.name, a.sets) : a.out_dir);
     flexarm::cli::check_target(target);
     const flexarm::Result res = flexarm::simulate(sc);
     json sm = flexarm::cli::summary_json(res.summary);

@@ -1,7 +1,8 @@
 // Publishing a run's outputs as spec/CLI.md "Publishing output" says.
 //
 // - DIR belongs to flexarm: check_target() refuses (exit 2) a DIR that is a link, not a folder, or
-//   holds anything but trace.csv, summary.json and *.png files. It runs before the simulation.
+//   holds anything but flexarm's outputs (is_output_name: the files this tool writes and those
+//   flexarm's other tools and commands may add). It runs before the simulation.
 // - OutputFolder creates `.DIRNAME.tmp-<pid>-<random>` beside DIR with mkdir (which fails on any
 //   name that exists, a link included; a taken name is skipped) and writes every file in it with
 //   openat(O_CREAT | O_EXCL | O_NOFOLLOW); every write, fsync and close is checked. First it
@@ -45,8 +46,14 @@ struct IoError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+/// flexarm's outputs (spec/CLI.md): every tool treats them as its own, whether or not it writes them,
+/// so a run replaces a folder that `flexarm report` or `flexarm analyze --out` wrote into.
 inline bool is_output_name(const std::string& n) {
-    return n == "trace.csv" || n == "summary.json" || (n.size() > 4 && n.compare(n.size() - 4, 4, ".png") == 0);
+    static const char* const names[] = {"trace.csv",   "trace.parquet", "summary.json",  "scenario.toml",
+                                        "scenario.json", "report.html", "analysis.json", "analysis.txt"};
+    for (const char* name : names)
+        if (n == name) return true;
+    return n.size() > 4 && n.compare(n.size() - 4, 4, ".png") == 0;
 }
 
 /// DIR split into its parent folder and its own name ("out/x/" -> "out", "x").
