@@ -10,10 +10,14 @@ import com.fasterxml.jackson.databind.node.ObjectNode;
 import java.io.IOException;
 import java.io.PrintStream;
 import java.io.UncheckedIOException;
+import java.nio.charset.StandardCharsets;
 import java.nio.file.Files;
 import java.nio.file.LinkOption;
 import java.nio.file.Path;
+import java.security.MessageDigest;
+import java.security.NoSuchAlgorithmException;
 import java.util.ArrayList;
+import java.util.HexFormat;
 import java.util.List;
 import java.util.Locale;
 
@@ -53,8 +57,10 @@ public final class Main {
             "                 exit 2 if any is invalid",
             "--set KEY=VALUE  set one key before validation: SECTION.KEY or name/description; VALUE is",
             "                 a TOML value (10, 1e-3, [0.5, 0.2], \"text\", true) or else a bare string",
-            "--out DIR        output folder for trace.csv and summary.json (default: out/<scenario name>);",
-            "                 flexarm replaces it whole and refuses one that holds other files",
+            "--out DIR        output folder for trace.csv and summary.json (default: out/<scenario name>,",
+            "                 with --set out/<scenario name>-<first 8 hex digits of the SHA-256 of the",
+            "                 --set texts joined by line feeds>); flexarm replaces it whole and refuses",
+            "                 one that holds files other than flexarm's outputs",
             "--no-plots       accepted for compatibility; this tool draws no plots",
             "exit status: 0 ok, 1 environment failure, 2 invalid input or usage,",
             "             3 run stopped (diverged or safety limit), 130/143 interrupted (SIGINT/SIGTERM)");
@@ -254,9 +260,27 @@ public final class Main {
         return ScenarioLoader.fromTree(ScenarioLoader.withOverrides(scenarioTree(scenario), sets));
     }
 
+    /**
+     * The default DIR (spec/CLI.md, "Publishing output"): {@code out/<name>}, or with {@code --set}
+     * {@code out/<name>-<hash>}, the hash the first 8 hex digits of the SHA-256 of the {@code --set}
+     * texts as given, UTF-8, joined by a line feed.
+     */
+    static String defaultOutDir(String name, List<String> sets) {
+        if (sets.isEmpty()) {
+            return "out/" + name;
+        }
+        byte[] digest;
+        try {
+            digest = MessageDigest.getInstance("SHA-256").digest(String.join("\n", sets).getBytes(StandardCharsets.UTF_8));
+        } catch (NoSuchAlgorithmException e) {
+            throw new IllegalStateException("every Java platform has SHA-256", e);
+        }
+        return "out/" + name + "-" + HexFormat.of().formatHex(digest, 0, 4);
+    }
+
     private int runCommand(Options options) throws IOException {
         Scenario scenario = load(options);
-        String shown = options.outDir() != null ? options.outDir() : "out/" + scenario.name();
+        String shown = options.outDir() != null ? options.outDir() : defaultOutDir(scenario.name(), options.sets());
         Path dir = workingDir.resolve(shown).toAbsolutePath().normalize();
         if (dir.getFileName() == null || dir.getParent() == null) {
             throw new ScenarioException(shown, "output folder must be a folder flexarm can replace, not a root");

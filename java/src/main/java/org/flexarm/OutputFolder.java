@@ -31,7 +31,7 @@ import java.util.function.Supplier;
  *
  * <ul>
  * <li>DIR belongs to flexarm: if it exists it must be a real folder (not a link) holding only
- *     {@code trace.csv}, {@code summary.json} and {@code *.png} files ({@link #checkTarget}).</li>
+ *     flexarm's outputs ({@link #isOutputName}; {@link #checkTarget}).</li>
  * <li>Every file is written into a new folder beside DIR, {@code .DIRNAME.tmp-<pid>-<random>},
  *     created exclusively (mkdir never follows a link; a name that exists is skipped); files in it
  *     are created new, never through a link. Every write, flush, sync and close is checked. First
@@ -47,9 +47,16 @@ import java.util.function.Supplier;
  * and then cleans up; one that arrives before it stops the run before anything is published.
  */
 final class OutputFolder implements AutoCloseable {
-    /** The names a flexarm output folder may hold. */
+    /**
+     * flexarm's outputs (spec/CLI.md), the names a flexarm output folder may hold: this tool's files
+     * and those flexarm's other tools and commands may add, all treated as its own.
+     */
+    static final Set<String> OUTPUT_NAMES = Set.of("trace.csv", "trace.parquet", "summary.json", "scenario.toml",
+            "scenario.json", "report.html", "analysis.json", "analysis.txt");
+
+    /** Whether a folder's entry of this name is one of flexarm's outputs. */
     static boolean isOutputName(String name) {
-        return name.equals("trace.csv") || name.equals("summary.json") || (name.endsWith(".png") && name.length() > 4);
+        return OUTPUT_NAMES.contains(name) || (name.endsWith(".png") && name.length() > 4);
     }
 
     private static final SecureRandom RANDOM = new SecureRandom();

@@ -95,7 +95,7 @@ class CliContractTest {
         Result r = cli(tmp, "run", "soft_joint", "--set", "sim.t_final=0.05", "--no-plots");
         assertEquals(Main.EXIT_OK, r.code(), r.err());
         assertTrue(r.out().contains("scenario   soft_joint"), r.out());
-        Path dir = tmp.resolve("out").resolve("soft_joint");
+        Path dir = tmp.resolve("out").resolve("soft_joint-9704c236"); // SHA-256 of "sim.t_final=0.05"
         assertEquals(List.of("summary.json", "trace.csv"), OutputFolderTest.listing(dir));
         assertEquals(List.of("out"), OutputFolderTest.listing(tmp));
 

@@ -41,7 +41,8 @@ class CliTest {
     void embeddedBenchmarkShortHorizonMatchesGoldenHead(@TempDir Path tmp) throws IOException {
         Result r = cli(tmp, "run", "--set", "sim.t_final=0.1");
         assertEquals(Main.EXIT_OK, r.code(), r.err());
-        Path dir = tmp.resolve("out").resolve("benchmark");
+        // With --set the default DIR is out/<name>-<SHA-256 of "sim.t_final=0.1", first 8 hex digits>.
+        Path dir = tmp.resolve("out").resolve("benchmark-f900840f");
         assertEquals(List.of("summary.json", "trace.csv"), listing(dir), "no temporary files left");
         assertTrue(r.out().contains("RMS error"), r.out());
         assertTrue(r.out().contains("J_hat"), r.out());
