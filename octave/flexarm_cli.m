@@ -7,7 +7,8 @@ function rc = flexarm_cli(varargin)
 %   SCENARIO is a .json file or the name of a built-in scenario (spec/scenarios/json);
 %   none means benchmark. Each --set overrides one key (KEY=VALUE, the value read as a
 %   TOML value) before validation. A run writes DIR/trace.csv and DIR/summary.json
-%   (default DIR: out/<scenario name>; --plot adds the PNGs) into a new temporary folder
+%   (default DIR: out/<scenario name>, with --set out/<scenario name>-<first 8 hex digits of
+%   the SHA-256 of the --set texts joined by line feeds>; --plot adds the PNGs) into a new temporary folder
 %   beside DIR, then swaps it in; DIR must be absent or hold only flexarm outputs.
 %   RC: 0 ok; 1 environment failure (a write failed; nothing published); 2 invalid
 %   input or usage (one line on stderr; nothing written); 3 run stopped (diverged or

@@ -1,7 +1,7 @@
 function flexarm_check_outdir(outdir, shown)
 %FLEXARM_CHECK_OUTDIR  Refuse an output folder that is not flexarm's (spec/CLI.md) (internal).
-%   OUTDIR (absolute) may be absent, or a real folder (not a link) holding only
-%   trace.csv, summary.json and *.png files. SHOWN is the name to print.
+%   OUTDIR (absolute) may be absent, or a real folder (not a link) holding only flexarm's
+%   outputs (FLEXARM_IS_OUTPUT). SHOWN is the name to print.
 if strcmp(outdir, '/')
     flexarm_invalid(shown, 'must name a folder below /');
 end
@@ -23,11 +23,11 @@ for i = 1:numel(d)
     if any(strcmp(n, {'.', '..'}))
         continue;
     end
-    ok = ~d(i).isdir && (any(strcmp(n, {'trace.csv', 'summary.json'})) || ...
-        (numel(n) > 4 && strcmp(n(end - 3:end), '.png')));
+    ok = ~d(i).isdir && flexarm_is_output(n);
     if ~ok
-        flexarm_invalid(shown, sprintf(['holds ''%s'', which is not a flexarm output (only trace.csv, ' ...
-            'summary.json and *.png may be there); give a new or empty folder with --out'], n));
+        flexarm_invalid(shown, sprintf(['holds ''%s'', which is not a flexarm output (only flexarm''s run files ' ...
+            'may be there: trace.csv, summary.json, *.png, scenario.toml, report.html, ...); give a new or empty ' ...
+            'folder with --out'], n));
     end
 end
 end

@@ -3,6 +3,7 @@ function rc = flexarm_cli_cmd_run(args)
 rc = 0;
 scenario = {};
 sets = cell(0, 2);
+set_texts = {};   % each --set text as given: the default DIR's hash
 outdir = '';
 backend = 'auto';
 do_plot = false;
@@ -29,6 +30,7 @@ while i <= numel(args)
                         error('flexarm:usage', '--set needs a KEY before ''='' (got ''%s'')', val);
                     end
                     sets(end + 1, :) = {val(1:eq - 1), val(eq + 1:end)}; %#ok<AGROW>
+                    set_texts{end + 1} = val; %#ok<AGROW>
                 case '--out'
                     if isempty(val)
                         error('flexarm:usage', '--out needs a folder');
@@ -66,7 +68,7 @@ for k = 1:size(sets, 1)
 end
 sc = flexarm_validate(sc);
 if isempty(outdir)
-    outdir = fullfile('out', sc.name);
+    outdir = flexarm_default_outdir(sc.name, set_texts);
 end
 target = flexarm_abs_path(outdir);
 flexarm_check_outdir(target, outdir);

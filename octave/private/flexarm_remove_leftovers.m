@@ -3,7 +3,7 @@ function removed = flexarm_remove_leftovers(parent, name)
 %   The rule of spec/CLI.md, "Publishing output": each entry of PARENT named exactly
 %   .NAME.tmp-PID-RANDOM or .NAME.old-PID-RANDOM (RANDOM: letters, digits, - and _) that is
 %   a folder (not a link), owned by this user, holding only flexarm's outputs (regular
-%   files trace.csv, summary.json, *.png), and whose PID is no running process, is removed
+%   files named as FLEXARM_IS_OUTPUT says), and whose PID is no running process, is removed
 %   with those files. Links are never followed; anything else is left alone; failures are
 %   ignored. REMOVED lists the names removed.
 removed = {};
@@ -46,7 +46,7 @@ for i = 1:numel(names)
     for k = 1:numel(inside)
         [fi, e] = lstat(fullfile(full, inside{k}));
         m = inside{k};
-        output = any(strcmp(m, {'trace.csv', 'summary.json'})) || (numel(m) > 4 && strcmp(m(end - 3:end), '.png'));
+        output = flexarm_is_output(m);
         if e ~= 0 || ~S_ISREG(fi.mode) || ~output
             ok = false;
             break;

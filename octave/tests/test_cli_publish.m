@@ -30,7 +30,8 @@ end
 fxt_true(strcmp(fileread(fullfile('foreign', 'notes.txt')), 'mine'), 'the foreign file changed');
 fxt_true(numel(dir('foreign')) == 3, 'something was written into the foreign folder');
 
-% A new run replaces the old folder as a whole; default DIR is out/<name>.
+% A new run replaces the old folder as a whole; default DIR is out/<name>, with --set
+% out/<name>-<first 8 hex digits of the SHA-256 of the --set texts joined by a line feed>.
 [rc, text] = fxt_cli_inprocess([{'run', '--out', 'o'}, short]);
 fxt_true(rc == 0, 'first run: rc %d (%s)', rc, text);
 fxt_write(fullfile('o', 'old_plot.png'), 'old');
@@ -42,7 +43,9 @@ names = dir('o');
 names = sort(setdiff({names.name}, {'.', '..'}));
 fxt_true(isequal(names, {'summary.json', 'trace.csv'}), 'after the swap o holds %s', strjoin(names, ', '));
 [rc, text] = fxt_cli_inprocess([{'run', '--set', 'name=my_run'}, short]);
-fxt_true(rc == 0 && exist(fullfile('out', 'my_run', 'summary.json'), 'file') == 2, 'default DIR out/my_run: rc %d (%s)', rc, text);
+% SHA-256 of "name=my_run\nsim.t_final=0.05" starts 6c949e77
+fxt_true(rc == 0 && exist(fullfile('out', 'my_run-6c949e77', 'summary.json'), 'file') == 2, ...
+    'default DIR out/my_run-6c949e77: rc %d (%s)', rc, text);
 fxt_no_leftovers(d, 'after the runs');
 
 % Concurrent runs into one DIR: one whole run is left.
