@@ -11,7 +11,8 @@
                            FLEXARM_PRECHECK_i (the wrapper's message for a file that failed its
                            checks, else ""); one line each goes to stdout
      FLEXARM_NSET, FLEXARM_SET_1, ...   the --set arguments, KEY=VALUE
-     FLEXARM_OUT           --out DIR ("" for out/<scenario name>)
+     FLEXARM_OUT           --out DIR ("" for the default: out/<scenario name>, with --set
+                           out/<scenario name>-<hash of the --set texts>)
      FLEXARM_TMP_SUFFIX    the random part of the temporary folder's name
      FLEXARM_TMP_FILE      where this driver notes the temporary folder before it creates it
      FLEXARM_STATUS_FILE   where this driver leaves "CODE", or "CODE\nDIR\nTMP" for a run whose
@@ -43,11 +44,20 @@ writeText[file_String, text_String] :=
 exit[code_Integer] := Throw[{code}, "exit"];
 invalid[msg_String] := (cliErr["invalid input: " <> msg]; exit[2]);
 
-(* the files flexarm writes into an output folder *)
+(* flexarm's outputs (spec/CLI.md): the files any flexarm tool or command writes into a run
+   folder, all treated as this tool's own *)
+$flexarmOutputs = {"trace.csv", "trace.parquet", "summary.json", "scenario.toml", "scenario.json",
+  "report.html", "analysis.json", "analysis.txt"};
 flexarmOutputQ[path_String] :=
   With[{name = FileNameTake[path]},
-    !DirectoryQ[path] && (name === "trace.csv" || name === "summary.json" ||
+    !DirectoryQ[path] && (MemberQ[$flexarmOutputs, name] ||
       (StringLength[name] > 4 && StringTake[name, -4] === ".png"))];
+
+(* the default DIR (spec/CLI.md, "Publishing output"): out/NAME, or with --set out/NAME-HASH,
+   HASH the first 8 hex digits of the SHA-256 of the --set texts as given, joined by a line feed *)
+defaultOutDir[name_String, texts_List] :=
+  FileNameJoin[{"out", If[texts === {}, name,
+    name <> "-" <> StringTake[Hash[StringRiffle[texts, "\n"], "SHA256", "HexString"], 8]]}];
 
 (* spec/CLI.md: DIR belongs to flexarm; refuse one that holds anything else *)
 checkOutDir[dir_String] :=
@@ -111,7 +121,8 @@ cliMain[] := Catch[
       cmd =!= "run", cliErr["unknown command '" <> cmd <> "'"]; exit[2]];
 
     out = env["FLEXARM_OUT"];
-    If[out === "", out = FileNameJoin[{"out", FlexArmGet[sc, "name"]}]];
+    If[out === "", out = defaultOutDir[FlexArmGet[sc, "name"],
+      Table[env["FLEXARM_SET_" <> ToString[i]], {i, If[IntegerQ[#], #, 0] &[ToExpression[env["FLEXARM_NSET"]]]}]]];
     out = StringReplace[out, RegularExpression["/+$"] -> ""];
     If[out === "", out = "/"];
     If[FileNameTake[out] === "." || FileNameTake[out] === ".." || out === "/",

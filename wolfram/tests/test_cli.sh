@@ -96,16 +96,19 @@ printf '[1, 2]' > arr.json
 invalid "arr.json: must be a JSON object" scenario validate arr.json
 
 # ---- runs (the interpreter) ----
-# 0: a built-in by name, the default DIR out/<name>, 13 columns, nothing temporary left
+# 0: a built-in by name, the default DIR out/<name>-<hash of the --set texts>, 13 columns,
+# nothing temporary left (SHA-256 of "sim.t_final=0.002" starts 69e13df6)
 rm -rf out
 expect 0 run0.log run soft_joint --set sim.t_final=0.002 --no-plots
-check "out/soft_joint/ holds trace.csv and summary.json" test -f out/soft_joint/trace.csv -a -f out/soft_joint/summary.json
+check "out/soft_joint-69e13df6/ holds trace.csv and summary.json" \
+    test -f out/soft_joint-69e13df6/trace.csv -a -f out/soft_joint-69e13df6/summary.json
+mv out/soft_joint-69e13df6 out/soft_joint 2>/dev/null   # the cases below run into out/soft_joint
 check "trace header: the 13 columns of spec/CLI.md" test "$(head -1 out/soft_joint/trace.csv)" = \
     "t,q,q_ref,theta,J_hat,b_hat,error,q_dot,theta_dot,filtered_error,elastic_torque,desired_torque,motor_torque"
 check "trace: 5 samples of 13 fields" test "$(awk -F, 'NR > 1 && NF == 13' out/soft_joint/trace.csv | wc -l)" -eq 5
 check "summary: ok, 4 steps" grep -q '"steps": 4,' out/soft_joint/summary.json
 check "no temporary folder left" test -z "$(ls -A out | grep -v '^soft_joint$')"
-check "the short summary and the published files are printed" grep -q "wrote out/soft_joint/trace.csv" run0.log
+check "the short summary and the published files are printed" grep -q "wrote out/soft_joint-69e13df6/trace.csv" run0.log
 
 # 3: a stopped run replaces the old run in the same DIR (the golden head's k = 29)
 expect 3 run3.log run benchmark --set limits.max_deflection=0.02 --set sim.t_final=0.1 --out out/soft_joint
