@@ -6,6 +6,7 @@ rule which tool breaks.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import pathlib
@@ -257,6 +258,40 @@ def test_a_folder_holding_other_files_is_refused(tmp_path, impl):
     p = _run(impl, ["run", "--set", "sim.t_final=0.1", "--out", str(out), "--no-plots"], tmp_path)
     assert p.returncode == 2 and "mine" in p.stderr, f"{impl}: exit {p.returncode} {p.stderr}"
     assert sorted(x.name for x in out.iterdir()) == ["notes.txt"]
+
+
+@pytest.mark.parametrize("impl", CONTRACT)
+def test_a_run_with_set_and_no_out_gets_a_default_folder_named_after_its_overrides(tmp_path, impl):
+    """spec/CLI.md "Publishing output": with --set the default DIR is out/<name>-<hash>, the hash the
+    first 8 hex digits of the SHA-256 of the --set texts exactly as given (a space kept, the
+    --set= form's text after the '='), joined by a line feed."""
+    texts = ["sim.t_final=0.01", "plant.stiffness = 40"]
+    p = _run(impl, ["run", "--set", texts[0], f"--set={texts[1]}", "--no-plots"], tmp_path)
+    assert p.returncode == 0, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
+    want = "benchmark-" + hashlib.sha256("\n".join(texts).encode("utf-8")).hexdigest()[:8]
+    assert [x.name for x in tmp_path.iterdir()] == ["out"], f"{impl}: {sorted(x.name for x in tmp_path.iterdir())}"
+    assert [x.name for x in (tmp_path / "out").iterdir()] == [want], f"{impl}: {list((tmp_path / 'out').iterdir())}"
+    assert (tmp_path / "out" / want / "trace.csv").is_file() and (tmp_path / "out" / want / "summary.json").is_file()
+
+
+# The files of a run folder that flexarm's other tools and commands may add (spec/CLI.md).
+OTHER_OUTPUTS = ["report.html", "scenario.toml", "scenario.json", "trace.parquet", "analysis.json", "analysis.txt"]
+
+
+@pytest.mark.parametrize("impl", CONTRACT)
+def test_a_folder_holding_flexarms_other_outputs_is_replaced_whole(tmp_path, impl):
+    """Every tool treats all of flexarm's outputs as its own: a run into a folder that `flexarm report`
+    (report.html) or a Python run (scenario.toml, trace.parquet, ...) wrote into replaces it whole."""
+    out = tmp_path / "mine"
+    out.mkdir()
+    for name in OTHER_OUTPUTS:
+        (out / name).write_text("an earlier run's\n")
+    p = _run(impl, ["run", "--set", "sim.t_final=0.01", "--out", str(out), "--no-plots"], tmp_path)
+    assert p.returncode == 0, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
+    assert (out / "trace.csv").is_file() and (out / "summary.json").is_file()
+    kept = [f.name for f in out.iterdir() if f.read_text(errors="replace") == "an earlier run's\n"]
+    assert kept == [], f"{impl}: the earlier folder's {kept} survived the run"
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["mine"], f"{impl}: left {sorted(tmp_path.iterdir())}"
 
 
 def _session(sid: int) -> list[int]:
