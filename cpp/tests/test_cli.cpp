@@ -55,11 +55,12 @@ TEST(Cli, ReadsTomlLikeJson) {
     EXPECT_GT(a.size(), 1000u);
 }
 
-TEST(Cli, NoScenarioIsTheBenchmarkAndTheDefaultFolderIsOutName) {
+TEST(Cli, NoScenarioIsTheBenchmarkAndTheDefaultFolderIsOutNameHash) {
     TempDir t("default");
     const auto o = cli({"run", "--set", "sim.t_final=0.1", "--no-plots"}, t.path());
     ASSERT_EQ(o.status, 0) << o.err;
-    const auto s = nlohmann::json::parse(slurp(t / "out/benchmark/summary.json"));
+    // With --set: out/<name>-<first 8 hex digits of the SHA-256 of "sim.t_final=0.1">.
+    const auto s = nlohmann::json::parse(slurp(t / "out/benchmark-f900840f/summary.json"));
     EXPECT_EQ(s["scenario"], "benchmark");
     EXPECT_EQ(s["steps"], 200);
 }
