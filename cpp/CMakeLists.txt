@@ -61,7 +61,7 @@ if(FLEXARM_BUILD_CLI)
   get_filename_component(FLEXARM_SOURCE_SCENARIOS "${FLEXARM_SPEC_DIR}/scenarios" ABSOLUTE)
   add_executable(flexarm-cpp cli/main.cpp)
   target_link_libraries(flexarm-cpp PRIVATE flexarm_compiled nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
-  target_compile_definitions(flexarm-cpp PRIVATE FLEXARM_SCENARIO_DIR="${FLEXARM_SOURCE_SCENARIOS}"
+  target_compile_definitions(flexarm-cpp PRIVATE FLEXARM_VERSION="${PROJECT_VERSION}" FLEXARM_SCENARIO_DIR="${FLEXARM_SOURCE_SCENARIOS}"
     FLEXARM_INSTALLED_SCENARIOS="${FLEXARM_INSTALLED_SCENARIOS}")
   target_compile_options(flexarm-cpp PRIVATE -Wall -Wextra)
   install(TARGETS flexarm-cpp)

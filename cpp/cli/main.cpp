@@ -24,9 +24,13 @@
 #include "scenario_json.hpp"
 #include "scenario_toml.hpp"
 #include "sha256.hpp"
+#include "suggest.hpp"
 
 #ifndef FLEXARM_SCENARIO_DIR
 #define FLEXARM_SCENARIO_DIR ""
+#endif
+#ifndef FLEXARM_VERSION
+#define FLEXARM_VERSION "unknown"
 #endif
 #ifndef FLEXARM_INSTALLED_SCENARIOS
 #define FLEXARM_INSTALLED_SCENARIOS "../share/flexarm/scenarios"
@@ -57,7 +61,8 @@ const char* kUsage =
     "                 'SCENARIO: invalid: KEY: RULE', exit 2 if any is invalid\n"
     "--set KEY=VALUE  override one key (plant.stiffness=10, sim.t_final=1, name=my_run);\n"
     "                 VALUE is read as a TOML value, else taken as a string\n"
-    "--out DIR        output folder for trace.csv and summary.json (default: out/<scenario name>,\n"
+    "--out DIR        output folder for trace.csv, summary.json, scenario.toml and scenario.json\n"
+    "                 (the resolved scenario) (default: out/<scenario name>,\n"
     "                 with --set out/<scenario name>-<first 8 hex digits of the SHA-256 of the\n"
     "                 --set texts joined by line feeds>); it is replaced as a whole, so it may hold\n"
     "                 only flexarm's outputs\n"
@@ -73,6 +78,7 @@ struct Args {
     std::vector<std::string> more;  // validate: the scenarios after the first
     std::string out_dir;
     std::vector<std::string> sets;
+    std::vector<std::string> argv;  // the command line after the program name (provenance.command)
 };
 
 std::string option_value(int argc, char** argv, int& i, const std::string& option, const char* what) {
@@ -84,6 +90,7 @@ std::string option_value(int argc, char** argv, int& i, const std::string& optio
 
 Args parse_args(int argc, char** argv) {
     Args a;
+    a.argv.assign(argv + 1, argv + argc);
     std::vector<std::string> positional;
     bool options_end = false;
     std::vector<std::string> run_only;
@@ -116,6 +123,7 @@ Args parse_args(int argc, char** argv) {
         }
     }
     if (positional.empty()) throw UsageError("missing command (run or scenario)");
+    using flexarm::cli::did_you_mean;
     std::size_t next = 1;
     if (positional[0] == "run") {
         a.command = Command::run;
@@ -125,10 +133,12 @@ Args parse_args(int argc, char** argv) {
         if (sub == "list") a.command = Command::list;
         else if (sub == "show") a.command = Command::show;
         else if (sub == "validate") a.command = Command::validate;
-        else throw UsageError("unknown scenario command '" + sub + "' (list, show or validate)");
+        else throw UsageError("unknown scenario command '" + sub + "'" + did_you_mean(sub, {"list", "show", "validate"}) +
+                              "; scenario commands: list, show, validate");
         next = 2;
     } else {
-        throw UsageError("unknown command '" + positional[0] + "' (run or scenario)");
+        throw UsageError("unknown command '" + positional[0] + "'" + did_you_mean(positional[0], {"run", "scenario"}) +
+                         "; commands: run, scenario");
     }
     if (a.command != Command::run && !run_only.empty()) throw UsageError(run_only[0] + " is an option of run only");
     if (a.command == Command::list && (!a.sets.empty() || positional.size() > next))
@@ -209,7 +219,8 @@ json scenario_document(const std::string& arg, bool* from_file = nullptr) {
     if (exists && !(builtin && is_dir(arg))) return flexarm::cli::read_scenario_file(arg, arg);
     if (builtin) return builtin_document(arg);
     if (flexarm::cli::file_kind(arg)) return flexarm::cli::read_scenario_file(arg, arg);  // names the missing file
-    throw ValidationError(arg, "is neither a scenario file (.toml or .json) nor a built-in scenario (built-in: " + joined(builtin_names()) + ")");
+    throw ValidationError(arg, "is neither a scenario file (.toml or .json) nor a built-in scenario" + flexarm::cli::did_you_mean(arg, builtin_names()) +
+                                   " (built-in: " + joined(builtin_names()) + ")");
 }
 
 /// A relative arm.urdf read from a scenario file names the file beside that scenario file when there
@@ -232,12 +243,39 @@ void urdf_beside(json& doc, const std::string& file) {
     if (!ec) *urdf = full.lexically_normal().string();
 }
 
+/// The rule of an unknown key with the closest known key, as the Python tool words it: within a
+/// known section the closest of its keys, else the closest of every key (and section, for a word
+/// without a dot).
+std::string unknown_key_rule(const std::string& key) {
+    std::vector<std::string> sections, all, in_section;
+    const auto dot = key.find('.');
+    const std::string section = dot == std::string::npos ? "" : key.substr(0, dot);
+    const flexarm::Scenario defaults;
+    flexarm::describe(defaults, [&](const flexarm::Field& f, auto&&) {
+        const std::string s = f.section;
+        all.push_back(s.empty() ? std::string(f.key) : s + "." + f.key);
+        if (!s.empty() && std::find(sections.begin(), sections.end(), s) == sections.end()) sections.push_back(s);
+        if (!s.empty() && s == section) in_section.push_back(f.key);
+    });
+    if (!in_section.empty()) {
+        const auto close = flexarm::cli::closest(key.substr(dot + 1), in_section);
+        return "unknown key" + (close ? " (did you mean " + section + "." + *close + "?)" : std::string());
+    }
+    if (dot == std::string::npos) all.insert(all.end(), sections.begin(), sections.end());
+    return "unknown key" + flexarm::cli::did_you_mean(key, all);
+}
+
 flexarm::Scenario load(const std::string& scenario, const std::vector<std::string>& sets) {
-    bool from_file = false;
-    json doc = scenario_document(scenario, &from_file);
-    if (from_file) urdf_beside(doc, scenario);
-    for (const auto& s : sets) flexarm::cli::apply_set(doc, s);
-    return flexarm::cli::scenario_from(doc);
+    try {
+        bool from_file = false;
+        json doc = scenario_document(scenario, &from_file);
+        if (from_file) urdf_beside(doc, scenario);
+        for (const auto& s : sets) flexarm::cli::apply_set(doc, s);
+        return flexarm::cli::scenario_from(doc);
+    } catch (const ValidationError& e) {
+        if (e.rule() != "unknown key") throw;
+        throw ValidationError(e.key(), unknown_key_rule(e.key()));
+    }
 }
 
 /// What a run checks before it allocates, without running it (scenario validate checks a scenario as
@@ -323,12 +361,25 @@ int run(const Args& a) {
                               : res.summary.arm_first_frequency ? *res.summary.arm_first_frequency
                                                                 : flexarm::elastic_frequency(sc.plant);
     sm["implementation"] = "cpp";
+    // What ran (spec/CLI.md): the scenario and overrides as given, the tool, its version, the command.
+    json command = json::array({"flexarm-cpp"});
+    for (const auto& arg : a.argv) command.push_back(arg);
+    sm["provenance"] = {{"scenario", a.scenario.empty() ? std::string("benchmark") : a.scenario},
+                        {"overrides", a.sets},
+                        {"tool", "flexarm-cpp"},
+                        {"implementation", "cpp"},
+                        {"version", FLEXARM_VERSION},
+                        {"commit", nullptr},
+                        {"command", command}};
     std::vector<std::string> warnings;
     {
         flexarm::cli::OutputFolder folder(target);
         folder.write("trace.csv", [&](std::ostream& os) { flexarm::write_trace_csv(os, res.trace); });
         // nlohmann's dump prints the shortest form that reads back exactly.
         folder.write("summary.json", [&](std::ostream& os) { os << sm.dump(2) << '\n'; });
+        // The resolved scenario, every key; each reads back as this very scenario.
+        folder.write("scenario.toml", [&](std::ostream& os) { os << flexarm::cli::to_toml(sc); });
+        folder.write("scenario.json", [&](std::ostream& os) { os << flexarm::cli::to_json(sc).dump(2) << '\n'; });
         warnings = folder.publish();
     }
 
@@ -354,7 +405,8 @@ int run(const Args& a) {
         std::printf("final J_hat         %.6f kg.m^2 (true %.6g)\n", s.J_hat_final, sc.plant.link_inertia);
         std::printf("final b_hat         %.6f N.m.s/rad (true %.6g)\n", s.b_hat_final, sc.plant.link_damping);
     }
-    std::printf("wrote               %s/trace.csv, %s/summary.json\n", target.shown.c_str(), target.shown.c_str());
+    const char* d = target.shown.c_str();
+    std::printf("wrote               %s/trace.csv, %s/summary.json, %s/scenario.toml, %s/scenario.json\n", d, d, d, d);
     std::fflush(stdout);
     for (const auto& w : warnings) std::fprintf(stderr, "flexarm-cpp: warning: %s\n", w.c_str());
     for (const auto& [key, message] : res.warnings) std::fprintf(stderr, "flexarm-cpp: warning: %s: %s\n", key.c_str(), message.c_str());

@@ -15,7 +15,7 @@
 // - Signals (SIGINT, SIGTERM): the simulation runs inside the core, which has no place to poll a
 //   flag, so the handler itself cleans up and exits 128 + signal. While the temporary folder
 //   exists its path and an open descriptor of it sit in static storage; the handler unlinks the
-//   two output names in it (unlinkat), removes it (rmdir) and calls _exit, all async-signal-safe.
+//   output names a run writes in it (unlinkat), removes it (rmdir) and calls _exit, all async-signal-safe.
 //   The folder's creation and the swap run with both signals blocked, so the handler never sees a
 //   half-made state: a signal pending before the swap cleans up and publishes nothing; one that
 //   arrives after the swap has committed stays blocked and is discarded, and the run's own exit
@@ -104,6 +104,9 @@ inline void check_target(const Target& t) {
 
 namespace out_detail {
 
+/// The files a run writes into its temporary folder: removed from it on failure or a signal.
+inline const char* const kWritten[] = {"trace.csv", "summary.json", "scenario.toml", "scenario.json"};
+
 // The state the signal handler reads. Written only with SIGINT and SIGTERM blocked.
 inline volatile sig_atomic_t g_have_temp = 0;
 inline int g_temp_fd = -1;
@@ -111,8 +114,7 @@ inline char g_temp_path[4096];
 
 inline void on_signal(int sig) {
     if (g_have_temp) {
-        ::unlinkat(g_temp_fd, "trace.csv", 0);
-        ::unlinkat(g_temp_fd, "summary.json", 0);
+        for (const char* name : kWritten) ::unlinkat(g_temp_fd, name, 0);
         ::rmdir(g_temp_path);
     }
     ::_exit(128 + sig);
@@ -339,7 +341,7 @@ public:
 
     const std::string& temporary() const { return temp_; }
 
-    /// Writes `name` (trace.csv or summary.json) in the temporary folder through `fill(std::ostream&)`.
+    /// Writes `name` (one of out_detail::kWritten) in the temporary folder through `fill(std::ostream&)`.
     template <typename Fill>
     void write(const std::string& name, Fill&& fill) {
         const int fd = ::openat(fd_, name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
@@ -435,8 +437,7 @@ private:
     void discard() {
         if (published_ || temp_.empty()) return;
         out_detail::Blocked blocked;
-        ::unlinkat(fd_, "trace.csv", 0);
-        ::unlinkat(fd_, "summary.json", 0);
+        for (const char* name : out_detail::kWritten) ::unlinkat(fd_, name, 0);
         ::rmdir(temp_.c_str());
         ::close(fd_);
         fd_ = -1;
