@@ -294,6 +294,52 @@ def test_a_folder_holding_flexarms_other_outputs_is_replaced_whole(tmp_path, imp
     assert sorted(x.name for x in tmp_path.iterdir()) == ["mine"], f"{impl}: left {sorted(tmp_path.iterdir())}"
 
 
+# The tools other than Python's that write the resolved scenario and summary.json's provenance
+# (spec/CLI.md: the others may); python/tests/test_run_folder.py holds the Python tool's own case.
+RUN_FOLDER_WRITERS = {"cpp"}
+
+
+@pytest.mark.parametrize("impl", [i for i in CONTRACT if i in RUN_FOLDER_WRITERS])
+def test_a_run_folder_says_what_ran(tmp_path, impl):
+    """scenario.toml and scenario.json read back (with the Python reader) as the scenario that ran;
+    summary.json's provenance holds the scenario and the overrides as given and the command line."""
+    import re
+
+    import flexarm
+
+    args = ["run", "--set", "sim.t_final=0.01", "--set", "plant.stiffness = 10", "--out", "k10", "--no-plots"]
+    p = _run(impl, args, tmp_path)
+    assert p.returncode == 0, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
+    run = tmp_path / "k10"
+    want = flexarm.load_scenario("benchmark", {"sim.t_final": 0.01, "plant.stiffness": 10}).to_dict()
+    for name in ("scenario.toml", "scenario.json"):
+        assert flexarm.load_scenario(run / name).to_dict() == want, f"{impl}: {name}"
+    prov = json.loads((run / "summary.json").read_text(encoding="utf-8"))["provenance"]
+    assert set(prov) == {"scenario", "overrides", "tool", "implementation", "version", "commit", "command"}, prov
+    assert (prov["scenario"], prov["overrides"], prov["implementation"]) == \
+        ("benchmark", ["sim.t_final=0.01", "plant.stiffness = 10"], impl), prov
+    assert prov["version"] == flexarm.__version__ and prov["command"] == [prov["tool"], *args], prov
+    assert prov["commit"] is None or re.fullmatch("[0-9a-f]{40}", prov["commit"]), prov
+
+
+# The tools other than Python's that suggest the closest word for a misspelt key, scenario name or
+# command, as Python's does (python/tests/test_cli_habits.py holds its own cases, these words among them).
+SUGGESTING = {"cpp"}
+
+
+@pytest.mark.parametrize("args, hint", [(["run", "--set", "plant.stifness=10"], "plant.stifness: unknown key (did you mean plant.stiffness?)"),
+                                        (["run", "--set", "plnt.stiffness=10"], "(did you mean plant.stiffness?)"),
+                                        (["run", "benchmrk"], "(did you mean benchmark?)"),
+                                        (["runn"], "unknown command 'runn' (did you mean run?)")],
+                         ids=["key", "section", "scenario", "command"])
+@pytest.mark.parametrize("impl", [i for i in CONTRACT if i in SUGGESTING])
+def test_a_misspelt_word_gets_the_closest_one_as_a_suggestion(tmp_path, impl, args, hint):
+    p = _run(impl, args, tmp_path)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
+    assert hint in p.stderr, f"{impl}: {p.stderr}"
+    assert list(tmp_path.iterdir()) == []
+
+
 def _session(sid: int) -> list[int]:
     """The processes of session ``sid`` (a run started with start_new_session: the tool, its
     interpreter in its own process group, helpers)."""
