@@ -5,7 +5,7 @@
 PYTHON ?= $(CURDIR)/.venv/bin/python
 export PYTHON
 
-.PHONY: run setup test test-% fuzz bench golden clean
+.PHONY: run setup test test-% fuzz bench golden fmu-crosscheck clean
 
 run:
 	@scripts/setup.sh python
@@ -29,6 +29,13 @@ bench:
 	@scripts/setup.sh python
 	cmake -S cpp -B cpp/build -G Ninja -DCMAKE_BUILD_TYPE=Release -Wno-dev >/dev/null && cmake --build cpp/build --target flexarm-bench
 	$(PYTHON) bench/bench.py
+
+# The FMI 2.0 FMUs laid out as the FMI Cross-Check rules ask, checked and imported by FMPy and fmusim
+# (out/fmu-crosscheck; fmu/README.md says what is compared).
+fmu-crosscheck:
+	@scripts/setup.sh python fmu
+	cmake -S fmu -B fmu/build -DCMAKE_BUILD_TYPE=Release >/dev/null && cmake --build fmu/build
+	$(PYTHON) fmu/crosscheck.py $(ARGS)
 
 golden:
 	$(PYTHON) spec/tools/make_golden.py
