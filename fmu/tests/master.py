@@ -6,11 +6,15 @@ or 3.0, the way a host (Simulink's FMU blocks, say) connects them:
       controller output applied_torque                       -> plant input
       both units step from t_j to t_j + T
 """
-import math
+import pathlib
+import sys
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
+from crosscheck import reference  # noqa: E402  q_d, q_d', q_d'' of the default scenario
 
 
 class Unit:
@@ -60,17 +64,6 @@ class Unit:
     def close(self):
         self.fmu.terminate()
         self.fmu.freeInstance()
-
-
-def reference(t, amplitudes=(0.5, 0.2), frequencies=(1.2, 0.4), offset=0.0):
-    """q_d, q_d', q_d'' at t, in the core's order of operations (reference.hpp)."""
-    q, q_dot, q_ddot = offset, 0.0, 0.0
-    for a, w in zip(amplitudes, frequencies):
-        sn, cs = math.sin(w * t), math.cos(w * t)
-        q += a * sn
-        q_dot += a * w * cs
-        q_ddot -= a * w * w * sn
-    return q, q_dot, q_ddot
 
 
 MEASURED = ["q", "q_dot", "theta", "theta_dot"]
