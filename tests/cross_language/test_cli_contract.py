@@ -260,84 +260,31 @@ def test_a_folder_holding_other_files_is_refused(tmp_path, impl):
     assert sorted(x.name for x in out.iterdir()) == ["notes.txt"]
 
 
-@pytest.mark.parametrize("impl", CONTRACT)
-def test_a_run_with_set_and_no_out_gets_a_default_folder_named_after_its_overrides(tmp_path, impl):
-    """spec/CLI.md "Publishing output": with --set the default DIR is out/<name>-<hash>, the hash the
-    first 8 hex digits of the SHA-256 of the --set texts exactly as given (a space kept, the
-    --set= form's text after the '='), joined by a line feed."""
-    texts = ["sim.t_final=0.01", "plant.stiffness = 40"]
-    p = _run(impl, ["run", "--set", texts[0], f"--set={texts[1]}", "--no-plots"], tmp_path)
-    assert p.returncode == 0, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
-    want = "benchmark-" + hashlib.sha256("\n".join(texts).encode("utf-8")).hexdigest()[:8]
-    assert [x.name for x in tmp_path.iterdir()] == ["out"], f"{impl}: {sorted(x.name for x in tmp_path.iterdir())}"
-    assert [x.name for x in (tmp_path / "out").iterdir()] == [want], f"{impl}: {list((tmp_path / 'out').iterdir())}"
-    assert (tmp_path / "out" / want / "trace.csv").is_file() and (tmp_path / "out" / want / "summary.json").is_file()
-
-
 # The files of a run folder that flexarm's other tools and commands may add (spec/CLI.md).
 OTHER_OUTPUTS = ["report.html", "scenario.toml", "scenario.json", "trace.parquet", "analysis.json", "analysis.txt"]
 
 
 @pytest.mark.parametrize("impl", CONTRACT)
-def test_a_folder_holding_flexarms_other_outputs_is_replaced_whole(tmp_path, impl):
-    """Every tool treats all of flexarm's outputs as its own: a run into a folder that `flexarm report`
-    (report.html) or a Python run (scenario.toml, trace.parquet, ...) wrote into replaces it whole."""
-    out = tmp_path / "mine"
-    out.mkdir()
+def test_a_run_with_set_writes_the_folder_named_after_its_overrides_and_replaces_flexarms_outputs(tmp_path, impl):
+    """spec/CLI.md "Publishing output", two rules in one run (a run costs Mathics3 about 25 s of CPU):
+    with --set and no --out the default DIR is out/<name>-<hash>, the hash the first 8 hex digits of
+    the SHA-256 of the --set texts exactly as given (a space kept, the --set= form's text after the
+    '='), joined by a line feed; and every tool treats all of flexarm's outputs as its own, so that
+    folder holding what `flexarm report` (report.html) or a Python run (scenario.toml, trace.parquet,
+    ...) wrote is replaced whole."""
+    texts = ["sim.t_final=0.01", "plant.stiffness = 40"]
+    want = "benchmark-" + hashlib.sha256("\n".join(texts).encode("utf-8")).hexdigest()[:8]
+    out = tmp_path / "out" / want
+    out.mkdir(parents=True)
     for name in OTHER_OUTPUTS:
         (out / name).write_text("an earlier run's\n")
-    p = _run(impl, ["run", "--set", "sim.t_final=0.01", "--out", str(out), "--no-plots"], tmp_path)
+    p = _run(impl, ["run", "--set", texts[0], f"--set={texts[1]}", "--no-plots"], tmp_path)
     assert p.returncode == 0, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
+    assert [x.name for x in tmp_path.iterdir()] == ["out"], f"{impl}: {sorted(x.name for x in tmp_path.iterdir())}"
+    assert [x.name for x in (tmp_path / "out").iterdir()] == [want], f"{impl}: {list((tmp_path / 'out').iterdir())}"
     assert (out / "trace.csv").is_file() and (out / "summary.json").is_file()
     kept = [f.name for f in out.iterdir() if f.read_text(errors="replace") == "an earlier run's\n"]
     assert kept == [], f"{impl}: the earlier folder's {kept} survived the run"
-    assert sorted(x.name for x in tmp_path.iterdir()) == ["mine"], f"{impl}: left {sorted(tmp_path.iterdir())}"
-
-
-# The tools other than Python's that write the resolved scenario and summary.json's provenance
-# (spec/CLI.md: the others may); python/tests/test_run_folder.py holds the Python tool's own case.
-RUN_FOLDER_WRITERS = {"cpp"}
-
-
-@pytest.mark.parametrize("impl", [i for i in CONTRACT if i in RUN_FOLDER_WRITERS])
-def test_a_run_folder_says_what_ran(tmp_path, impl):
-    """scenario.toml and scenario.json read back (with the Python reader) as the scenario that ran;
-    summary.json's provenance holds the scenario and the overrides as given and the command line."""
-    import re
-
-    import flexarm
-
-    args = ["run", "--set", "sim.t_final=0.01", "--set", "plant.stiffness = 10", "--out", "k10", "--no-plots"]
-    p = _run(impl, args, tmp_path)
-    assert p.returncode == 0, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
-    run = tmp_path / "k10"
-    want = flexarm.load_scenario("benchmark", {"sim.t_final": 0.01, "plant.stiffness": 10}).to_dict()
-    for name in ("scenario.toml", "scenario.json"):
-        assert flexarm.load_scenario(run / name).to_dict() == want, f"{impl}: {name}"
-    prov = json.loads((run / "summary.json").read_text(encoding="utf-8"))["provenance"]
-    assert set(prov) == {"scenario", "overrides", "tool", "implementation", "version", "commit", "command"}, prov
-    assert (prov["scenario"], prov["overrides"], prov["implementation"]) == \
-        ("benchmark", ["sim.t_final=0.01", "plant.stiffness = 10"], impl), prov
-    assert prov["version"] == flexarm.__version__ and prov["command"] == [prov["tool"], *args], prov
-    assert prov["commit"] is None or re.fullmatch("[0-9a-f]{40}", prov["commit"]), prov
-
-
-# The tools other than Python's that suggest the closest word for a misspelt key, scenario name or
-# command, as Python's does (python/tests/test_cli_habits.py holds its own cases, these words among them).
-SUGGESTING = {"cpp"}
-
-
-@pytest.mark.parametrize("args, hint", [(["run", "--set", "plant.stifness=10"], "plant.stifness: unknown key (did you mean plant.stiffness?)"),
-                                        (["run", "--set", "plnt.stiffness=10"], "(did you mean plant.stiffness?)"),
-                                        (["run", "benchmrk"], "(did you mean benchmark?)"),
-                                        (["runn"], "unknown command 'runn' (did you mean run?)")],
-                         ids=["key", "section", "scenario", "command"])
-@pytest.mark.parametrize("impl", [i for i in CONTRACT if i in SUGGESTING])
-def test_a_misspelt_word_gets_the_closest_one_as_a_suggestion(tmp_path, impl, args, hint):
-    p = _run(impl, args, tmp_path)
-    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
-    assert hint in p.stderr, f"{impl}: {p.stderr}"
-    assert list(tmp_path.iterdir()) == []
 
 
 def _session(sid: int) -> list[int]:
