@@ -75,6 +75,14 @@ void visit_summary_extras(const Summary& s, Visitor&& visit) {
         }
     }
     if (s.arm_first_frequency) visit("first_mode_frequency", *s.arm_first_frequency);
+    if (s.integration) {  // sim.integrator = dopri5
+        visit("accepted_steps", s.integration->accepted);
+        visit("rejected_steps", s.integration->rejected);
+        visit("min_step", s.integration->min_step);
+        visit("max_step", s.integration->max_step);
+        visit("median_step", s.integration->median_step);
+        visit("derivative_evaluations", s.integration->evaluations);
+    }
 }
 
 }  // namespace flexarm

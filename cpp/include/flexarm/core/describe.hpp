@@ -240,11 +240,17 @@ void describe(S& sc, Visitor&& v) {
     v(Field{"sensing", "velocity_cutoff", Kind::number, Rule::positive, "rad/s", true, "",
             "Cut-off of the velocity filter, v_k = a v_(k-1) + (1 - a)(y_k - y_(k-1))/T, a = exp(-cutoff T)."}, sc.sensing.velocity_cutoff);
     v(Field{"sim", "dt", Kind::number, Rule::positive, "s", false, "",
-            "RK4 step; must resolve the elastic mode (see x-rules)."}, sc.sim.dt);
+            "RK4 step (with sim.integrator = dopri5: the output grid t_k = k dt of the trace and the summary); must resolve the elastic mode (see x-rules)."}, sc.sim.dt);
     v(Field{"sim", "t_final", Kind::number, Rule::positive, "s", false, "",
             "Final time; t_final/dt must be an integer N."}, sc.sim.t_final);
     v(Field{"sim", "record_every", Kind::integer, Rule::positive, "samples", true, "",
             "The trace keeps every this-th sample (t_0, t_e, t_2e, ...) and the last one; the summary is taken over every sample."}, sc.sim.record_every);
+    v(Field{"sim", "integrator", Kind::choice, Rule::any, "", true, "rk4|dopri5",
+            "rk4: the classical RK4 at the fixed step dt (the goldens'); dopri5: the Dormand-Prince 5(4) pair with error control (sim.rtol, sim.atol), the trace on the grid t_k = k dt from its dense output, each controller sample a step's end."}, sc.sim.integrator);
+    v(Field{"sim", "rtol", Kind::number, Rule::positive, "1", true, "",
+            "dopri5: relative tolerance of the local error, in (0, 1); the error of a step is scaled by atol + rtol max(|y_i|)."}, sc.sim.rtol);
+    v(Field{"sim", "atol", Kind::number, Rule::positive, "", true, "",
+            "dopri5: absolute tolerance of the local error, > 0, in the units of each state."}, sc.sim.atol);
     v(Field{"limits", "max_deflection", Kind::number, Rule::nonnegative, "rad", false, "",
             "Safety limit on |theta - q|; the run stops when a sample exceeds it. 0 disables the limit."}, sc.limits.max_deflection);
     v(Field{"limits", "max_elastic_torque", Kind::number, Rule::nonnegative, "N·m", true, "",

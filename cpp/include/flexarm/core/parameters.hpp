@@ -125,6 +125,9 @@ struct SimSettings {
     double dt{5.0e-4};     ///< [s]
     double t_final{12.0};  ///< [s]
     long long record_every{1};  ///< the trace keeps t_0, t_e, t_2e, ... and t_N; the summary uses every sample
+    std::string integrator{"rk4"};  ///< "rk4": fixed steps of dt; "dopri5": error-controlled, dt the output grid
+    double rtol{1e-6};              ///< dopri5's relative tolerance, in (0, 1)
+    double atol{1e-9};              ///< dopri5's absolute tolerance, > 0
 };
 
 /// [limits] safety limits; 0 = off. The run stops at the first sample that exceeds one.

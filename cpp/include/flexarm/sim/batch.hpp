@@ -155,7 +155,7 @@ inline std::vector<std::pair<std::string, std::string>> run_warnings(const Scena
 /// Whether a scenario takes the trace-free continuous path (else simulate() or the sampled loop).
 inline bool continuous_summary_path(const Scenario& sc, const BatchOptions& opt) {
     return !opt.keep_traces && sc.plant.kind == "flexible_joint_1" && !(sc.controller.sample_period > 0.0) &&
-           sc.adaptation.stiffness != "estimate" && sc.controller.inner_loop != "backstepping";
+           sc.adaptation.stiffness != "estimate" && sc.controller.inner_loop != "backstepping" && sc.sim.integrator == "rk4";
 }
 
 inline Result invalid_result(const ValidationError& e) {
@@ -173,7 +173,7 @@ inline Result run_one(const Scenario& sc, const BatchOptions& opt) {
         sc.validate();
         // Other plant kinds and the stiffness estimate: simulate() itself.
         if (opt.keep_traces || sc.plant.kind != "flexible_joint_1" || sc.adaptation.stiffness == "estimate" ||
-            sc.controller.inner_loop == "backstepping") {
+            sc.controller.inner_loop == "backstepping" || sc.sim.integrator != "rk4") {
             res = simulate(sc);
             if (!opt.keep_traces) res.trace = Trace{};
             return res;

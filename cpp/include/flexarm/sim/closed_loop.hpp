@@ -49,6 +49,7 @@ struct LoopModel {
     long long steps_per_sample;  ///< m; 0 = continuous
     long long delay;             ///< whole samples
     double sample_period;        ///< T = m dt [s]
+    IntegratorSettings integrator;  ///< sim.integrator, sim.rtol, sim.atol
     State initial;               ///< [q, q', theta, theta', J_hat, b_hat] at t = 0
     bool estimate_stiffness;     ///< adaptation.stiffness = "estimate": K_hat replaces the model's K
     StiffnessEstimator estimator;
@@ -60,6 +61,7 @@ struct LoopModel {
           disturbance(sc.disturbance), disturbed(!is_zero(sc.disturbance.link) || !is_zero(sc.disturbance.motor)),
           reference(sc.reference), limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every), steps_per_sample(sc.steps_per_sample()),
           delay(sc.controller.delay_samples), sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt),
+          integrator(integrator_settings(sc.sim)),
           estimate_stiffness(sc.adaptation.stiffness == "estimate"),
           estimator{sc.adaptation.gamma_K, sc.adaptation.stiffness_filter, controller.J_m, controller.b_m, sc.initial.state[3]},
           backstepping_on(sc.controller.inner_loop == "backstepping"), backstepping(sc.controller, sc.adaptation, sc.plant) {
@@ -265,7 +267,7 @@ inline void loop_derivative(const LoopModel& L, const LoopSignals& S, double t, 
 struct JointLoopBase {
     const LoopModel& L;
     const LoopSignals& S;
-    Timing timing() const { return {L.dt, L.steps, L.record_every, L.steps_per_sample, L.limits}; }
+    Timing timing() const { return {L.dt, L.steps, L.record_every, L.steps_per_sample, L.limits, L.integrator}; }
     const SignalLayout& layout() const { return S.layout; }
     static SummaryColumns summary_columns() { return SummaryColumns::profile(); }
     static int joints() { return 1; }
@@ -308,7 +310,10 @@ struct JointContinuousLoop : JointLoopBase {
         r1 = grid.at(2 * k + 2);
     }
     void derivative(int stage, double t, const State& x, State& xdot, double* sig) const {
-        joint_derivative(L, S, law, t, stage == 0 ? r0 : (stage == 3 ? r1 : rh), x, xdot, sig);
+        if (stage == kAnyStage)  // dopri5: any t
+            joint_derivative(L, S, law, t, reference(L.reference, t), x, xdot, sig);
+        else
+            joint_derivative(L, S, law, t, stage == 0 ? r0 : (stage == 3 ? r1 : rh), x, xdot, sig);
     }
     void post_step(State& x) const { law.post_step(x.template tail<Law::nx>()); }
     void write_sample(double t, const State& x, double* sig) const { write_plant_sample(t, r0.q, x, sig); }

@@ -170,6 +170,7 @@ struct LinkLoop {
     double dt;
     long long steps, record_every, steps_per_sample, delay;
     double sample_period;
+    IntegratorSettings integrator;  ///< sim.integrator, sim.rtol, sim.atol
     Eigen::VectorXd initial;  ///< [x (2 (r + 1)), J_hat, b_hat]
 
     explicit LinkLoop(const Scenario& sc)
@@ -185,7 +186,7 @@ struct LinkLoop {
           payload(sc.link.payload == "estimate"), J_0(known_inertia(sc.plant)), L2(sc.plant.beam_length * sc.plant.beam_length),
           limits(sc.limits), dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every),
           steps_per_sample(sc.steps_per_sample()), delay(sc.controller.delay_samples),
-          sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt) {
+          sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt), integrator(integrator_settings(sc.sim)) {
         const int nx = plant.nx();
         initial = Eigen::VectorXd::Zero(nx + 2 + filter_states);
         initial[0] = sc.initial.state[0];
@@ -405,7 +406,7 @@ struct LinkLoopBase {
     int nx, zf, pf;  ///< the plant's states; where the notch's and the prefilter's start
 
     LinkLoopBase(const LinkLoop& L, const LinkLoopSignals& S, int filters_at) : L(L), S(S), nx(L.plant.nx()), zf(filters_at), pf(zf + L.notch_states()) {}
-    Timing timing() const { return {L.dt, L.steps, L.record_every, L.steps_per_sample, L.limits}; }
+    Timing timing() const { return {L.dt, L.steps, L.record_every, L.steps_per_sample, L.limits, L.integrator}; }
     const SignalLayout& layout() const { return S.layout; }
     static SummaryColumns summary_columns() { return SummaryColumns::profile(); }
     static int joints() { return 1; }

@@ -12,6 +12,11 @@
 //   sampled:          using PlantState; PlantState plant_initial(); void measure(t, x, sig);
 //                     void control(t, x, sig) /* the built-in law: command, update, hold */;
 //                     void plant_derivative(stage, t, x, xdot) /* under the held command */; void write_sample(t, x, sig)
+//
+// With sim.integrator = "dopri5" (Timing::integrator; sim/adaptive.hpp) the same loops run error-controlled:
+// derivative() and plant_derivative() are called with stage = kAnyStage at any t (stage 0 at t_k for the
+// signals of sample k, after begin_sample(k)), post_step() after every accepted step and on every grid
+// state, the grid states t_k = k dt come from the dense output, and a controller sample ends a step.
 #pragma once
 
 #include <algorithm>
@@ -26,6 +31,7 @@
 #include <Eigen/Core>
 
 #include "../core/parameters.hpp"
+#include "adaptive.hpp"
 #include "recorder.hpp"
 #include "rk4.hpp"
 #include "stop_rules.hpp"
@@ -63,6 +69,8 @@ struct Summary {
     /// plant.kind = "flexible_joint" only: the arm's lowest elastic mode at q0, links and motors free, without
     /// gravity's stiffness (ArmLoopModel::elastic_modes) [rad/s].
     std::optional<double> arm_first_frequency;
+    /// sim.integrator = "dopri5" only: the step-size history.
+    std::optional<IntegrationFigures> integration;
     bool ok() const { return status == "ok"; }
 };
 
@@ -79,7 +87,14 @@ struct Timing {
     long long record_every;      ///< the trace keeps every this-th sample and the last
     long long steps_per_sample;  ///< m; 0 = continuous
     Limits limits;
+    IntegratorSettings integrator{};  ///< rk4 at dt, or dopri5 with dt the output grid
 };
+
+/// The stage a derivative is asked for under dopri5: any t, not one of RK4's t_k, t_k + dt/2, t_k + dt.
+inline constexpr int kAnyStage = -1;
+
+/// sim.integrator, sim.rtol, sim.atol => the runner's settings.
+inline IntegratorSettings integrator_settings(const SimSettings& s) { return {s.integrator == "dopri5", s.rtol, s.atol}; }
 
 /// The trace columns the common summary reads, one entry per joint in the per-joint lists. The final
 /// figures (q_final, ..., b_hat_final) are those of the one joint, or not a number with several.
@@ -196,6 +211,13 @@ struct RunBase {
         last = k;
         return true;
     }
+    /// The integrator gave up between sample k and k + 1 (dopri5's step-size floor): the run ends at sample k.
+    void fail(long long k, const std::string& reason) {
+        res.summary.status = "diverged";
+        res.summary.reason = reason;
+        res.summary.stop_time = time(k + 1);
+        last = k;
+    }
     Result finish() {
         res.trace = rec.finish(static_cast<std::size_t>(last + 1));
         finish_common(res.summary, rec, tracks, res.trace, last);
@@ -209,6 +231,59 @@ void size_like(Rk4Data<X>& w, const X& x) {
     for (X* v : {&w.k1, &w.k2, &w.k3, &w.k4, &w.stage}) v->setZero(x.size());
 }
 
+template <typename X>
+bool differs(const X& a, const X& b) {
+    return (a.array() != b.array()).any();
+}
+
+/// run_continuous under dopri5: steps of the integrator's choosing, the grid samples from its dense
+/// output (each sample's signals from one evaluation at (t_k, x_k)), the stop rules on the grid.
+template <typename Loop>
+Result run_continuous_adaptive(RunBase<Loop>& run) {
+    using X = typename Loop::State;
+    Loop& loop = run.loop;
+    const long long n = run.timing.steps;
+    double* sig = run.sig.data();
+    X xk = loop.initial(), xdot = xk, before = xk;
+    Dopri5<X> ig(run.timing.integrator, run.time(n), xk);
+    ig.start(0.0, xk);
+    auto f = [&](double t, const X& xs, X& xd) { loop.derivative(kAnyStage, t, xs, xd, nullptr); };
+    auto sample = [&](long long k) {
+        const double t = run.time(k);
+        loop.begin_sample(k);
+        loop.derivative(0, t, xk, xdot, sig);
+        ig.count_evaluations(1);
+        loop.write_sample(t, xk, sig);
+        run.rec.record(static_cast<std::size_t>(k), sig);
+    };
+    bool stopped = false;
+    for (long long k = 0; k < n && !stopped; ++k) {
+        sample(k);
+        const double tk = run.time(k + 1);
+        while (ig.t() < tk) {
+            if (!ig.step(f, run.time(n))) {
+                run.fail(k, ig.failure());
+                stopped = true;
+                break;
+            }
+            before = ig.x();
+            loop.post_step(ig.x());
+            if (differs(before, ig.x())) ig.state_changed();
+        }
+        if (stopped) break;
+        if (ig.t() == tk) {
+            xk = ig.x();
+        } else {
+            ig.interpolate(tk, xk);
+            loop.post_step(xk);
+        }
+        stopped = run.stops(k, xk);
+    }
+    if (!stopped) sample(n);
+    run.res.summary.integration = ig.figures();
+    return run.finish();
+}
+
 }  // namespace detail
 
 /// Continuous control: the loop's derivative (controller in every RK4 stage) integrated at dt over
@@ -217,6 +292,7 @@ template <typename Loop>
 Result run_continuous(Loop& loop) {
     using X = typename Loop::State;
     detail::RunBase<Loop> run(loop);
+    if (run.timing.integrator.adaptive) return detail::run_continuous_adaptive(run);
     const long long n = run.timing.steps;
     const double dt = run.timing.dt;
     double* sig = run.sig.data();
@@ -260,6 +336,7 @@ public:
 
     explicit SampledRunner(Loop& loop) : run_(loop), x_(loop.plant_initial()), next_(x_) {
         detail::size_like(w_, x_);
+        if (run_.timing.integrator.adaptive) ig_.emplace(run_.timing.integrator, run_.time(run_.timing.steps), x_);
         loop.measure(0.0, x_, run_.sig.data());
     }
 
@@ -275,6 +352,10 @@ public:
         const long long n = run_.timing.steps, m = run_.timing.steps_per_sample;
         double* sig = run_.sig.data();
         auto f = [&](int stage, double t, const X& xs, X& xdot) { loop.plant_derivative(stage, t, xs, xdot); };
+        // dopri5: the held command changed, so the step restarts here and ends at the next sample
+        const double t_hold = run_.time(std::min(n, (k_ / m + 1) * m));
+        auto g = [&](double t, const X& xs, X& xdot) { loop.plant_derivative(kAnyStage, t, xs, xdot); };
+        if (ig_) ig_->start(time(), x_);
         do {
             const double t = time();
             loop.write_sample(t, x_, sig);
@@ -283,7 +364,13 @@ public:
                 finished_ = true;
                 return;
             }
-            rk4_step(f, t, x_, run_.timing.dt, w_, next_);
+            if (!ig_) {
+                rk4_step(f, t, x_, run_.timing.dt, w_, next_);
+            } else if (!adaptive_to(g, time(k_ + 1), t_hold)) {
+                run_.fail(k_, ig_->failure());
+                finished_ = true;
+                return;
+            }
             if (run_.stops(k_, next_)) {
                 finished_ = true;
                 return;
@@ -295,12 +382,29 @@ public:
     }
 
     /// The trace and summary; call once, after done().
-    Result finish() { return run_.finish(); }
+    Result finish() {
+        if (ig_) run_.res.summary.integration = ig_->figures();
+        return run_.finish();
+    }
 
 private:
+    double time(long long k) const { return run_.time(k); }
+    /// dopri5: steps (ending at t_hold at the latest) until t_k is reached; next_ = x(t_k).
+    template <typename G>
+    bool adaptive_to(G& g, double tk, double t_hold) {
+        while (ig_->t() < tk)
+            if (!ig_->step(g, t_hold)) return false;
+        if (ig_->t() == tk)
+            next_ = ig_->x();
+        else
+            ig_->interpolate(tk, next_);
+        return true;
+    }
+
     detail::RunBase<Loop> run_;
     X x_, next_;
     Rk4Data<X> w_;
+    std::optional<Dopri5<X>> ig_;
     long long k_{0};
     bool finished_{false};
 };
