@@ -78,13 +78,13 @@ inline void require_servo(const std::string& inner_loop) {
 inline std::string key_of(const Field& f) { return *f.section ? std::string(f.section) + "." + f.key : std::string(f.key); }
 
 /// Whether a row is an FMU parameter. Not: sim.record_every (an FMU records nothing; the master
-/// samples it), the stiffness estimate (adaptation.stiffness, gamma_K, stiffness_filter) and the
+/// samples it), sim.integrator, rtol, atol (an FMU steps at the master's communication step), the stiffness estimate (adaptation.stiffness, gamma_K, stiffness_filter) and the
 /// backstepping gains (controller.k_z1, k_z2, adaptation.gamma_rho, gamma_beta): both add states
 /// that only simulate()'s continuous loop integrates; plant.kind and controller.kind (the FMUs run
 /// one kind each); and the rows the table marks as the flexible link's ("flexible_link: ..."),
 /// which the one-joint plant does not read.
 inline bool fmu_parameter(const Field& f) {
-    static const char* const skipped[] = {"sim.record_every", "adaptation.stiffness", "adaptation.gamma_K",
+    static const char* const skipped[] = {"sim.record_every", "sim.integrator", "sim.rtol", "sim.atol", "adaptation.stiffness", "adaptation.gamma_K",
                                           "adaptation.stiffness_filter", "controller.k_z1", "controller.k_z2",
                                           "adaptation.gamma_rho", "adaptation.gamma_beta", "plant.kind", "controller.kind"};
     if (std::string(f.doc).rfind("flexible_link:", 0) == 0) return false;

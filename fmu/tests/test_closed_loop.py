@@ -17,7 +17,7 @@ ONE_JOINT_SECTIONS = {"plant", "controller", "adaptation", "initial", "reference
 # Rows the closed-loop FMU leaves out (fmu/src/table.hpp, fmu_parameter): t_final is the master's,
 # an FMU records no trace, the stiffness estimate and backstepping add states only simulate()
 # integrates, the FMU runs one plant and one controller kind; and the flexible link's rows.
-NOT_PARAMETERS = {"sim.t_final", "sim.record_every", "adaptation.stiffness", "adaptation.gamma_K",
+NOT_PARAMETERS = {"sim.t_final", "sim.record_every", "sim.integrator", "sim.rtol", "sim.atol", "adaptation.stiffness", "adaptation.gamma_K",
                   "adaptation.stiffness_filter", "controller.k_z1", "controller.k_z2", "adaptation.gamma_rho",
                   "adaptation.gamma_beta", "plant.kind", "controller.kind"}
 COLUMNS = ["q", "theta", "J_hat", "b_hat", "q_dot", "theta_dot", "q_ref", "error", "filtered_error", "elastic_torque",

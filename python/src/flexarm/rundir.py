@@ -19,7 +19,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .scenario import Scenario, ScenarioError, builtin_scenarios, load_scenario
-from .simulation import LINK_FIGURES, Result, Summary, simulate, trace_columns
+from .simulation import INTEGRATION_FIGURES, LINK_FIGURES, Result, Summary, simulate, trace_columns
 
 __all__ = ["RunFolderError", "read_run", "read_trace", "read_trace_parquet"]
 
@@ -129,7 +129,7 @@ def summary_object(d: Mapping[str, Any], sc: Scenario):
     kw["elastic_frequency"] = sc.elastic_frequency
     if d.get("first_mode_frequency") is not None:  # a flexible link: its first mode on the hub
         kw["elastic_frequency"] = d["first_mode_frequency"]
-    for k in LINK_FIGURES:
+    for k in LINK_FIGURES + INTEGRATION_FIGURES:
         kw[k] = d.get(k)
     kw["scenario"] = sc.name
     kw["warnings"] = tuple((w["key"], w["message"]) for w in d.get("warnings") or [] if isinstance(w, Mapping))

@@ -25,6 +25,8 @@ PROFILE_COLUMNS = tuple(_core.profile_columns())
 #: The summary figures only a flexible-link run has (first_mode_frequency: an arm run too).
 LINK_FIGURES = ("first_mode_frequency", "composite_index", "cost_error", "cost_modal", "cost_modal_rate", "cost_effort",
                 "peak_tip_deflection", "omitted_energy_peak", "omitted_energy_mean", "tip_mass_hat_final", "tip_mass_error")
+#: The step-size history only a run with sim.integrator = dopri5 has.
+INTEGRATION_FIGURES = ("accepted_steps", "rejected_steps", "min_step", "max_step", "median_step", "derivative_evaluations")
 
 
 @dataclass(frozen=True)
@@ -61,6 +63,13 @@ class Summary:
     omitted_energy_mean: float | None = None  #: its mean over the samples [J]
     tip_mass_hat_final: float | None = None  #: link.payload = estimate: the tip-mass estimate at the end [kg]
     tip_mass_error: float | None = None  #: and its error against plant.tip_mass [kg]
+    # sim.integrator = "dopri5" only (None otherwise; spec/SEMANTICS.md "Integration"):
+    accepted_steps: int | None = None  #: steps the error control accepted
+    rejected_steps: int | None = None  #: and rejected
+    min_step: float | None = None  #: smallest accepted step [s]
+    max_step: float | None = None  #: largest accepted step [s]
+    median_step: float | None = None  #: median accepted step [s]
+    derivative_evaluations: int | None = None  #: evaluations of the closed loop's derivative, the output grid's included
 
     @property
     def ok(self) -> bool:
@@ -69,7 +78,7 @@ class Summary:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: a non-finite figure (a diverged run's RMS, say) becomes None."""
         out = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in asdict(self).items()
-               if not (k in LINK_FIGURES and v is None)}
+               if not (k in LINK_FIGURES + INTEGRATION_FIGURES and v is None)}
         out["warnings"] = [{"key": k, "message": m} for k, m in self.warnings]
         return {**out, "implementation": "python"}
 

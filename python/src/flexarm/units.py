@@ -65,6 +65,7 @@ SUMMARY_UNITS = {
     "peak_deflection": "rad", "peak_elastic_torque": "N·m", "saturation_fraction": "1", "elastic_frequency": "rad/s",
     "first_mode_frequency": "rad/s", "peak_tip_deflection": "m", "omitted_energy_peak": "J",
     "omitted_energy_mean": "J", "tip_mass_hat_final": "kg", "tip_mass_error": "kg",
+    "min_step": "s", "max_step": "s", "median_step": "s",
 }
 
 

@@ -249,7 +249,7 @@ void describe(S& sc, Visitor&& v) {
             "rk4: the classical RK4 at the fixed step dt (the goldens'); dopri5: the Dormand-Prince 5(4) pair with error control (sim.rtol, sim.atol), the trace on the grid t_k = k dt from its dense output, each controller sample a step's end."}, sc.sim.integrator);
     v(Field{"sim", "rtol", Kind::number, Rule::positive, "1", true, "",
             "dopri5: relative tolerance of the local error, in (0, 1); the error of a step is scaled by atol + rtol max(|y_i|)."}, sc.sim.rtol);
-    v(Field{"sim", "atol", Kind::number, Rule::positive, "", true, "",
+    v(Field{"sim", "atol", Kind::number, Rule::positive, "the state's", true, "",
             "dopri5: absolute tolerance of the local error, > 0, in the units of each state."}, sc.sim.atol);
     v(Field{"limits", "max_deflection", Kind::number, Rule::nonnegative, "rad", false, "",
             "Safety limit on |theta - q|; the run stops when a sample exceeds it. 0 disables the limit."}, sc.limits.max_deflection);
