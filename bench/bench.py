@@ -15,6 +15,10 @@ not the absolute times):
   the same model and controller, and one controller update (regressor + law) timed in C++
   (skipped with a note when flexarm is built without Pinocchio or `pin` is missing); single-thread
   code on a shared machine, so compared by CPU time, wall time beside it.
+- work against precision: the final-state error (against a DOP853 rtol 1e-13 reference) and CPU time
+  of flexarm's fixed-step rk4 at several dt and of its error-controlled dopri5 (sim.integrator) at
+  rtol 1e-4 ... 1e-10, on the benchmark and the Quanser flexible link, in interleaved rounds with the
+  spread and the load; `python bench/bench.py --work-precision` runs this row alone.
 Writes bench/results/latest.json. `python bench/bench.py --arm` runs the arm rows alone, `--cli` the
 command-line row alone.
 """
@@ -284,6 +288,99 @@ def print_cli_run(c: dict) -> None:
     print(f"  the plots' share: {c['plots_wall_s']:.2f} s wall, {c['plots_cpu_s']:.2f} s CPU (median per-round difference)")
 
 
+_FINAL = ("q_final", "q_dot_final", "theta_final", "theta_dot_final", "J_hat_final", "b_hat_final")
+
+
+def _final_error(s, ref) -> float:
+    """max_i |x_i - x_ref,i| / (1 + |x_ref,i|) over the final state the summary reports."""
+    return max(abs(getattr(s, k) - ref[k]) / (1.0 + abs(ref[k])) for k in _FINAL)
+
+
+def bench_work_precision(rounds: int = 5) -> dict:
+    """Work against precision on the benchmark (12 s) and the Quanser flexible link (12 s): each
+    configuration's final-state error against a tight reference and its CPU time (this thread, the whole
+    flexarm.simulate call), median and spread over interleaved rounds. The reference is flexarm's dopri5 at
+    rtol 1e-13; on the benchmark it is checked against scipy's DOP853 at rtol 1e-13 on the independent
+    right-hand side of spec/tools/scipy_model.py, on the link against rk4 at dt = 2.5e-5."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+    from scipy_model import rhs_factory
+
+    import flexarm
+
+    out = {"rounds": rounds, "cases": {}}
+    loads = []
+    for case, name in (("benchmark", "benchmark"), ("Quanser flexible link", "quanser_flexible_link")):
+        base = flexarm.load_scenario(name)
+        dt0 = base.sim.dt
+
+        def scenario(integrator, dt, rtol=1e-6):
+            return flexarm.load_scenario(name, {"sim.integrator": integrator, "sim.dt": dt, "sim.rtol": rtol,
+                                                "sim.atol": rtol * 1e-3})
+
+        ref_run = flexarm.simulate(scenario("dopri5", dt0, 1e-13)).summary
+        ref = {k: getattr(ref_run, k) for k in _FINAL}
+        check = {}
+        if name == "benchmark":
+            sc = json.loads((ROOT / "spec" / "scenarios" / "json" / "benchmark.json").read_text())
+            rhs, _ = rhs_factory(sc)
+            x0 = sc["initial"]["state"] + [sc["initial"]["J_hat"], sc["initial"]["b_hat"]]
+            sol = solve_ivp(rhs, (0.0, sc["sim"]["t_final"]), x0, method="DOP853", rtol=1e-13, atol=1e-16)
+            check["scipy DOP853 rtol 1e-13"] = max(abs(v - ref[k]) / (1.0 + abs(ref[k])) for k, v in zip(_FINAL, sol.y[:, -1]))
+        else:
+            check["flexarm rk4 dt 2.5e-5"] = _final_error(flexarm.simulate(scenario("rk4", 2.5e-5)).summary, ref)
+        configs = {}
+        for dt in (1e-3, 5e-4, 2.5e-4, 1e-4):
+            try:
+                configs[f"rk4 dt {dt:g}"] = scenario("rk4", dt)
+            except flexarm.ScenarioError:  # dt does not resolve the elastic mode
+                pass
+        for e in range(4, 11):
+            configs[f"dopri5 rtol 1e-{e} (dt {dt0:g})"] = scenario("dopri5", dt0, 10.0 ** -e)
+        for e in range(4, 11):
+            try:
+                configs[f"dopri5 rtol 1e-{e} (dt {10 * dt0:g})"] = scenario("dopri5", 10 * dt0, 10.0 ** -e)
+            except flexarm.ScenarioError:
+                pass
+        for label in list(configs):  # the link checks dt against its highest mode when the run starts
+            try:
+                flexarm.simulate(configs[label])
+            except flexarm.ScenarioError:
+                del configs[label]
+        times = {k: [] for k in configs}
+        errors, evals = {}, {}
+        for i in range(rounds + 1):  # the first round warms up and is not counted
+            if i and hasattr(os, "getloadavg"):
+                loads.append(os.getloadavg()[0])
+            for label, sc in configs.items():
+                t0 = time.thread_time()
+                r = flexarm.simulate(sc)
+                t1 = time.thread_time()
+                if i:
+                    times[label].append(t1 - t0)
+                errors[label] = _final_error(r.summary, ref)
+                evals[label] = r.summary.derivative_evaluations or 4 * r.summary.steps
+        out["cases"][case] = {"reference": f"flexarm dopri5 rtol 1e-13, atol 1e-16 (dt {dt0:g})", "reference_check": check,
+                              "rows": [{"configuration": k, "final_state_error": errors[k], "evaluations": evals[k],
+                                        "cpu_s": {"median": statistics.median(v), "min": min(v), "max": max(v)}}
+                                       for k, v in times.items()]}
+    out["load_average"] = {"min": min(loads, default=float("nan")), "max": max(loads, default=float("nan"))}
+    return out
+
+
+def print_work_precision(wp: dict) -> None:
+    print(f"\nwork against precision, 12 s runs ({wp['rounds']} interleaved rounds, CPU time of flexarm.simulate; "
+          f"load average {wp['load_average']['min']:.1f} to {wp['load_average']['max']:.1f}):")
+    for case, c in wp["cases"].items():
+        checks = ", ".join(f"{k} {v:.1e}" for k, v in c["reference_check"].items())
+        print(f"  {case}: final-state error against {c['reference']} (it differs from {checks})")
+        print(f"    {'configuration':<32} {'error':>9} {'evaluations':>12} {'CPU median':>11} {'(min, max)':>18}")
+        for r in c["rows"]:
+            t = r["cpu_s"]
+            print(f"    {r['configuration']:<32} {r['final_state_error']:>9.1e} {r['evaluations']:>12,} "
+                  f"{t['median'] * 1e3:>8.2f} ms ({t['min'] * 1e3:.2f}, {t['max'] * 1e3:.2f})")
+
+
 PANDA = ROOT / "spec" / "scenarios" / "core" / "panda_elastic.toml"
 
 
@@ -422,6 +519,9 @@ def main() -> int:
     if sys.argv[1:] == ["--cli"]:  # the command-line row alone (bench/results is left as it is)
         print_cli_run(bench_cli_run())
         return 0
+    if sys.argv[1:] == ["--work-precision"]:  # the work-precision row alone (bench/results is left as it is)
+        print_work_precision(bench_work_precision())
+        return 0
     rows = []
     base, info = bench_scipy(rtol=1e-9)
     rows.append(("scipy solve_ivp RK45 rtol 1e-9 (baseline)", base, info))
@@ -469,6 +569,9 @@ def main() -> int:
     cli = bench_cli_run()
     print_cli_run(cli)
 
+    wp = bench_work_precision()
+    print_work_precision(wp)
+
     am = run_arm_rows()
 
     out = ROOT / "bench" / "results"
@@ -477,7 +580,7 @@ def main() -> int:
         {"machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0], "load_average": load},
          "rows": [{"implementation": l, "median_s": s, "speedup_vs_scipy": base / s, **i} for l, s, i in rows],
          "single_run_vs_lab": [{"implementation": l, "median_s": s, "ratio_to_lab_loop": r} for l, s, r in single],
-         "notes": notes, "python_controller": pc, "sweep": sw, "cli_run": cli, "arm": am}, indent=2) + "\n")
+         "notes": notes, "python_controller": pc, "sweep": sw, "cli_run": cli, "work_precision": wp, "arm": am}, indent=2) + "\n")
     return 0
 
 
