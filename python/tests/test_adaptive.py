@@ -62,3 +62,19 @@ def test_bad_keys_are_one_line_errors(capsys, tmp_path, setting, words):
     for w in words:
         assert w in lines[0], (w, lines[0])
     assert not (tmp_path / "r").exists()
+
+
+def test_a_python_controller_holds_over_whole_steps():
+    """A caller's law (sampled, through the core's SampledRun) under dopri5: every controller sample ends
+    a step, so the run agrees with rk4 at a small dt to round-off, not to the jump of the held command."""
+    ov = {"sim.t_final": 0.3, "controller.sample_period": 2e-3}
+
+    def law(t, m, r, s):
+        return 2.0 * (r[0] - m[0]) - 0.5 * m[1], s
+
+    rk4 = flexarm.simulate(flexarm.load_scenario("benchmark", {**ov, "sim.dt": 2.5e-5}), controller=law).summary
+    dp = flexarm.simulate(flexarm.load_scenario("benchmark", {**ov, "sim.integrator": "dopri5", "sim.rtol": 1e-10,
+                                                              "sim.atol": 1e-13}), controller=law).summary
+    assert dp.accepted_steps >= 150
+    for k in ("q_final", "q_dot_final", "theta_final", "theta_dot_final"):
+        assert abs(getattr(dp, k) - getattr(rk4, k)) < 1e-9, k
