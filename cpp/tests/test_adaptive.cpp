@@ -96,6 +96,44 @@ TEST(Dopri5, UnforcedPlantKeepsItsEnergy) {
     EXPECT_LT(std::fabs(flexarm::plant_energy(m, ig.x()) - e0) / e0, 1e-8);
 }
 
+/// The smallest loop on the runner: x' = x^2 from x = 1, infinite at t = 1 (q = x in the trace).
+struct BlowUpLoop {
+    using State = Eigen::Matrix<double, 1, 1>;
+    flexarm::SignalLayout lay;
+    BlowUpLoop() {
+        for (const char* c : {"t", "error", "elastic_torque", "q", "q_dot", "theta", "theta_dot", "J_hat", "b_hat"}) lay.add(c, "");
+    }
+    flexarm::Timing timing() const { return {0.01, 200, 1, 0, flexarm::Limits{}, IntegratorSettings{true, 1e-6, 1e-9}}; }
+    const flexarm::SignalLayout& layout() const { return lay; }
+    static flexarm::SummaryColumns summary_columns() { return flexarm::SummaryColumns::profile(); }
+    static int joints() { return 1; }
+    void stop_outputs(const State&, flexarm::PlantOutputs* y) const { y[0] = flexarm::PlantOutputs{}; }
+    void track(flexarm::Recorder&) const {}
+    void finish(flexarm::Summary&, const flexarm::Recorder&, const flexarm::Trace&, long long) const {}
+    State initial() const { return State::Ones(); }
+    void begin_sample(long long) const {}
+    void derivative(int, double, const State& x, State& xd, double*) const { xd = x.cwiseProduct(x); }
+    void post_step(State&) const {}
+    void write_sample(double t, const State& x, double* sig) const {
+        for (std::size_t i = 0; i < lay.size(); ++i) sig[i] = 0.0;
+        sig[0] = t;
+        sig[3] = x[0];
+    }
+};
+
+TEST(AdaptiveRuns, StepFloorStopsTheRunAndKeepsTheTrace) {
+    BlowUpLoop loop;
+    const Result r = flexarm::run_continuous(loop);
+    EXPECT_EQ(r.summary.status, "diverged");
+    EXPECT_NE(r.summary.reason.find("below 1e-12 t_final"), std::string::npos) << r.summary.reason;
+    EXPECT_NEAR(r.summary.stop_time, 1.0, 0.011);  // at the pole (an explicit step may just cross it)
+    // the trace kept up to the sample before the failing one
+    ASSERT_EQ(r.trace.size(), static_cast<std::size_t>(std::llround(r.summary.stop_time / 0.01)));
+    const auto& q = *r.trace.column("q");
+    EXPECT_NEAR(q[99], 100.0, 1e-2);  // 1/(1 - 0.99) from the dense output, 1e-4 relative so close to the pole
+    ASSERT_TRUE(r.summary.integration.has_value());
+}
+
 Scenario with(Scenario sc, const std::string& integrator, double dt, double rtol = 1e-6) {
     sc.sim.integrator = integrator;
     sc.sim.dt = dt;
