@@ -831,7 +831,8 @@ struct ArmLoopBase {
     ArmLoopData d;
 
     ArmLoopBase(const ArmLoopModel& model, const ArmSignals& signals) : L(model), S(signals), d(model) {}
-    Timing timing() const { return {L.dt, L.steps, L.record_every, L.steps_per_sample, L.limits}; }
+    /// RK4 at dt (validate() refuses sim.integrator = dopri5 for the arm).
+    Timing timing() const { return {L.dt, L.steps, L.record_every, L.steps_per_sample, L.limits, IntegratorSettings{}}; }
     const SignalLayout& layout() const { return S.layout; }
     SummaryColumns summary_columns() const {
         const auto& names = S.layout.names();
