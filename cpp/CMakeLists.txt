@@ -83,7 +83,7 @@ if(FLEXARM_BUILD_TESTS)
     tests/test_golden.cpp tests/test_rk4_order.cpp tests/test_energy.cpp tests/test_lyapunov.cpp
     tests/test_no_alloc.cpp tests/test_validation.cpp tests/test_cli.cpp tests/test_options.cpp
     tests/test_beam_modes.cpp tests/test_flexible_link.cpp tests/test_link_filters.cpp tests/test_link_elastic_drive.cpp tests/test_link_strain.cpp tests/test_record_every.cpp tests/test_stiffness_estimate.cpp
-    tests/test_backstepping.cpp
+    tests/test_backstepping.cpp tests/test_adaptive.cpp
     tests/test_cli_input.cpp tests/test_cli_publish.cpp)
   target_include_directories(flexarm-tests PRIVATE cli)
   target_link_libraries(flexarm-tests PRIVATE flexarm_compiled nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus GTest::gtest_main)
@@ -92,6 +92,11 @@ if(FLEXARM_BUILD_TESTS)
     FLEXARM_CLI="$<TARGET_FILE:flexarm-cpp>" FLEXARM_FUZZ_READER="$<TARGET_FILE:fuzz_reader>"
     FLEXARM_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}" FLEXARM_CMAKE="${CMAKE_COMMAND}")
   target_compile_options(flexarm-tests PRIVATE -Wall -Wextra)
+  # The test files compile as two unity translation units, not one each: the core's, Eigen's and
+  # gtest's templates are then instantiated and optimised once per unit (nine of the files took
+  # 64 s of CPU as one unit, about 370 s as nine). A helper a test file defines in its anonymous
+  # namespace must not clash with another file's (shared helpers: tests/common.hpp).
+  set_target_properties(flexarm-tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 10)
   # The reader's fuzz harness: fuzz_reader DIR prints "<file>\t<outcome>" for each scenario file.
   add_executable(fuzz_reader tests/fuzz_reader.cpp)
   target_include_directories(fuzz_reader PRIVATE cli)
@@ -101,15 +106,8 @@ if(FLEXARM_BUILD_TESTS)
   if(FLEXARM_BUILD_CLI)
     add_dependencies(flexarm-tests flexarm-cpp)
   endif()
-  # sim.integrator = dopri5 (sim/adaptive.hpp): its own small executable, no precompiled header.
-  add_executable(flexarm-adaptive-tests tests/test_adaptive.cpp)
-  target_include_directories(flexarm-adaptive-tests PRIVATE cli)
-  target_link_libraries(flexarm-adaptive-tests PRIVATE flexarm_compiled nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus GTest::gtest_main)
-  target_compile_definitions(flexarm-adaptive-tests PRIVATE FLEXARM_SPEC_DIR="${FLEXARM_SPEC_DIR}")
-  target_compile_options(flexarm-adaptive-tests PRIVATE -Wall -Wextra)
   include(GoogleTest)
   gtest_discover_tests(flexarm-tests)
-  gtest_discover_tests(flexarm-adaptive-tests)
 endif()
 
 if(FLEXARM_PINOCCHIO_FOUND)
@@ -123,6 +121,7 @@ if(FLEXARM_PINOCCHIO_FOUND)
     endif()
     target_compile_options(flexarm-arm-tests PRIVATE -Wall -Wextra)
     target_precompile_headers(flexarm-arm-tests PRIVATE ${FLEXARM_TEST_PCH})
+    set_target_properties(flexarm-arm-tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 10)  # one unit, as above
     gtest_discover_tests(flexarm-arm-tests)
   endif()
 endif()

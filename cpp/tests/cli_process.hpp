@@ -139,7 +139,7 @@ private:
 };
 
 /// Runs flexarm-cpp to its end (at most `seconds`).
-inline Outcome cli(const std::vector<std::string>& args, const fs::path& cwd = {}, double seconds = 120) {
+inline Outcome run_cli(const std::vector<std::string>& args, const fs::path& cwd = {}, double seconds = 120) {
     return Process(FLEXARM_CLI, args, cwd).wait(seconds);
 }
 

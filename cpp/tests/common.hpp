@@ -2,6 +2,8 @@
 #pragma once
 
 #include <fstream>
+#include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <string>
@@ -36,6 +38,19 @@ inline Scenario load_core_scenario(const std::string& name) {
     sc.validate();
     return sc;
 }
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Column `name` of a trace (an error naming it when it is missing).
+inline const std::vector<double>& col(const Trace& tr, const std::string& name) {
+    const std::vector<double>* c = tr.column(name);
+    if (!c) throw std::runtime_error("no column " + name);
+    return *c;
+}
+inline const std::vector<double>& col(const Result& r, const std::string& name) { return col(r.trace, name); }
+
+/// The Quanser link, spec/scenarios/core/quanser_flexible_link.toml.
+inline Scenario quanser_link() { return load_core_scenario("quanser_flexible_link"); }
 
 /// Runs `sc` and expects it refused with a ValidationError naming `key` (and whose message holds `text`).
 inline void expect_rule(const Scenario& sc, const std::string& key, const std::string& text = "") {

@@ -7,13 +7,14 @@
 #include <limits>
 #include <vector>
 
+#include "common.hpp"
 #include "flexarm/plant/beam_modes.hpp"
 
 using namespace flexarm::beam;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using flexarm::test::kPi;
 const double kInf = std::numeric_limits<double>::infinity();
 
 std::vector<Problem> problem_grid() {

@@ -15,7 +15,7 @@
 #include "scenario_input.hpp"
 
 namespace fs = std::filesystem;
-using flexarm::test::cli;
+using flexarm::test::run_cli;
 using flexarm::test::lines_of;
 using flexarm::test::slurp;
 using flexarm::test::TempDir;
@@ -35,7 +35,7 @@ long count_lines(const fs::path& p) { return static_cast<long>(lines_of(slurp(p)
 
 TEST(Cli, RunsTheBenchmark) {
     TempDir t("ok");
-    const auto o = cli({"run", flexarm::test::spec_path("scenarios/json/soft_joint.json"), "--set", "sim.t_final=1", "--out", (t / "o").string()});
+    const auto o = run_cli({"run", flexarm::test::spec_path("scenarios/json/soft_joint.json"), "--set", "sim.t_final=1", "--out", (t / "o").string()});
     ASSERT_EQ(o.status, 0) << o.err;
     EXPECT_EQ(lines_of(slurp(t / "o" / "trace.csv"))[0],
               "t,q,q_ref,theta,J_hat,b_hat,error,q_dot,theta_dot,filtered_error,elastic_torque,desired_torque,motor_torque");
@@ -48,8 +48,8 @@ TEST(Cli, RunsTheBenchmark) {
 
 TEST(Cli, ReadsTomlLikeJson) {
     TempDir t("toml");
-    ASSERT_EQ(cli({"run", flexarm::test::spec_path("scenarios/heavy_motor.toml"), "--set", "sim.t_final=0.5", "--out", (t / "a").string()}).status, 0);
-    ASSERT_EQ(cli({"run", flexarm::test::spec_path("scenarios/json/heavy_motor.json"), "--set", "sim.t_final=0.5", "--out", (t / "b").string()}).status, 0);
+    ASSERT_EQ(run_cli({"run", flexarm::test::spec_path("scenarios/heavy_motor.toml"), "--set", "sim.t_final=0.5", "--out", (t / "a").string()}).status, 0);
+    ASSERT_EQ(run_cli({"run", flexarm::test::spec_path("scenarios/json/heavy_motor.json"), "--set", "sim.t_final=0.5", "--out", (t / "b").string()}).status, 0);
     const std::string a = slurp(t / "a" / "trace.csv"), b = slurp(t / "b" / "trace.csv");
     EXPECT_EQ(a, b);
     EXPECT_GT(a.size(), 1000u);
@@ -57,7 +57,7 @@ TEST(Cli, ReadsTomlLikeJson) {
 
 TEST(Cli, NoScenarioIsTheBenchmarkAndTheDefaultFolderIsOutNameHash) {
     TempDir t("default");
-    const auto o = cli({"run", "--set", "sim.t_final=0.1", "--no-plots"}, t.path());
+    const auto o = run_cli({"run", "--set", "sim.t_final=0.1", "--no-plots"}, t.path());
     ASSERT_EQ(o.status, 0) << o.err;
     // With --set: out/<name>-<first 8 hex digits of the SHA-256 of "sim.t_final=0.1">.
     const auto s = nlohmann::json::parse(slurp(t / "out/benchmark-f900840f/summary.json"));
@@ -67,16 +67,16 @@ TEST(Cli, NoScenarioIsTheBenchmarkAndTheDefaultFolderIsOutNameHash) {
 
 TEST(Cli, HelpIsUsageOnStdout) {
     for (const char* flag : {"--help", "-h"}) {
-        const auto o = cli({flag});
+        const auto o = run_cli({flag});
         EXPECT_EQ(o.status, 0);
         EXPECT_EQ(o.out.rfind("usage: flexarm-cpp run [SCENARIO]", 0), 0u) << o.out;
         EXPECT_TRUE(o.err.empty());
     }
-    EXPECT_EQ(cli({"run", "--help"}).status, 0);
+    EXPECT_EQ(run_cli({"run", "--help"}).status, 0);
 }
 
 TEST(Cli, ScenarioListNamesTheSpecScenarios) {
-    const auto o = cli({"scenario", "list"});
+    const auto o = run_cli({"scenario", "list"});
     ASSERT_EQ(o.status, 0);
     EXPECT_EQ(lines_of(o.out), spec_scenario_names());
 }
@@ -84,15 +84,15 @@ TEST(Cli, ScenarioListNamesTheSpecScenarios) {
 TEST(Cli, BuiltInNamesResolveToTheSpecFiles) {
     TempDir t("builtin");
     for (const auto& name : spec_scenario_names()) {
-        const auto o = cli({"scenario", "validate", name});
+        const auto o = run_cli({"scenario", "validate", name});
         EXPECT_EQ(o.status, 0) << name << ": " << o.err;
         EXPECT_EQ(o.out, name + ": valid\n");
         // show prints TOML that reads back as the same scenario as the spec's JSON twin
-        const auto shown = cli({"scenario", "show", name});
+        const auto shown = run_cli({"scenario", "show", name});
         ASSERT_EQ(shown.status, 0) << shown.err;
         const fs::path p = t / (name + ".toml");
         write_file(p, shown.out);
-        const auto again = cli({"scenario", "show", p.string()});
+        const auto again = run_cli({"scenario", "show", p.string()});
         EXPECT_EQ(again.out, shown.out) << name;
         const auto doc = flexarm::cli::parse_toml(shown.out, name);
         flexarm::Scenario from_show, from_json = flexarm::test::load_scenario(name);
@@ -106,13 +106,13 @@ TEST(Cli, BuiltInNamesResolveToTheSpecFiles) {
 TEST(Cli, AFolderOfABuiltInNameDoesNotHideItButAFileWins) {
     TempDir t("hide");
     fs::create_directory(t / "soft_joint");
-    auto o = cli({"scenario", "validate", "soft_joint"}, t.path());
+    auto o = run_cli({"scenario", "validate", "soft_joint"}, t.path());
     EXPECT_EQ(o.status, 0) << o.err;
     write_file(t / "benchmark", "not a scenario");
-    o = cli({"scenario", "validate", "benchmark"}, t.path());
+    o = run_cli({"scenario", "validate", "benchmark"}, t.path());
     EXPECT_EQ(o.status, 2);
     EXPECT_NE(o.err.find("benchmark: must be a .toml or .json file"), std::string::npos) << o.err;
-    o = cli({"run", "no_such_scenario"}, t.path());
+    o = run_cli({"run", "no_such_scenario"}, t.path());
     EXPECT_EQ(o.status, 2);
     EXPECT_NE(o.err.find("no_such_scenario: is neither a scenario file"), std::string::npos) << o.err;
 }
@@ -134,7 +134,7 @@ TEST(Cli, UsageErrorsExitTwoWithOneLineNamingTheOption) {
         {{"run", "--set", "novalue"}, "novalue"},
     };
     for (const auto& [args, named] : cases) {
-        const auto o = cli(args);
+        const auto o = run_cli(args);
         EXPECT_EQ(o.status, 2) << args.size();
         EXPECT_EQ(lines_of(o.err).size(), 1u) << o.err;
         EXPECT_NE(o.err.find(named), std::string::npos) << o.err;
@@ -149,14 +149,14 @@ TEST(Cli, InvalidInputWritesNothing) {
              {"run", "--set", "plant.stifness=1", "--out", out},
              {"run", "/nonexistent.json", "--out", out},
              {"run", "--set", "sim.t_final=6000", "--out", out}}) {
-        const auto o = cli(args);
+        const auto o = run_cli(args);
         EXPECT_EQ(o.status, 2) << o.err;
         EXPECT_EQ(lines_of(o.err).size(), 1u) << o.err;
     }
     write_file(t / "bad.toml", "[plant]\nstiffness = nan\n");
-    EXPECT_EQ(cli({"run", (t / "bad.toml").string(), "--out", out}).status, 2);
+    EXPECT_EQ(run_cli({"run", (t / "bad.toml").string(), "--out", out}).status, 2);
     write_file(t / "bad.toml", "[plant]\nstiffness = = 3\n");
-    const auto o = cli({"run", (t / "bad.toml").string(), "--out", out});
+    const auto o = run_cli({"run", (t / "bad.toml").string(), "--out", out});
     EXPECT_EQ(o.status, 2);
     EXPECT_NE(o.err.find("bad.toml: is not valid TOML"), std::string::npos) << o.err;
     EXPECT_NE(o.err.find("line 2"), std::string::npos) << o.err;
@@ -166,7 +166,7 @@ TEST(Cli, InvalidInputWritesNothing) {
 TEST(Cli, MessagesAreNeverARawLibraryException) {
     TempDir t("raw");
     write_file(t / "s.json", "{\"plant\": {\"stiffness\": 30}} xyz");
-    const auto o = cli({"run", (t / "s.json").string(), "--out", (t / "o").string()});
+    const auto o = run_cli({"run", (t / "s.json").string(), "--out", (t / "o").string()});
     EXPECT_EQ(o.status, 2);
     EXPECT_EQ(o.err.find("[json.exception"), std::string::npos) << o.err;
     EXPECT_EQ(o.err.rfind("flexarm-cpp: " + (t / "s.json").string() + ": is not valid JSON: ", 0), 0u) << o.err;
@@ -174,7 +174,7 @@ TEST(Cli, MessagesAreNeverARawLibraryException) {
 
 TEST(Cli, SafetyLimitStopsAndKeepsTheTrace) {
     TempDir t("stop");
-    const auto o = cli({"run", "--set", "limits.max_deflection=0.005", "--out", (t / "o").string()});
+    const auto o = run_cli({"run", "--set", "limits.max_deflection=0.005", "--out", (t / "o").string()});
     EXPECT_EQ(o.status, 3);
     const auto s = nlohmann::json::parse(slurp(t / "o" / "summary.json"));
     EXPECT_EQ(s["status"], "deflection_limit");

@@ -16,7 +16,7 @@
 namespace fs = std::filesystem;
 using flexarm::ValidationError;
 using flexarm::cli::FileKind;
-using flexarm::test::cli;
+using flexarm::test::run_cli;
 using flexarm::test::lines_of;
 using flexarm::test::TempDir;
 using flexarm::test::write_file;
@@ -79,7 +79,7 @@ TEST(CliInput, SpecialFilesExitTwoQuickly) {
     ASSERT_EQ(::mkfifo((t / "fifo.json").c_str(), 0600), 0);
     for (const std::string& path : {std::string("/dev/zero"), t.path().string(), (t / "fifo.json").string()}) {
         const auto start = std::chrono::steady_clock::now();
-        const auto o = cli({"run", path, "--out", (t / "o").string()}, {}, 20);
+        const auto o = run_cli({"run", path, "--out", (t / "o").string()}, {}, 20);
         const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         EXPECT_FALSE(o.timed_out) << path;
         EXPECT_EQ(o.status, 2) << path;
@@ -213,7 +213,7 @@ TEST(CliInput, TheStepLimitIsRefusedBeforeAllocatingWithTheSize) {
     EXPECT_EQ(set_error({"sim.t_final=1e9"}).first, "sim.t_final");
     TempDir t("limit");
     const auto start = std::chrono::steady_clock::now();
-    const auto o = cli({"run", "--set", "sim.t_final=15000", "--out", (t / "o").string()});
+    const auto o = run_cli({"run", "--set", "sim.t_final=15000", "--out", (t / "o").string()});
     EXPECT_EQ(o.status, 2);
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
     EXPECT_TRUE(starts(o.err, "flexarm-cpp: sim.t_final: ")) << o.err;

@@ -22,7 +22,7 @@
 #include "cli_process.hpp"
 
 namespace fs = std::filesystem;
-using flexarm::test::cli;
+using flexarm::test::run_cli;
 using flexarm::test::entries_starting;
 using flexarm::test::lines_of;
 using flexarm::test::Process;
@@ -53,22 +53,22 @@ TEST(CliPublish, AFolderHoldingOtherFilesIsRefusedBeforeTheRun) {
     TempDir t("foreign");
     fs::create_directory(t / "o");
     write_file(t / "o" / "notes.txt", "mine");
-    const auto o = cli({"run", "--out", (t / "o").string()});
+    const auto o = run_cli({"run", "--out", (t / "o").string()});
     EXPECT_EQ(o.status, 2);
     EXPECT_NE(o.err.find((t / "o").string()), std::string::npos) << o.err;
     EXPECT_EQ(slurp(t / "o" / "notes.txt"), "mine");
     EXPECT_FALSE(fs::exists(t / "o" / "trace.csv"));
     write_file(t / "file", "x");
-    EXPECT_EQ(cli({"run", "--out", (t / "file").string()}).status, 2);
-    EXPECT_EQ(cli({"run", "--out", "."}, t.path()).status, 2);
+    EXPECT_EQ(run_cli({"run", "--out", (t / "file").string()}).status, 2);
+    EXPECT_EQ(run_cli({"run", "--out", "."}, t.path()).status, 2);
     expect_no_leftovers(t.path(), "o");
 }
 
 TEST(CliPublish, ARunReplacesTheWholeFolder) {
     TempDir t("replace");
-    ASSERT_EQ(cli({"run", "--set", "sim.t_final=0.5", "--out", (t / "o").string()}).status, 0);
+    ASSERT_EQ(run_cli({"run", "--set", "sim.t_final=0.5", "--out", (t / "o").string()}).status, 0);
     write_file(t / "o" / "plot.png", "old plot");
-    ASSERT_EQ(cli({"run", "--set", "sim.t_final=0.25", "--out", (t / "o").string()}).status, 0);
+    ASSERT_EQ(run_cli({"run", "--set", "sim.t_final=0.25", "--out", (t / "o").string()}).status, 0);
     expect_whole_run(t / "o");
     EXPECT_EQ(nlohmann::json::parse(slurp(t / "o" / "summary.json"))["steps"], 500);
     EXPECT_FALSE(fs::exists(t / "o" / "plot.png"));  // the old run's outputs went with it
@@ -81,21 +81,21 @@ TEST(CliPublish, PlantedLinksAreNotFollowed) {
     // a link at the name the old tool used for its temporary file
     fs::create_directory(t / "o");
     fs::create_symlink(t / "victim", t / "o" / ".trace.csv.tmp");
-    EXPECT_EQ(cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "o").string()}).status, 2);
+    EXPECT_EQ(run_cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "o").string()}).status, 2);
     // a link as an output file
     fs::remove(t / "o" / ".trace.csv.tmp");
     fs::create_symlink(t / "victim", t / "o" / "trace.csv");
-    EXPECT_EQ(cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "o").string()}).status, 2);
+    EXPECT_EQ(run_cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "o").string()}).status, 2);
     // DIR itself a link
     fs::create_directory(t / "elsewhere");
     fs::create_symlink(t / "elsewhere", t / "l");
-    EXPECT_EQ(cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "l").string()}).status, 2);
+    EXPECT_EQ(run_cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "l").string()}).status, 2);
     EXPECT_TRUE(fs::is_empty(t / "elsewhere"));
     EXPECT_EQ(slurp(t / "victim"), "precious");
     // links at temporary-looking names beside DIR are skipped, never written through
     fs::remove_all(t / "o");
     for (const char* n : {".o.tmp-", ".o.tmp-000000000000", ".o.old-000000000000"}) fs::create_symlink(t / "victim", t / n);
-    EXPECT_EQ(cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "o").string()}).status, 0);
+    EXPECT_EQ(run_cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "o").string()}).status, 0);
     expect_whole_run(t / "o");
     EXPECT_EQ(slurp(t / "victim"), "precious");
 }
@@ -120,7 +120,7 @@ TEST(CliPublish, AFolderASigkilledRunLeftIsRemovedByTheNextRunAndNothingElse) {
     for (const auto& n : kept) fs::create_directory(t / n), write_file(t / n / "trace.csv", "old");
     write_file(t / (".o.tmp-" + dead + "-notes") / "notes.txt", "mine");
     fs::create_symlink(t / "victim", t / (".o.tmp-" + dead + "-link"));
-    ASSERT_EQ(cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "o").string()}).status, 0);
+    ASSERT_EQ(run_cli({"run", "--set", "sim.t_final=0.1", "--out", (t / "o").string()}).status, 0);
     expect_whole_run(t / "o");
     for (const auto& n : gone) EXPECT_FALSE(fs::exists(fs::symlink_status(t / n))) << n;
     for (const auto& n : kept) EXPECT_TRUE(fs::is_directory(t / n)) << n;
@@ -131,7 +131,7 @@ TEST(CliPublish, AFolderASigkilledRunLeftIsRemovedByTheNextRunAndNothingElse) {
 void signal_while_writing(int sig) {
     TempDir t("signal-write");
     const fs::path out = t / "o";
-    ASSERT_EQ(cli({"run", "--set", "sim.t_final=0.1", "--out", out.string()}).status, 0);
+    ASSERT_EQ(run_cli({"run", "--set", "sim.t_final=0.1", "--out", out.string()}).status, 0);
     const std::string before = slurp(out / "trace.csv");
     // about 100 MB of trace: the temporary folder lives long enough to be seen
     Process p(FLEXARM_CLI, {"run", "--set", "sim.t_final=200", "--out", out.string()});

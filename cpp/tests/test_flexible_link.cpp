@@ -19,10 +19,8 @@ using namespace flexarm;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-/// The Quanser scenario, spec/scenarios/core/quanser_flexible_link.toml.
-Scenario quanser() { return flexarm::test::load_core_scenario("quanser_flexible_link"); }
+using flexarm::test::kPi;
+using flexarm::test::quanser_link;
 
 }  // namespace
 
@@ -70,7 +68,7 @@ TEST(FlexibleLink, StoredEnergyChangesByThePowerThatFlowsIn) {
 }
 
 TEST(FlexibleLink, ClosedLoopTraceHasTheHubTipAndModalColumns) {
-    const Scenario sc = quanser();
+    const Scenario sc = quanser_link();
     const Result res = simulate(sc);
     ASSERT_TRUE(res.summary.ok()) << res.summary.reason;
     const Trace& tr = res.trace;
@@ -102,7 +100,7 @@ TEST(FlexibleLink, ClosedLoopTraceHasTheHubTipAndModalColumns) {
 }
 
 TEST(FlexibleLink, TheQuanserLinkRingsAtTheMakersThreeHertzWhenTheHubIsHeld) {
-    const FlexibleLink m(quanser().plant);
+    const FlexibleLink m(quanser_link().plant);
     EXPECT_NEAR(m.modal.omega[0] / (2 * kPi), 3.0, 0.003);
     // On its free hub (the servo's inertia) the first mode is higher; the assumed modes bound it from
     // above and agree with the exact hub frequency equation.
@@ -118,7 +116,7 @@ TEST(FlexibleLink, TheQuanserLinkRingsAtTheMakersThreeHertzWhenTheHubIsHeld) {
 }
 
 TEST(FlexibleLink, SampledControlApproachesContinuousControl) {
-    Scenario sc = quanser();
+    Scenario sc = quanser_link();
     sc.sim.t_final = 3.0;
     const Result cont = simulate(sc);
     double last = 1e9;
@@ -136,7 +134,7 @@ TEST(FlexibleLink, SampledControlApproachesContinuousControl) {
 }
 
 TEST(FlexibleLink, SaturationDelayAndDisturbanceAct) {
-    Scenario sc = quanser();
+    Scenario sc = quanser_link();
     sc.sim.t_final = 2.0;
     sc.actuator.max_torque = 0.01;
     sc.controller.sample_period = 0.002;
@@ -157,7 +155,7 @@ TEST(FlexibleLink, SaturationDelayAndDisturbanceAct) {
 }
 
 TEST(FlexibleLink, TheStepMustResolveTheHighestSimulatedMode) {
-    Scenario sc = quanser();
+    Scenario sc = quanser_link();
     sc.plant.modes = 6;  // omega_6 of the link on its hub is about 3.4e3 rad/s
     sc.validate();
     try {
@@ -174,7 +172,7 @@ TEST(FlexibleLink, TheStepMustResolveTheHighestSimulatedMode) {
 }
 
 TEST(FlexibleLink, AStopRuleEndsTheRun) {
-    Scenario sc = quanser();
+    Scenario sc = quanser_link();
     sc.limits.max_velocity = 0.05;
     sc.validate();
     const Result res = simulate(sc);
@@ -183,7 +181,7 @@ TEST(FlexibleLink, AStopRuleEndsTheRun) {
 }
 
 TEST(FlexibleLink, TheSummaryHasTheFirstModeAndTheCompositeIndexOfEverySample) {
-    Scenario sc = quanser();
+    Scenario sc = quanser_link();
     sc.sim.t_final = 2.0;
     sc.link.cost_error = 2.0;
     sc.link.cost_modal = 0.5;

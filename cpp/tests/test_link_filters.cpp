@@ -15,7 +15,7 @@ using namespace flexarm;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using flexarm::test::kPi;
 
 /// The Quanser link (spec/scenarios/core/quanser_flexible_link.toml) given a step of 0.3 rad at t = 0 (the hub
 /// starts at 0) in place of its sines.

@@ -16,11 +16,11 @@ using namespace flexarm;
 
 namespace {
 
-Scenario quanser() { return flexarm::test::load_core_scenario("quanser_flexible_link"); }
+using flexarm::test::quanser_link;
 
 /// The Quanser link released from a hub offset, reference at rest, adaptation off, undamped modes.
 Scenario released(double k_eps) {
-    Scenario sc = quanser();
+    Scenario sc = quanser_link();
     sc.plant.modal_damping = 0.0;
     sc.adaptation.gamma_J = sc.adaptation.gamma_b = 0.0;
     sc.reference.amplitudes = {0.0, 0.0};
@@ -31,11 +31,7 @@ Scenario released(double k_eps) {
     return sc;
 }
 
-const std::vector<double>& col(const Trace& tr, const std::string& name) {
-    const std::vector<double>* c = tr.column(name);
-    if (!c) throw std::runtime_error("no column " + name);
-    return *c;
-}
+using flexarm::test::col;
 
 }  // namespace
 
@@ -84,7 +80,7 @@ TEST(LinkStrain, TheLoopsEnergyFallsByTheHubDampingForEveryGainAboveMinusOne) {
 TEST(LinkStrain, PositiveGainDampsTheModesOfTheAdaptiveRun) {
     // The shipped adaptive run: the modal energy after the first second, with and without strain feedback.
     auto modal_energy = [](double k_eps) {
-        Scenario sc = quanser();
+        Scenario sc = quanser_link();
         sc.link.strain_gain = k_eps;
         sc.validate();
         const Result res = simulate(sc);
@@ -96,7 +92,7 @@ TEST(LinkStrain, PositiveGainDampsTheModesOfTheAdaptiveRun) {
 }
 
 TEST(LinkStrain, SampledControlReadsTheGaugeAtTheSample) {
-    Scenario sc = quanser();
+    Scenario sc = quanser_link();
     sc.link.strain_gain = 1.0;
     sc.controller.sample_period = 2e-3;
     sc.validate();
@@ -115,7 +111,7 @@ TEST(LinkStrain, SampledControlReadsTheGaugeAtTheSample) {
 }
 
 TEST(LinkStrain, TheRulesNameTheKey) {
-    Scenario sc = quanser();
+    Scenario sc = quanser_link();
     sc.link.strain_gain = -1.0;
     flexarm::test::expect_rule(sc, "link.strain_gain", "must be > -1");
     Scenario el = flexarm::test::load_core_scenario("link_on_elastic_joint");

@@ -13,11 +13,7 @@ namespace {
 using flexarm::Scenario;
 using flexarm::test::load_scenario;
 
-const std::vector<double>& col(const flexarm::Result& r, const char* name) {
-    const auto* c = r.trace.column(name);
-    if (!c) throw std::runtime_error(std::string("no column ") + name);
-    return *c;
-}
+using flexarm::test::col;
 
 double max_diff(const std::vector<double>& a, const std::vector<double>& b) {
     double d = 0;

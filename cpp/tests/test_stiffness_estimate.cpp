@@ -16,11 +16,7 @@ using flexarm::Result;
 using flexarm::Scenario;
 using flexarm::test::load_scenario;
 
-const std::vector<double>& col(const Result& r, const char* name) {
-    const auto* c = r.trace.column(name);
-    if (!c) throw std::runtime_error(std::string("no column ") + name);
-    return *c;
-}
+using flexarm::test::col;
 
 /// RMS of the tracking error over t >= t0.
 double late_rms(const Result& r, double t0) {
