@@ -209,12 +209,6 @@ def test_what_cannot_be_linearised_is_refused_naming_the_key(args, key):
     assert str(e.value).startswith(f"{key}:") and "\n" not in str(e.value)
 
 
-def test_the_arm_is_refused_naming_its_kind():
-    with pytest.raises(flexarm.ScenarioError) as e:
-        flexarm.linearize("two_link_planar")
-    assert str(e.value).startswith("plant.kind: flexible_joint:")
-
-
 def test_the_linear_figures_have_units_and_are_drawn(tmp_path, capsys):
     from matplotlib.image import imread
 
@@ -290,6 +284,12 @@ def test_analyze_reports_the_margins_linear_margins_gives(path, over, names):
         assert "sampled (T = 0.01 s, 1 sample(s) of delay; as run)" in text[head + 2]
 
 
+def test_the_arm_is_refused_naming_its_kind():
+    with pytest.raises(flexarm.ScenarioError) as e:
+        flexarm.linearize("two_link_planar")
+    assert str(e.value).startswith("plant.kind: flexible_joint:")
+
+
 def test_the_links_loop_gain_closes_to_analyzes_frozen_loop():
     """The link's loop gain (hub or tip measured, with the notch on the command) closes to link.frozen_loop_matrix,
     and its margins are python-control's."""
@@ -306,5 +306,61 @@ def test_the_links_loop_gain_closes_to_analyzes_frozen_loop():
         assert got["phase_margin"] == pytest.approx(pm, rel=1e-6) and got["gain_crossover"] == pytest.approx(wgc, rel=1e-6)
         assert got["stable"] is bool(np.all(np.linalg.eigvals(A).real < 0))
     assert not got["stable"]  # the tip-fed loop is unstable (its non-minimum-phase zeros): the verdict is not constant
-    with pytest.raises(flexarm.ScenarioError, match=r"^controller.sample_period:"):
-        linear.loop_margins(QUANSER, overrides={"controller.sample_period": 1e-3})
+    with pytest.raises(flexarm.ScenarioError, match=r"^link.notch:"):
+        linear.loop_margins(QUANSER, overrides={"controller.sample_period": 1e-3, "link.notch": "command"})
+
+
+@pytest.mark.parametrize("path, over", [(QUANSER, {}), (QUANSER, {"link.measurement": "tip"}), (ON_JOINT, {}),
+                                        (QUANSER, {"link.strain_gain": 0.5}), (QUANSER, {"link.notch": "command"})])
+def test_the_links_controller_alone_is_its_loops_law(path, over):
+    """The link's controller (estimates frozen) applied to the plant's measured signals is link.link_feedback's -F, and
+    closed on the plant (through the notch when on) it is the frozen loop."""
+    from flexarm.link import link_model, link_feedback
+
+    sc = flexarm.load_scenario(path, over)
+    Cc = flexarm.linearize(sc, what="controller")
+    assert Cc.output_labels == ["u"] and Cc.input_labels[-3:] == ["q_d", "q_d_dot", "q_d_ddot"]
+    m = link_model(sc)
+    _, g, R = linear._link_law(sc, m)
+    k = len(Cc.input_labels) - 3
+    F = link_feedback(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement)
+    assert np.max(np.abs(Cc.D[0, :k] @ R + F)) <= 1e-12 * np.max(np.abs(F))
+    # closed on the plant from u: the loop's poles
+    P = flexarm.linearize(sc, outputs=["q"])
+    N = P.nstates
+    Acl = np.block([[P.A + P.B @ Cc.D[:, :k] @ R, P.B @ Cc.C], [Cc.B[:, :k] @ R, Cc.A]]) if Cc.nstates else P.A + P.B @ Cc.D[:, :k] @ R
+    T = flexarm.linearize(sc, what="loop")
+    assert T.nstates == N + Cc.nstates
+    assert np.max(np.abs(np.sort_complex(np.linalg.eigvals(Acl)) - np.sort_complex(np.linalg.eigvals(T.A)))) < 1e-8 * np.max(np.abs(T.A))
+
+
+@pytest.mark.parametrize("delay", [0, 2])
+@pytest.mark.filterwarnings("ignore:Badly conditioned filter coefficients")  # python-control's own conversion
+def test_the_links_sampled_loop_matches_the_sampled_simulation(delay):
+    """The link's discrete frozen loop (hold and delay as states) against the sampled run's free decay from a hub
+    offset (adaptation off: the run is then linear), sample by sample; its margins are python-control's."""
+    over = {"controller.sample_period": 2e-3, "controller.delay_samples": delay, "adaptation.gamma_J": 0.0,
+            "adaptation.gamma_b": 0.0, "reference.amplitudes": [], "reference.frequencies": [],
+            "initial.state": [0.05, 0.0, 0.05, 0.0], "sim.t_final": 0.3}
+    sc = flexarm.load_scenario(QUANSER, over)
+    T = flexarm.linearize(sc, what="loop")
+    assert T.dt == pytest.approx(2e-3) and T.state_labels[8:] == [f"u_delay_{i + 1}" for i in range(delay)]
+    r = flexarm.simulate(sc)
+    x = np.zeros(T.nstates)
+    x[0] = 0.05
+    n = (len(r.t) - 1) // 4 + 1
+    y = []
+    for _ in range(n):
+        y.append(T.C[0] @ x)
+        x = T.A @ x
+    y = np.array(y)
+    assert np.abs(r.q[::4][:n] - y).max() < 1e-8 * 0.05
+    assert np.abs(y - 0.05).max() > 0.5 * 0.05  # it decays: the comparison is not of constants
+    L = linear.loop_gain(sc)
+    m = linear.margins(L)
+    # python-control's polynomial method misplaces the crossovers of this lightly damped discrete loop (a gain margin
+    # 1.0006 at 12.9 rad/s where L = -0.17 - 0.74j); its frequency-response method agrees with ours
+    gm, pm, _, wpc, wgc, _ = control.stability_margins(L, method="frd")
+    assert m["phase_margin"] == pytest.approx(pm, rel=1e-6) and m["gain_crossover"] == pytest.approx(wgc, rel=1e-6)
+    assert math.isinf(gm) == math.isinf(m["gain_margin"])
+    assert np.max(np.abs(np.sort_complex(np.linalg.eigvals(L.A - L.B @ L.C)) - np.sort_complex(np.linalg.eigvals(T.A)))) < 1e-9

@@ -28,8 +28,10 @@ controller is then a static gain at T.
 Every state, input and output has its unit in ``sys.units``; ``sys.operating_point`` holds the state,
 estimates and time it was taken at. Flexible links (plant.kind = "flexible_link"): the modal plant with
 the hub angle, the tip angle q + w(L)/L and the tip deflection w(L) as outputs, and the frozen loop
-(continuous control) from a hub disturbance torque. The n-joint arm (plant.kind = "flexible_joint") is
-refused: it has no Python-side linearisation yet.
+(continuous control) from a hub disturbance torque, sampled (without the notch) with the hold and the delay
+as the one joint's; the link's controller alone (the law on the measured angle, through the notch on the
+command when it is on). The n-joint arm (plant.kind = "flexible_joint") is refused: it has no Python-side
+linearisation yet.
 """
 
 from __future__ import annotations
@@ -129,12 +131,15 @@ def _own(v: Any, plant: float) -> float:
     return plant if v is None or v == "plant" else float(v)
 
 
-def _controller_rows(sc: Scenario, J_hat: float, b_hat: float) -> dict[str, np.ndarray]:
+def _controller_rows(sc: Scenario, J_hat: float, b_hat: float, drive: tuple[float, float, float] | None = None
+                     ) -> dict[str, np.ndarray]:
     """The two-loop law with frozen estimates as rows over [q, q_dot, theta, theta_dot, q_d, q_d_dot, q_d_ddot]
-    (control/two_loop_adaptive.hpp): e, s, tau_s_d, u."""
+    (control/two_loop_adaptive.hpp): e, s, tau_s_d, u. ``drive``: the plant's (K, J_m, b_m) the controller's
+    "plant" values stand for (default the one joint's)."""
     c, p = sc.controller, sc.plant
     lam = c.lambda_
-    K, J_m, b_m = _own(c.stiffness, p.stiffness), _own(c.motor_inertia, p.motor_inertia), _own(c.motor_damping, p.motor_damping)
+    pK, pJ, pb = drive if drive is not None else (p.stiffness, p.motor_inertia, p.motor_damping)
+    K, J_m, b_m = _own(c.stiffness, pK), _own(c.motor_inertia, pJ), _own(c.motor_damping, pb)
     unit = np.eye(7)
     q, qd, th, thd, r, rd, rdd = unit
     e = q - r
@@ -318,17 +323,26 @@ def _link_notch(sc: Scenario, r: int) -> tuple[float, float, float] | None:
 def _link_loop_gain(sc: Scenario):
     """The link's loop gain broken at the drive's input: u = -F x (link.link_feedback), through the notch when it
     is on (states z1, z2: z' = [[0, 1], [-w^2, -2 zeta_p w]] z + [0, 1] v, v = -F x, u = v + 2 (zeta_z - zeta_p) w z2);
-    L's output is -u, so that closing it with u_in = -L gives link.frozen_loop_matrix. Continuous control only."""
-    if sc.sampled:
-        raise ScenarioError("controller.sample_period", "the flexible link's loop gain is linearised for continuous "
-                                                        "control (sample_period = 0) only")
+    L's output is -u, so that closing it with u_in = -L gives link.frozen_loop_matrix. Sampled control (without the
+    notch): the plant discrete at T with the hold and the delay (the states of linearize's sampled plant)."""
     m = beam.link_model(sc, exact_modes=1, points=2)
     A, B, _ = beam.input_output(m, sc, sc.link.measurement)
     F = beam.link_feedback(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement)
     N = A.shape[0]
     notch = _link_notch(sc, m.r)
-    P = linearize(sc)  # the plant's state names and units
+    P = linearize(sc)  # the plant's state names and units (discrete at T when sampled)
     states, units = list(P.state_labels), dict(P.units)
+    if sc.sampled:
+        if notch is not None:
+            raise ScenarioError("link.notch", "the notch's sampled form is not linearised: the sampled link's loop gain "
+                                              "is linearised with link.notch = none")
+        ct = _control()
+        CL = np.concatenate([F, np.zeros(P.nstates - N)])[None, :]
+        L = ct.ss(P.A, P.B[:, [0]], CL, np.zeros((1, 1)), P.dt, states=states, inputs=["u"], outputs=["-u"],
+                  name=f"{sc.name} loop gain")
+        L.units = {**{k: units[k] for k in states}, "u": "N·m", "-u": "N·m"}
+        L.operating_point = {"t": 0.0, "J_hat": float(sc.initial.J_hat), "b_hat": float(sc.initial.b_hat)}
+        return L
     if notch is None:
         AL, BL, CL = A, B[:, None], F[None, :]
     else:
@@ -348,6 +362,92 @@ def _link_loop_gain(sc: Scenario):
     L.units = {**{k: units[k] for k in states}, "u": "N·m", "-u": "N·m"}
     L.operating_point = {"t": 0.0, "J_hat": float(sc.initial.J_hat), "b_hat": float(sc.initial.b_hat)}
     return L
+
+
+def _link_law(sc: Scenario, m) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """The link's law at its frozen estimates: (input names, the gain row u = g . [inputs], the matrix of the inputs over
+    the link's state at zero reference). Inputs: the measured angle y and its rate (named by link.measurement), the
+    motor's theta and theta_dot with an elastic drive, the root curvature w''(0) [1/m] with strain feedback, then the
+    reference q_d, q_d_dot, q_d_ddot (on y)."""
+    meas = "q" if sc.link.measurement == "hub" else "tip_angle"
+    _, _, C = beam.input_output(m, sc, sc.link.measurement)
+    n = len(C) // 2
+    Cd = np.concatenate([np.zeros(n), C[:n]])
+    cr = _controller_rows(sc, sc.initial.J_hat, sc.initial.b_hat, (m.K, m.J_m, m.b_m) if m.elastic else None)
+    names = [meas, f"{meas}_dot"]
+    rows = [C, Cd]
+    if m.elastic:
+        th, thd = np.zeros(2 * n), np.zeros(2 * n)
+        th[n - 1], thd[2 * n - 1] = 1.0, 1.0
+        names += ["theta", "theta_dot"]
+        rows += [th, thd]
+        g = np.concatenate([cr["u"][:4], cr["u"][4:]])
+    else:  # the hub torque is the outer loop's tau_s_d
+        g = np.concatenate([cr["tau_s_d"][:2], cr["tau_s_d"][4:]])
+        if sc.link.strain_gain != 0.0:
+            curv = np.zeros(2 * n)
+            curv[1:m.r + 1] = m.phi_root_curvature
+            names.append("root_curvature")
+            rows.append(curv)
+            g = np.concatenate([g[:2], [sc.link.strain_gain * sc.plant.beam_EI], g[2:]])
+    return [*names, *_REFERENCE], g, np.array(rows)
+
+
+def _link_controller(sc: Scenario, m, inputs, outputs, point, name):
+    """The link's law alone, estimates frozen: a static gain from the measurement and the reference to u, or through
+    the notch on the command (states notch_1, notch_2) when link.notch is on; discrete at T when sampled (the notch
+    is then refused: the sampled loop runs no notch model here)."""
+    names, g, _ = _link_law(sc, m)
+    units = {**UNITS, "tip_angle_dot": "rad/s", "root_curvature": "1/m", "notch_1": "N·m·s²", "notch_2": "N·m·s"}
+    ins = _pick("inputs", inputs, names, names)
+    outs = _pick("outputs", outputs, ("u",), ("u",))
+    gi = g[[names.index(i) for i in ins]][None, :]
+    notch = _link_notch(sc, m.r)
+    T = _sample(sc)[0] if sc.sampled else 0.0
+    if notch is None:
+        return _state_sys(np.zeros((0, 0)), np.zeros((0, len(ins))), np.zeros((1, 0)), gi, T, (), ins, outs, name, units,
+                          point)
+    if sc.sampled:
+        raise ScenarioError("link.notch", "the notch's sampled form is not linearised: linearize the link's controller "
+                                          "with the notch under continuous control (sample_period = 0)")
+    w, zz, zp = notch  # z' = [[0, 1], [-w^2, -2 zeta_p w]] z + [0, 1] v, u = v + 2 (zeta_z - zeta_p) w z2, v = g . inputs
+    A = np.array([[0.0, 1.0], [-w * w, -2 * zp * w]])
+    B = np.vstack([np.zeros_like(gi), gi])
+    C = np.array([[0.0, 2 * (zz - zp) * w]])
+    return _state_sys(A, B, C, gi, 0, ("notch_1", "notch_2"), ins, outs, name, units, point)
+
+
+def _link_sampled_loop(sc: Scenario, m, A, B, rows, states, units, inputs, outputs, point, name):
+    """The link's frozen loop sampled at T: the plant integrated exactly with the command and d_hub held, the
+    delay_samples commands in flight as states, u_k = -F x_k (link.link_feedback, the law on the measured angle)."""
+    if _link_notch(sc, m.r) is not None:
+        raise ScenarioError("link.notch", "the notch's sampled form is not linearised: the sampled link's loop is "
+                                          "linearised with link.notch = none")
+    T, d = _sample(sc)
+    F = beam.link_feedback(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement)
+    N0 = len(F)
+    M, _, _ = beam._mass_stiffness_damping(m, sc)
+    Bh = np.zeros(N0)
+    Bh[N0 // 2:] = np.linalg.inv(M)[:, 0]  # a torque on the hub
+    Ad, Bd = _zoh(A, np.column_stack([B, Bh]), T)
+    N = N0 + d
+    Acl = np.zeros((N, N))
+    Bcl = np.zeros((N, 1))
+    Bcl[:N0, 0] = Bd[:, 1]
+    if d == 0:
+        Acl[:, :] = Ad - np.outer(Bd[:, 0], F)
+    else:
+        Acl[:N0, :N0] = Ad
+        Acl[:N0, N - 1] = Bd[:, 0]
+        Acl[N0, :N0] = -F
+        for i in range(1, d):
+            Acl[N0 + i, N0 + i - 1] = 1.0
+    ins = _pick("inputs", inputs, ("d_hub",), ("d_hub",))
+    outs = _pick("outputs", outputs, ("q", "tip_angle"), tuple(rows))
+    C = np.array([np.concatenate([rows[o], np.zeros(d)]) for o in outs])
+    delays = [f"u_delay_{i + 1}" for i in range(d)]
+    units = {**units, **{s: "N·m" for s in delays}}
+    return _state_sys(Acl, Bcl, C, np.zeros((len(outs), 1)), T, states + delays, ins, outs, name, units, point)
 
 
 def _link(sc: Scenario, what: str, t: float, x, inputs, outputs):
@@ -370,8 +470,7 @@ def _link(sc: Scenario, what: str, t: float, x, inputs, outputs):
         raise ScenarioError("x", "the flexible link's model is linear: it has no operating point to choose")
     name = f"{sc.name} {what}"
     if what == "controller":
-        raise ScenarioError("plant.kind", "flexible_link: linearize(what='controller') reads the one-joint law "
-                                          "(flexible_joint_1); the link's law is in its frozen loop (what='loop')")
+        return _link_controller(sc, m, inputs, outputs, point, name)
     if what == "plant":
         ins = _pick("inputs", inputs, ("u",), ("u",))
         outs = _pick("outputs", outputs, ("q", "tip_angle", "tip_deflection"), tuple(rows))
@@ -385,10 +484,9 @@ def _link(sc: Scenario, what: str, t: float, x, inputs, outputs):
             units.update({f"u_delay_{i + 1}": "N·m" for i in range(d)})
             return _state_sys(A, Bm, C, np.zeros((len(outs), 1)), T, states, ins, outs, name, units, point)
         return _state_sys(A, Bm, C, np.zeros((len(outs), 1)), 0, states, ins, outs, name, units, point)
-    if sc.sampled:
-        raise ScenarioError("controller.sample_period", "the flexible link's frozen loop is linearised for continuous "
-                                                        "control (sample_period = 0) only")
     notch = _link_notch(sc, r)
+    if sc.sampled:
+        return _link_sampled_loop(sc, m, A, B, rows, states, units, inputs, outputs, point, name)
     Acl = beam.frozen_loop_matrix(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement, notch)
     N = Acl.shape[0]
     M, _, _ = beam._mass_stiffness_damping(m, sc)
@@ -564,9 +662,6 @@ def loop_margins(scenario: Any = None, *, overrides: Mapping[str, Any] | None = 
     sc = _scenario(scenario, overrides)
     out: dict[str, Margins] = {}
     if sc.sampled:
-        if sc.plant.kind == "flexible_link":
-            raise ScenarioError("controller.sample_period", "the flexible link's loop gain is linearised for "
-                                                            "continuous control (sample_period = 0) only")
         cont = dataclasses.replace(sc, controller=dataclasses.replace(sc.controller, sample_period=0.0, delay_samples=0))
         out["continuous"] = margins(cont)
         out["sampled"] = margins(sc)
