@@ -7,6 +7,7 @@
 set_property(GLOBAL APPEND PROPERTY JOB_POOLS flexarm_pinocchio=1)
 add_library(flexarm_pinocchio STATIC
   ${CMAKE_CURRENT_LIST_DIR}/src/arm_dynamics.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/arm_linear.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/arm_loop.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/urdf_transmissions.cpp)
 set_target_properties(flexarm_pinocchio PROPERTIES POSITION_INDEPENDENT_CODE ON JOB_POOL_COMPILE flexarm_pinocchio)

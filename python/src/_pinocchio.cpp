@@ -4,6 +4,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/eigen/dense.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/pair.h>
 #include <nanobind/stl/vector.h>
 
@@ -15,8 +16,10 @@
 #include <vector>
 
 #include "flexarm/arm/arm_dynamics.hpp"
+#include "flexarm/arm/arm_linear.hpp"
 #include "flexarm/arm/arm_loop.hpp"
 #include "flexarm/arm/transmissions.hpp"
+#include "flexarm/core/describe.hpp"
 #include "flexarm/reference.hpp"
 
 namespace nb = nanobind;
@@ -26,6 +29,32 @@ namespace {
 
 flexarm::ArmModel model(const std::string& urdf, const std::vector<std::string>& locked, double gravity) {
     return flexarm::ArmModel({flexarm::locate_urdf(urdf), locked, gravity});
+}
+
+/// A resolved scenario dict (flexarm.scenario's to_dict) as the core's Scenario, as _core reads it.
+flexarm::Scenario to_scenario(const nb::dict& d) {
+    flexarm::Scenario sc;
+    flexarm::describe(sc, [&](const flexarm::Field& f, auto&& field) {
+        using T = std::decay_t<decltype(field)>;
+        nb::handle v = *f.section ? nb::handle(d[f.section][f.key]) : nb::handle(d[f.key]);
+        if constexpr (std::is_same_v<T, std::optional<double>>) {
+            if (nb::isinstance<nb::str>(v)) field.reset();
+            else field = nb::cast<double>(v);
+        } else if constexpr (std::is_same_v<T, flexarm::Bounds<double>>) {
+            const auto x = nb::cast<std::vector<double>>(v);
+            if (x.size() != 2) throw flexarm::ValidationError(std::string(f.section) + "." + f.key, "must have 2 entries");
+            field.min = x[0];
+            field.max = x[1];
+        } else if constexpr (std::is_same_v<T, std::array<double, 4>>) {
+            const auto x = nb::cast<std::vector<double>>(v);
+            if (x.size() != 4) throw flexarm::ValidationError(std::string(f.section) + "." + f.key, "must have 4 entries");
+            for (std::size_t i = 0; i < 4; ++i) field[i] = x[i];
+        } else {
+            field = nb::cast<T>(v);
+        }
+    });
+    sc.validate();
+    return sc;
 }
 
 }  // namespace
@@ -127,4 +156,54 @@ NB_MODULE(_pinocchio, m) {
     m.def("locate_urdf", &flexarm::locate_urdf, "name"_a,
           "The file arm.urdf names: as given, else in $FLEXARM_URDF_PATH, the shipped URDFs and example-robot-data's robots folder.");
     m.def("estimate_names", &flexarm::arm_estimate_names, "n"_a, "Trace columns of the 11 n estimates, in the order of arm.initial_estimates.");
+    m.def("linearize",
+          [](const nb::dict& scenario, double t, std::optional<Eigen::VectorXd> x, std::optional<Eigen::VectorXd> q0) {
+              const flexarm::ArmLoopModel L(to_scenario(scenario));
+              Eigen::VectorXd X = x ? *x : (q0 ? flexarm::arm_rest_point(L, *q0) : L.initial);
+              const flexarm::ArmLinearisation lin = flexarm::arm_linearize(L, t, X);
+              nb::dict out;  // copies: lin dies here
+              out["X"] = nb::cast(lin.X, nb::rv_policy::copy);
+              out["u"] = nb::cast(lin.u, nb::rv_policy::copy);
+              out["saturated"] = nb::cast(lin.saturated, nb::rv_policy::copy);
+              out["A"] = nb::cast(lin.A, nb::rv_policy::copy);
+              out["B"] = nb::cast(lin.B, nb::rv_policy::copy);
+              out["F"] = nb::cast(lin.F, nb::rv_policy::copy);
+              out["G"] = nb::cast(lin.G, nb::rv_policy::copy);
+              out["A_central"] = nb::cast(lin.A_central, nb::rv_policy::copy);
+              out["step"] = flexarm::kArmLinearStep;
+              out["joints"] = L.arm.joint_names();
+              out["sample_period"] = L.sampled() ? static_cast<double>(L.steps_per_sample) * L.dt : 0.0;
+              out["delay"] = L.delay;
+              return out;
+          },
+          "scenario"_a, "t"_a = 0.0, "x"_a = nb::none(), "q0"_a = nb::none(),
+          "The arm's linearisation at x (the plant state [q, q_dot, theta, theta_dot], optionally with the estimates), else at rest "
+          "at q0, else at the initial state: the plant's A (Pinocchio's analytic ABA derivatives) and B over [u, d_l, d_m], the "
+          "frozen controller's F = du/dX and G = du/dq_d (central differences), and the plant's central differences A_central.");
+    m.def("step",
+          [](const nb::dict& scenario, const Eigen::VectorXd& x, long long steps) {
+              flexarm::ArmLoopModel L(to_scenario(scenario));
+              const int np = 4 * L.n;
+              if ((x.size() != np && x.size() != np + L.na) || !x.allFinite())
+                  throw nb::value_error(("x must be " + std::to_string(np) + " finite numbers [q, q_dot, theta, theta_dot]").c_str());
+              if (steps < 1) throw nb::value_error("steps must be at least 1");
+              L.initial.head(x.size()) = x;
+              L.steps = steps;
+              L.record_every = 1;
+              const flexarm::Result res = flexarm::simulate_arm(L);
+              Eigen::VectorXd out(np);
+              const char* groups[] = {"q_", "q_dot_", "theta_", "theta_dot_"};
+              for (int g = 0; g < 4; ++g)
+                  for (int j = 0; j < L.n; ++j) {
+                      const std::string name = groups[g] + std::to_string(j + 1);
+                      const auto it = std::find(res.trace.names.begin(), res.trace.names.end(), name);
+                      if (it == res.trace.names.end()) throw std::runtime_error("the arm's trace has no column " + name);
+                      const auto& col = res.trace.data[static_cast<std::size_t>(it - res.trace.names.begin())];
+                      out[g * L.n + j] = col.back();
+                  }
+              return out;
+          },
+          "scenario"_a, "x"_a, "steps"_a = 1,
+          "The plant state [q, q_dot, theta, theta_dot] after `steps` steps of the arm's loop as a run integrates it, from x "
+          "(the estimates from a_hat(0) unless given, and adapting).");
 }

@@ -284,12 +284,6 @@ def test_analyze_reports_the_margins_linear_margins_gives(path, over, names):
         assert "sampled (T = 0.01 s, 1 sample(s) of delay; as run)" in text[head + 2]
 
 
-def test_the_arm_is_refused_naming_its_kind():
-    with pytest.raises(flexarm.ScenarioError) as e:
-        flexarm.linearize("two_link_planar")
-    assert str(e.value).startswith("plant.kind: flexible_joint:")
-
-
 def test_the_links_loop_gain_closes_to_analyzes_frozen_loop():
     """The link's loop gain (hub or tip measured, with the notch on the command) closes to link.frozen_loop_matrix,
     and its margins are python-control's."""

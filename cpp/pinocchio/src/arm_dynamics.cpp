@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/energy.hpp>
@@ -19,6 +20,7 @@
 #include <pinocchio/multibody/model.hpp>
 #include <pinocchio/parsers/urdf.hpp>
 
+#include "flexarm/arm/arm_linear.hpp"
 #include "flexarm/core/error.hpp"
 
 namespace flexarm {
@@ -289,6 +291,17 @@ double kinetic_energy(const ArmModel& m, ArmData& d, const VecRef& q, const VecR
 
 double potential_energy(const ArmModel& m, ArmData& d, const VecRef& q) {
     return pinocchio::computePotentialEnergy(m.impl().model, d.impl().data, q);
+}
+
+void forward_dynamics_derivatives(const ArmModel& m, const VecRef& q, const VecRef& v, const VecRef& tau, Eigen::MatrixXd& dqdd_dq,
+                                  Eigen::MatrixXd& dqdd_dv, Eigen::MatrixXd& Minv) {
+    const pinocchio::Model& model = m.impl().model;
+    pinocchio::Data data(model);
+    pinocchio::computeABADerivatives(model, data, q, v, tau);
+    dqdd_dq = data.ddq_dq;
+    dqdd_dv = data.ddq_dv;
+    Minv = data.Minv;
+    Minv.triangularView<Eigen::StrictlyLower>() = Minv.transpose();  // Pinocchio fills the upper triangle
 }
 
 }  // namespace flexarm

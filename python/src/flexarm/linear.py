@@ -30,8 +30,12 @@ estimates and time it was taken at. Flexible links (plant.kind = "flexible_link"
 the hub angle, the tip angle q + w(L)/L and the tip deflection w(L) as outputs, and the frozen loop
 (continuous control) from a hub disturbance torque, sampled (without the notch) with the hold and the delay
 as the one joint's; the link's controller alone (the law on the measured angle, through the notch on the
-command when it is on). The n-joint arm (plant.kind = "flexible_joint") is refused: it has no Python-side
-linearisation yet.
+command when it is on). The n-joint arm (plant.kind = "flexible_joint"): the
+core's linearisation about ``x`` = [q, q_dot, theta, theta_dot] (each per joint), or at rest in a
+configuration ``q0`` (theta = q0 + K^-1 g(q0)), by default the initial state: the plant (inputs u_j, d_l_j,
+d_m_j; outputs q_j, theta_j, tau_s_j) from Pinocchio's analytic derivatives of the articulated-body
+algorithm, the controller (estimates frozen: u_j from the measured state and q_d_j, central differences)
+and the frozen loop (q_d_j, d_l_j -> q_j, e_j), discrete at T with the hold and the delay when sampled.
 """
 
 from __future__ import annotations
@@ -502,19 +506,168 @@ def _link(sc: Scenario, what: str, t: float, x, inputs, outputs):
 
 
 # --------------------------------------------------------------------------------------------
+# The n-joint arm (the core's linearisation: Pinocchio's analytic derivatives of the plant)
+# --------------------------------------------------------------------------------------------
+
+def _arm_blocks(sc: Scenario, t: float, x, q0) -> dict:
+    """The core's blocks of the arm at the operating point: A, B over [u, d_l, d_m], F = du/dX, G = du/dq_d, ..."""
+    from . import arm as _arm_mod
+
+    p = _arm_mod._need()
+    if x is not None and q0 is not None:
+        raise ScenarioError("q0", "and x both give the operating point: give one")
+    args = {}
+    for key, v in (("x", x), ("q0", q0)):
+        if v is None:
+            continue
+        a = np.asarray(v, dtype=float).ravel()
+        if not np.all(np.isfinite(a)):
+            raise ScenarioError(key, f"must be finite numbers (got {list(np.asarray(v).ravel())})")
+        args[key] = a
+    try:
+        out = p.linearize(sc.to_dict(), t, **args)
+    except ValueError as e:
+        msg = str(e)
+        for key in ("x", "q0"):
+            if msg.startswith(key + " must"):
+                raise ScenarioError(key, msg[len(key) + 1:]) from None
+        raise
+    return {k: (np.asarray(v) if not isinstance(v, (str, int, float, list)) else v) for k, v in out.items()}
+
+
+def _delay_line(Ad: np.ndarray, Bd: np.ndarray, d: int, cols: Sequence[int]):
+    """d delay stages for the input columns ``cols`` (each stage one per column, stage 1 the newest)."""
+    if d == 0:
+        return Ad, Bd
+    N, m = Bd.shape
+    k = len(cols)
+    A = np.zeros((N + d * k, N + d * k))
+    B = np.zeros((N + d * k, m))
+    A[:N, :N] = Ad
+    A[:N, N + (d - 1) * k:] = Bd[:, cols]
+    B[:N] = Bd
+    B[:N, cols] = 0.0
+    B[N + np.arange(k), cols] = 1.0
+    for i in range(1, d):
+        A[N + i * k + np.arange(k), N + (i - 1) * k + np.arange(k)] = 1.0
+    return A, B
+
+
+def _arm(sc: Scenario, what: str, t: float, x, q0, inputs, outputs):
+    if what != "plant" and sc.sensing.velocity != "exact":
+        raise ScenarioError("sensing.velocity", f"{sc.sensing.velocity} adds the velocity filters' states; "
+                                                f"linearize(what={what!r}) reads exact velocities")
+    b = _arm_blocks(sc, t, x, q0)
+    A, B, F, G = b["A"], b["B"], b["F"], b["G"]
+    n = G.shape[0]
+    J = range(1, n + 1)
+    sig = lambda name: [f"{name}_{j}" for j in J]  # noqa: E731
+    states = [*sig("q"), *sig("q_dot"), *sig("theta"), *sig("theta_dot")]
+    I = np.eye(4 * n)
+    rows: dict[str, np.ndarray] = {s: I[i] for i, s in enumerate(states)}
+    # tau_s,j = K_j (theta_j - q_j) + D_j (theta_dot_j - q_dot_j), K_j and D_j read off the motor's row of A
+    # (theta_ddot_j = (u_j - B_m,j theta_dot_j - tau_s,j + d_m,j) / J_m,j: its q and q_dot entries are K_j/J_m,j, D_j/J_m,j)
+    for j in range(n):
+        Jm_inv = B[3 * n + j, j]
+        Kj, Dj = A[3 * n + j, j] / Jm_inv, A[3 * n + j, n + j] / Jm_inv
+        r = np.zeros(4 * n)
+        r[j], r[n + j], r[2 * n + j], r[3 * n + j] = -Kj, -Dj, Kj, Dj
+        rows[f"tau_s_{j + 1}"] = r
+        dr = np.zeros(4 * n)
+        dr[j], dr[2 * n + j] = -1.0, 1.0
+        rows[f"deflection_{j + 1}"] = dr
+    units = {}
+    for base, unit in (("q", "rad"), ("q_dot", "rad/s"), ("theta", "rad"), ("theta_dot", "rad/s"), ("tau_s", "N·m"),
+                       ("deflection", "rad"), ("u", "N·m"), ("d_l", "N·m"), ("d_m", "N·m"), ("e", "rad"), ("q_d", "rad")):
+        units.update({s: unit for s in sig(base)})
+    point = {"t": float(t), "x": [float(v) for v in b["X"][:4 * n]], "estimates": [float(v) for v in b["X"][4 * n:]],
+             "u": [float(v) for v in b["u"]], "saturated": [bool(v) for v in b["saturated"]],
+             "central_difference_step": float(b["step"]), "joints": list(b["joints"])}
+    T, d = float(b["sample_period"]), int(b["delay"])
+    name = f"{sc.name} {what}"
+    plant_in = [*sig("u"), *sig("d_l"), *sig("d_m")]
+    if what == "controller":
+        meas = list(states)
+        cin = [*meas, *sig("q_d")]
+        ins = _pick("inputs", inputs, cin, cin)
+        outs = _pick("outputs", outputs, sig("u"), sig("u"))
+        full = np.hstack([F, G])
+        D = full[[sig("u").index(o) for o in outs]][:, [cin.index(i) for i in ins]]
+        return _state_sys(np.zeros((0, 0)), np.zeros((0, len(ins))), np.zeros((len(outs), 0)), D, T, (), ins, outs, name,
+                          units, point)
+    if what == "plant":
+        ins = _pick("inputs", inputs, plant_in, plant_in)
+        outs = _pick("outputs", outputs, [*sig("q"), *sig("theta"), *sig("tau_s")], tuple(rows))
+        C = np.array([rows[o] for o in outs])
+        if T:
+            Ad, Bd = _with_delay_arm(A, B, T, d, n)
+            A, B = Ad, Bd
+            C = np.hstack([C, np.zeros((len(outs), d * n))])
+            delays = [f"u_{j}_delay_{i + 1}" for i in range(d) for j in J]
+            states = states + delays
+            units.update({s: "N·m" for s in delays})
+        Bs = B[:, [plant_in.index(i) for i in ins]]
+        return _state_sys(A, Bs, C, np.zeros((len(outs), len(ins))), T, states, ins, outs, name, units, point)
+    # the frozen closed loop: u = F X + G q_d
+    loop_in = [*sig("q_d"), *sig("d_l"), *sig("d_m")]
+    ins = _pick("inputs", inputs, [*sig("q_d"), *sig("d_l")], loop_in)
+    out_rows = {**rows, **{f"e_{j}": rows[f"q_{j}"] for j in J}, **{f"u_{j}": F[j - 1] for j in J}}
+    outs = _pick("outputs", outputs, [*sig("q"), *sig("e")], tuple(out_rows))
+    Bu, Bw = B[:, :n], B[:, n:]
+    Dfull = np.zeros((len(outs), 3 * n))
+    for i, o in enumerate(outs):  # e_j = q_j - q_d,j; u_j = F_j X + G_j q_d
+        if o.startswith("e_"):
+            Dfull[i, int(o[2:]) - 1] = -1.0
+        elif o.startswith("u_"):
+            Dfull[i, :n] = G[int(o[2:]) - 1]
+    sel = [loop_in.index(i) for i in ins]
+    if not T:
+        Acl = A + Bu @ F
+        Bcl = np.hstack([Bu @ G, Bw])
+        C = np.array([out_rows[o] for o in outs])
+        return _state_sys(Acl, Bcl[:, sel], C, Dfull[:, sel], 0, states, ins, outs, name, units, point)
+    Ad, Bd = _zoh(A, B, T)
+    N = 4 * n + d * n
+    Acl = np.zeros((N, N))
+    Bcl = np.zeros((N, 3 * n))
+    Bcl[:4 * n, n:] = Bd[:, n:]
+    if d == 0:
+        Acl[:, :] = Ad + Bd[:, :n] @ F
+        Bcl[:, :n] = Bd[:, :n] @ G
+    else:
+        Acl[:4 * n, :4 * n] = Ad
+        Acl[:4 * n, N - n:] = Bd[:, :n]
+        Acl[4 * n:5 * n, :4 * n] = F
+        Bcl[4 * n:5 * n, :n] = G
+        for i in range(1, d):
+            Acl[4 * n + i * n + np.arange(n), 4 * n + (i - 1) * n + np.arange(n)] = 1.0
+    delays = [f"u_{j}_delay_{i + 1}" for i in range(d) for j in J]
+    units.update({s: "N·m" for s in delays})
+    C = np.array([np.concatenate([out_rows[o], np.zeros(d * n)]) for o in outs])
+    return _state_sys(Acl, Bcl[:, sel], C, Dfull[:, sel], T, states + delays, ins, outs, name, units, point)
+
+
+def _with_delay_arm(A, B, T, d, n):
+    Ad, Bd = _zoh(A, B, T)
+    return _delay_line(Ad, Bd, d, list(range(n)))
+
+
+# --------------------------------------------------------------------------------------------
 # The entry point
 # --------------------------------------------------------------------------------------------
 
 def linearize(scenario: Scenario | str | Mapping[str, Any] | None = None, *, what: str = "plant", t: float = 0.0,
               x: Sequence[float] | None = None, inputs: Sequence[str] | str | None = None,
-              outputs: Sequence[str] | str | None = None, overrides: Mapping[str, Any] | None = None):
+              outputs: Sequence[str] | str | None = None, overrides: Mapping[str, Any] | None = None,
+              q0: Sequence[float] | None = None):
     """A python-control ``StateSpace`` of the scenario's plant, controller or frozen closed loop (module docstring).
 
     ``t``: the time of the operating point (the reference's value there sets the loop's command, which
     matters only under saturation); ``x``: [q, q_dot, theta, theta_dot] or with [J_hat, b_hat] appended
     (default: the scenario's initial state and estimates); ``inputs``/``outputs``: signal names, a subset
     in any order (the defaults are listed in the module docstring). Raises :class:`ScenarioError` naming
-    the argument or scenario key that cannot be linearised.
+    the argument or scenario key that cannot be linearised. ``q0`` (the n-joint arm only): linearise at rest
+    in the configuration q0 [rad per joint], the springs holding the links against gravity.
     """
     sc = _scenario(scenario, overrides)
     if what not in WHAT:
@@ -522,12 +675,15 @@ def linearize(scenario: Scenario | str | Mapping[str, Any] | None = None, *, wha
     if not (isinstance(t, (int, float)) and math.isfinite(t) and t >= 0):
         raise ScenarioError("t", f"must be a finite time >= 0 (got {t!r})")
     kind = sc.plant.kind
+    if kind == "flexible_joint":
+        return _arm(sc, what, float(t), x, q0, inputs, outputs)
+    if q0 is not None:
+        raise ScenarioError("q0", f"is the n-joint arm's configuration (plant.kind = flexible_joint), not {kind}'s: give x")
     if kind == "flexible_joint_1":
         return _joint(sc, what, float(t), x, inputs, outputs)
     if kind == "flexible_link":
         return _link(sc, what, float(t), x, inputs, outputs)
-    raise ScenarioError("plant.kind", f"{kind}: linearize reads flexible_joint_1 and flexible_link; the n-joint arm "
-                                      "has no Python-side linearisation yet")
+    raise ScenarioError("plant.kind", f"{kind}: linearize reads flexible_joint_1, flexible_link and flexible_joint")
 
 
 # --------------------------------------------------------------------------------------------
