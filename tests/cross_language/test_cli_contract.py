@@ -6,6 +6,7 @@ rule which tool breaks.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import pathlib
@@ -257,6 +258,33 @@ def test_a_folder_holding_other_files_is_refused(tmp_path, impl):
     p = _run(impl, ["run", "--set", "sim.t_final=0.1", "--out", str(out), "--no-plots"], tmp_path)
     assert p.returncode == 2 and "mine" in p.stderr, f"{impl}: exit {p.returncode} {p.stderr}"
     assert sorted(x.name for x in out.iterdir()) == ["notes.txt"]
+
+
+# The files of a run folder that flexarm's other tools and commands may add (spec/CLI.md).
+OTHER_OUTPUTS = ["report.html", "scenario.toml", "scenario.json", "trace.parquet", "analysis.json", "analysis.txt"]
+
+
+@pytest.mark.parametrize("impl", CONTRACT)
+def test_a_run_with_set_writes_the_folder_named_after_its_overrides_and_replaces_flexarms_outputs(tmp_path, impl):
+    """spec/CLI.md "Publishing output", two rules in one run (a run costs Mathics3 about 25 s of CPU):
+    with --set and no --out the default DIR is out/<name>-<hash>, the hash the first 8 hex digits of
+    the SHA-256 of the --set texts exactly as given (a space kept, the --set= form's text after the
+    '='), joined by a line feed; and every tool treats all of flexarm's outputs as its own, so that
+    folder holding what `flexarm report` (report.html) or a Python run (scenario.toml, trace.parquet,
+    ...) wrote is replaced whole."""
+    texts = ["sim.t_final=0.01", "plant.stiffness = 40"]
+    want = "benchmark-" + hashlib.sha256("\n".join(texts).encode("utf-8")).hexdigest()[:8]
+    out = tmp_path / "out" / want
+    out.mkdir(parents=True)
+    for name in OTHER_OUTPUTS:
+        (out / name).write_text("an earlier run's\n")
+    p = _run(impl, ["run", "--set", texts[0], f"--set={texts[1]}", "--no-plots"], tmp_path)
+    assert p.returncode == 0, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
+    assert [x.name for x in tmp_path.iterdir()] == ["out"], f"{impl}: {sorted(x.name for x in tmp_path.iterdir())}"
+    assert [x.name for x in (tmp_path / "out").iterdir()] == [want], f"{impl}: {list((tmp_path / 'out').iterdir())}"
+    assert (out / "trace.csv").is_file() and (out / "summary.json").is_file()
+    kept = [f.name for f in out.iterdir() if f.read_text(errors="replace") == "an earlier run's\n"]
+    assert kept == [], f"{impl}: the earlier folder's {kept} survived the run"
 
 
 def _session(sid: int) -> list[int]:
