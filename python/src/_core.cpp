@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "flexarm/flexarm.hpp"
+#include "scenario_dict.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -83,29 +84,7 @@ nb::list sections() {
 
 std::vector<std::string> cross_field_rules() { return {std::begin(flexarm::kCrossFieldRules), std::end(flexarm::kCrossFieldRules)}; }
 
-flexarm::Scenario to_scenario(const nb::dict& d) {
-    flexarm::Scenario sc;
-    flexarm::describe(sc, [&](const flexarm::Field& f, auto&& field) {
-        using T = std::decay_t<decltype(field)>;
-        nb::handle v = *f.section ? nb::handle(d[f.section][f.key]) : nb::handle(d[f.key]);
-        if constexpr (std::is_same_v<T, std::optional<double>>) {
-            if (nb::isinstance<nb::str>(v)) field.reset();
-            else field = nb::cast<double>(v);
-        } else if constexpr (std::is_same_v<T, flexarm::Bounds<double>>) {
-            const auto x = nb::cast<std::vector<double>>(v);
-            if (x.size() != 2) throw flexarm::ValidationError(std::string(f.section) + "." + f.key, "must have 2 entries");
-            field.min = x[0];
-            field.max = x[1];
-        } else if constexpr (std::is_same_v<T, std::array<double, 4>>) {
-            const auto x = nb::cast<std::vector<double>>(v);
-            if (x.size() != 4) throw flexarm::ValidationError(std::string(f.section) + "." + f.key, "must have 4 entries");
-            for (std::size_t i = 0; i < 4; ++i) field[i] = x[i];
-        } else {
-            field = nb::cast<T>(v);
-        }
-    });
-    return sc;
-}
+using flexarm_python::to_scenario;
 
 using Array = nb::ndarray<nb::numpy, double, nb::ndim<1>>;
 
