@@ -556,8 +556,19 @@ def _sample(n: int) -> list[tuple[str, str, Doc, bool]]:
 
 
 @pytest.fixture(scope="module")
-def cli_sample():
-    return _sample(40 * DEPTH)
+def cli_sample(tmp_path_factory):
+    """The documents the command line is given, those the reader accepts first, so that each of the four
+    batches (every fourth document) holds one or more of them: about one generated document in eight is
+    valid, and a batch of ten without one would test refusals only (the check at the end of each batch
+    still fails when the sample has fewer than four)."""
+    sample = _sample(40 * DEPTH)
+    d = tmp_path_factory.mktemp("outcomes")
+    ok = []
+    for i, (kind, text, _doc, _invalid) in enumerate(sample):
+        path = d / f"case{i:03d}.{kind}"
+        path.write_bytes(text.encode("utf-8", "surrogatepass"))
+        ok.append(read_outcome(path).ok)
+    return [c for c, good in zip(sample, ok) if good] + [c for c, good in zip(sample, ok) if not good]
 
 
 def _validate(path: pathlib.Path, cwd: pathlib.Path) -> subprocess.CompletedProcess:
