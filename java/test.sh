@@ -44,7 +44,10 @@ test "$(head -1 "$tmp/out/benchmark/trace.csv")" = \
   "t,q,q_ref,theta,J_hat,b_hat,error,q_dot,theta_dot,filtered_error,elastic_torque,desired_torque,motor_torque"
 java -jar "$jar" scenario list | grep -qx soft_joint
 (cd "$tmp" && java -jar "$jar" run soft_joint --set sim.t_final=0.1 --no-plots >/dev/null)
-test -s "$tmp/out/soft_joint/trace.csv"
+# with --set the default folder is out/<name>-<first 8 hex of SHA-256 of the overrides> (spec/CLI.md)
+h="$(printf %s 'sim.t_final=0.1' | sha256sum | cut -c1-8)"
+test -s "$tmp/out/soft_joint-$h/trace.csv"
+test ! -e "$tmp/out/soft_joint"
 
 rc=0
 java -jar "$jar" run --set plant.stiffness=-40 --out "$tmp/invalid" 2>/dev/null || rc=$?

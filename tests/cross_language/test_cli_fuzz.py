@@ -195,19 +195,46 @@ def _collect(strategy, n: int) -> list:
     return got
 
 
+def _file_outcome(path: pathlib.Path):
+    """The Python reader's outcome of a scenario file, with the checks the Python tool's `scenario
+    validate` makes as a run does (check_run: an arm's URDF and model, the trace size: spec/CLI.md)."""
+    from flexarm.scenario import ScenarioError, load_scenario
+    from flexarm.simulation import check_run
+
+    out = fz.read_outcome(path)
+    if out.ok:
+        try:
+            check_run(load_scenario(path))
+        except ScenarioError as exc:
+            return fz.Outcome(False, exc.key, str(exc))
+    return out
+
+
 @pytest.fixture(scope="module")
 def sample(tmp_path_factory):
-    """FILES files in one folder: name -> (text, doc, known invalid, in-process outcome)."""
+    """FILES files in one folder: name -> (text, doc, known invalid, in-process outcome). The documents
+    the Python tool accepts with one-joint profile keys only come first, 12 a depth of them, so that
+    every tool is tried on enough documents it must accept (about one generated document in nine is
+    one); then the others in the order generated."""
     folder = tmp_path_factory.mktemp("cli_fuzz")
     seen: set[str] = set()
-    files: dict[str, tuple] = {}
+    candidates = []
+    probe = folder / "probe.json"
     for text, doc, invalid in _collect(scenario_texts(), 3 * FILES)[FILES // 2:]:
-        if text in seen or len(files) >= FILES:
+        if text in seen:
             continue
         seen.add(text)
+        probe.write_bytes(text.encode("utf-8", "surrogatepass"))
+        out = _file_outcome(probe)
+        candidates.append((text, doc, invalid, out, out.ok and not core_changes(json.loads(text))))
+    probe.unlink()
+    first = [c for c in candidates if c[4]][:12 * fz.DEPTH]
+    chosen = first + [c for c in candidates if not any(c is f for f in first)][:FILES - len(first)]
+    files: dict[str, tuple] = {}
+    for text, doc, invalid, out, _ in chosen:
         name = f"f{len(files):03d}.json"
         (folder / name).write_bytes(text.encode("utf-8", "surrogatepass"))
-        files[name] = (text, doc, invalid, fz.read_outcome(folder / name))
+        files[name] = (text, doc, invalid, out)
     assert len(files) == FILES
     return folder, files
 
