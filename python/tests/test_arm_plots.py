@@ -58,17 +58,16 @@ def _cli(*args, cwd):
     return subprocess.run([sys.executable, "-m", "flexarm", *args], capture_output=True, text=True, cwd=cwd)
 
 
-def test_run_with_plots_then_report_of_an_arm_and_analyze_refuses_in_one_line(tmp_path):
+def test_run_with_plots_then_report_and_analyze_of_an_arm(tmp_path):
     p = _cli("scenario", "show", "two_link_planar", "--set", "sim.t_final=0.2", cwd=tmp_path)
     (tmp_path / "arm.toml").write_text(p.stdout, encoding="utf-8")
     p = _cli("run", "arm.toml", "--out", "arm", cwd=tmp_path)
     assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
     assert (tmp_path / "arm" / "overview.png").stat().st_size > 10_000
-    for args in (("analyze", "two_link_planar"), ("analyze", "arm", "--scenario", "arm.toml")):
-        p = _cli(*args, cwd=tmp_path)
-        assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
-        assert p.stderr.count("\n") == 1 and "plant.kind" in p.stderr and "flexible_joint" in p.stderr
+    p = _cli("analyze", "arm", "--scenario", "arm.toml", "--points", "3", cwd=tmp_path)
+    assert p.returncode == 0 and not p.stderr, p.stderr
+    assert p.stdout.startswith("analysis of two_link_planar (n-joint arm")
     p = _cli("report", "arm", "--scenario", "arm.toml", cwd=tmp_path)
     assert p.returncode == 0 and not p.stderr, p.stderr
     page = (tmp_path / "arm" / "report.html").read_text(encoding="utf-8")
-    assert "not supported" in page and "<img" in page
+    assert "not linearised" not in page and "not checked" not in page and page.count("<img") >= 3

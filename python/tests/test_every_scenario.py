@@ -84,16 +84,15 @@ def test_run_with_plots_analyze_and_report(path, tmp_path, capfd, monkeypatch):
     del figures[:]
     p = _cli(capfd, "analyze", "run", "--t0", str(horizon / 4), "--out", "run")
     _clean(p, "analyze")
-    if sc.plant.kind == "flexible_joint":  # documented: an arm is not analysed, in one line naming its kind
-        assert p.returncode == 2 and p.stderr.count("\n") == 1 and "plant.kind" in p.stderr, p.stderr
-    else:
-        assert p.returncode == 0, p.stderr
-        assert (run / "analysis.txt").is_file() and p.stdout.startswith("analysis of ")
-        for png in run.glob("analysis_*.png"):
-            _not_blank(png)
-        assert len(figures) == len(list(run.glob("analysis_*.png")))
-        for fig in figures:  # the analysis figures too: every axis with its unit, no offset text
-            check_figure(fig, f"{path.name} analyze")
+    assert p.returncode == 0, p.stderr
+    assert (run / "analysis.txt").is_file() and p.stdout.startswith("analysis of ")
+    for png in run.glob("analysis_*.png"):
+        _not_blank(png)
+    assert len(figures) == len(list(run.glob("analysis_*.png")))
+    if sc.plant.kind == "flexible_joint":  # the arm's linear analysis: Bode and poles, the MIMO view, the RK4 step
+        assert {"analysis_linear.png", "analysis_mimo.png", "analysis_step.png"} <= {x.name for x in run.glob("analysis_*.png")}
+    for fig in figures:  # the analysis figures too: every axis with its unit, no offset text
+        check_figure(fig, f"{path.name} analyze")
 
     p = _cli(capfd, "report", "run")
     _clean(p, "report")

@@ -233,7 +233,7 @@ def test_the_linear_figures_have_units_and_are_drawn(tmp_path, capsys):
                           "--out", str(bad), "--locus", "controller.k_s"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 3 and err[0].endswith("--locus: must be one of controller.k_s, controller.k_pm, controller.k_dm, "
-                                             "controller.lambda (got 'controller.gain')")
+                                             "controller.lambda, arm.k_pm, arm.k_dm (got 'controller.gain')")
     assert "needs --out" in err[1] and "plant.kind: flexible_link" in err[2]
     assert not bad.exists()  # refused before anything is written
 
@@ -300,8 +300,8 @@ def test_the_links_loop_gain_closes_to_analyzes_frozen_loop():
         assert got["phase_margin"] == pytest.approx(pm, rel=1e-6) and got["gain_crossover"] == pytest.approx(wgc, rel=1e-6)
         assert got["stable"] is bool(np.all(np.linalg.eigvals(A).real < 0))
     assert not got["stable"]  # the tip-fed loop is unstable (its non-minimum-phase zeros): the verdict is not constant
-    with pytest.raises(flexarm.ScenarioError, match=r"^link.notch:"):
-        linear.loop_margins(QUANSER, overrides={"controller.sample_period": 1e-3, "link.notch": "command"})
+    mg = linear.loop_margins(QUANSER, overrides={"controller.sample_period": 1e-3, "link.notch": "command"})
+    assert list(mg) == ["continuous", "sampled"]  # the sampled notch is linearised (the held command filtered)
 
 
 @pytest.mark.parametrize("path, over", [(QUANSER, {}), (QUANSER, {"link.measurement": "tip"}), (ON_JOINT, {}),
@@ -328,17 +328,19 @@ def test_the_links_controller_alone_is_its_loops_law(path, over):
     assert np.max(np.abs(np.sort_complex(np.linalg.eigvals(Acl)) - np.sort_complex(np.linalg.eigvals(T.A)))) < 1e-8 * np.max(np.abs(T.A))
 
 
-@pytest.mark.parametrize("delay", [0, 2])
+@pytest.mark.parametrize("delay, notch", [(0, "none"), (2, "none"), (0, "command"), (1, "command")])
 @pytest.mark.filterwarnings("ignore:Badly conditioned filter coefficients")  # python-control's own conversion
-def test_the_links_sampled_loop_matches_the_sampled_simulation(delay):
-    """The link's discrete frozen loop (hold and delay as states) against the sampled run's free decay from a hub
-    offset (adaptation off: the run is then linear), sample by sample; its margins are python-control's."""
+def test_the_links_sampled_loop_matches_the_sampled_simulation(delay, notch):
+    """The link's discrete frozen loop (hold and delay as states, and the notch filtering the held command between
+    samples when it is on) against the sampled run's free decay from a hub offset (adaptation off: the run is then
+    linear), sample by sample; its margins are python-control's."""
     over = {"controller.sample_period": 2e-3, "controller.delay_samples": delay, "adaptation.gamma_J": 0.0,
             "adaptation.gamma_b": 0.0, "reference.amplitudes": [], "reference.frequencies": [],
-            "initial.state": [0.05, 0.0, 0.05, 0.0], "sim.t_final": 0.3}
+            "initial.state": [0.05, 0.0, 0.05, 0.0], "sim.t_final": 0.3, "link.notch": notch}
     sc = flexarm.load_scenario(QUANSER, over)
     T = flexarm.linearize(sc, what="loop")
-    assert T.dt == pytest.approx(2e-3) and T.state_labels[8:] == [f"u_delay_{i + 1}" for i in range(delay)]
+    filt = ["notch_1", "notch_2"] if notch != "none" else []
+    assert T.dt == pytest.approx(2e-3) and T.state_labels[8:] == filt + [f"u_delay_{i + 1}" for i in range(delay)]
     r = flexarm.simulate(sc)
     x = np.zeros(T.nstates)
     x[0] = 0.05

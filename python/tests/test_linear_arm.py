@@ -143,3 +143,173 @@ def test_what_cannot_be_linearised_is_refused_naming_the_key(args, key):
 def test_q0_is_the_arms_only():
     with pytest.raises(flexarm.ScenarioError, match=r"^q0: is the n-joint arm's"):
         flexarm.linearize("benchmark", q0=[0.1])
+
+
+# --------------------------------------------------------------------------------------------
+# flexarm analyze and flexarm report on the arm
+# --------------------------------------------------------------------------------------------
+
+SHORT = {"sim.t_final": 0.05}
+SPEC = __import__("pathlib").Path(__file__).resolve().parents[2] / "spec"
+
+
+def _sorted(z):
+    return np.array(sorted(np.asarray(z, dtype=complex), key=lambda v: (round(v.real, 6), v.imag)))
+
+
+def _loop_from_blocks(sc):
+    """The frozen loop's A assembled here from the core's raw blocks (_pinocchio.linearize), not through flexarm.linear."""
+    b = arm._pinocchio.linearize(sc.to_dict(), 0.0)
+    A, B, F = (np.asarray(b[k]) for k in ("A", "B", "F"))
+    n = F.shape[0]
+    return A, A + B[:, :n] @ F
+
+
+def test_the_arms_analysis_is_its_linearisation():
+    """analyze's figures of two_link_planar against the core's blocks read directly, and the least-damped mode against
+    the hand-derived equations of spec/tools/two_link_modes.py (no Pinocchio): docs/arm.md's 104.6 rad/s, 0.0101."""
+    import sys
+    import tomllib
+
+    sc = flexarm.load_scenario("two_link_planar", SHORT)
+    a = flexarm.analyze(sc, points=3)
+    assert a.joints == ("shoulder", "elbow")
+    A, Acl = _loop_from_blocks(sc)
+    assert np.max(np.abs(_sorted(a.loop_eigenvalues) - _sorted(np.linalg.eigvals(Acl)))) < 1e-9 * np.max(np.abs(Acl))
+    n = 2
+    pos, vel = np.r_[0:n, 2 * n:3 * n], np.r_[n:2 * n, 3 * n:4 * n]
+    w2 = np.sort(np.linalg.eigvals(-A[np.ix_(vel, pos)]).real)
+    assert [m["omega2"] for m in a.plant_modes] == pytest.approx(list(w2), rel=1e-12)
+    assert [m["elastic"] for m in a.plant_modes] == [False, False, True, True]
+    sys.path.insert(0, str(SPEC / "tools"))
+    import two_link_modes as tm
+
+    with open(SPEC / "scenarios" / "core" / "two_link_planar.toml", "rb") as f:
+        doc = tomllib.load(f)
+    w, z = tm.least_damped_mode(doc, 0.0)
+    assert a.least_damped["frequency"] == pytest.approx(w, rel=1e-4) and a.least_damped["damping"] == pytest.approx(z, rel=1e-3)
+    assert round(a.least_damped["frequency"], 1) == 104.6 and round(a.least_damped["damping"], 4) == 0.0101
+    # sampled at 1 ms: the discrete loop's mode as s = log(z)/T, the warning's and the hand-derived 105.0 rad/s, 0.0056
+    sd = flexarm.load_scenario("two_link_planar", {**SHORT, "controller.sample_period": 1e-3})
+    ad = flexarm.analyze(sd, points=2)
+    wd, zd = tm.least_damped_mode(doc, 1e-3)
+    assert ad.sample_period == pytest.approx(1e-3)
+    assert ad.least_damped["frequency"] == pytest.approx(wd, rel=1e-4) and ad.least_damped["damping"] == pytest.approx(zd, rel=1e-3)
+    assert ad.check("frozen closed loop stable and damped along the run").verdict == "marginal"
+    assert ad.check("controller sample rate resolves the fastest elastic mode").verdict == "ok"
+    # the transmission zeros q_d -> q: the Rosenbrock matrix loses rank at each
+    Tq = flexarm.linearize(sc, what="loop", inputs=["q_d_1", "q_d_2"], outputs=["q_1", "q_2"])
+    R = lambda s: np.block([[s * np.eye(Tq.nstates) - Tq.A, -Tq.B], [Tq.C, Tq.D]])  # noqa: E731
+    assert len(a.zeros) > 0
+    for zero in a.zeros:
+        sv = np.linalg.svd(R(zero), compute_uv=False)
+        assert sv[-1] < 1e-9 * sv[0], (zero, sv[-1] / sv[0])
+    assert np.linalg.svd(R(1.0 + 2.0j), compute_uv=False)[-1] > 1e-6  # and not elsewhere
+
+
+def test_the_arms_loop_gains_close_to_its_loop_and_their_margins_are_python_controls():
+    """Each joint's loop gain L_j (broken at u_j, the others closed): closing it gives the frozen loop, continuous and
+    sampled with a delay; its margins are python-control's stability_margins (frequency-response method) on L_j."""
+    from flexarm import linear
+
+    for over in ({}, {"controller.sample_period": 1e-3, "controller.delay_samples": 1}):
+        sc = flexarm.load_scenario("two_link_planar", {**SHORT, **over})
+        T = flexarm.linearize(sc, what="loop")
+        ref = _sorted(np.linalg.eigvals(T.A))
+        Ls = linear.arm_loop_gains(sc)
+        assert [L.input_labels for L in Ls] == [["u_1"], ["u_2"]]
+        for L in Ls:
+            closed = _sorted(np.linalg.eigvals(L.A - L.B @ L.C))
+            assert np.max(np.abs(closed - ref)) < 1e-8 * max(1.0, np.max(np.abs(ref)))
+            m = linear.margins(L)
+            if L.dt:  # python-control's polynomial method misplaces this lightly damped discrete loop's crossovers:
+                # its frequency-response method on a dense grid (interpolated between the points, so to 1e-4)
+                w = np.logspace(-1, np.log10(np.pi / L.dt) - 1e-4, 20000)
+                gm, pm, _, wpc, wgc, _ = control.stability_margins(control.frd(L, w))
+                tol = 1e-4
+            else:  # the polynomial method, exact; it counts w = 0 as a phase crossover (gravity: L(0) < 0)
+                gm, pm, _, wpc, wgc, _ = control.stability_margins(L)
+                tol = 1e-7
+            assert m["phase_margin"] == pytest.approx(pm, rel=tol) and m["gain_crossover"] == pytest.approx(wgc, rel=tol)
+            assert m["gain_margin"] == pytest.approx(gm, rel=tol) and m["phase_crossover"] == pytest.approx(wpc, rel=tol, abs=1e-9)
+        mg = linear.loop_margins(sc)
+        assert list(mg) == (["continuous u_1", "continuous u_2"] + (["sampled u_1", "sampled u_2"] if over else []))
+    with pytest.raises(flexarm.ScenarioError, match=r"^joint: must be a joint number 1 to 2"):
+        linear.loop_gain(sc, joint=3)
+
+
+def test_a_one_link_arms_analysis_is_the_one_joints():
+    """one_link.urdf without gravity: analyze gives the one joint's elastic frequency sqrt(K (1/J_m + 1/J_l)), its frozen
+    loop's eigenvalues and its loop margins (the same loop gain, broken at u)."""
+    sc = flexarm.load_scenario(None, {**ONE_LINK, **SHORT})
+    a = flexarm.analyze(sc, points=2)
+    j = flexarm.analyze(None, overrides={"sim.t_final": 1.0}, t0=0.5, points=2)
+    el = [m["frequency"] for m in a.plant_modes if m["elastic"]]
+    assert el == pytest.approx([j.elastic_frequency], rel=1e-10) and round(el[0], 2) == 30.24
+    assert a.plant_modes[0]["omega2"] == pytest.approx(0.0, abs=1e-9)  # the free link and motor turning together
+    assert np.max(np.abs(_sorted(a.loop_eigenvalues) - _sorted(j.step.eigenvalues_initial))) < 1e-6
+    ma, mj = a.margins["continuous u_1"], j.margins["continuous"]
+    for k in ("phase_margin", "gain_crossover", "delay_margin"):
+        assert ma[k] == pytest.approx(mj[k], rel=1e-7), k
+    assert ma["gain_margin"] == mj["gain_margin"] == float("inf")
+
+
+def test_flexarm_analyze_and_report_on_an_arm_as_a_user_runs_them(tmp_path):
+    """`flexarm run`, `flexarm analyze` (a scenario, then the run folder, with a root locus) and `flexarm report` on
+    two_link_planar from the command line: exit 0, the figures written with their units, the page's margins are
+    analyze's."""
+    import json
+    import re
+    import subprocess
+    import sys
+
+    from matplotlib.image import imread
+
+    def cli(*args):
+        p = subprocess.run([sys.executable, "-m", "flexarm", *args], capture_output=True, text=True, cwd=tmp_path)
+        assert "Traceback" not in p.stderr, p.stderr
+        return p
+
+    p = cli("analyze", "two_link_planar", "--set", "sim.t_final=0.05", "--points", "3")
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.startswith("analysis of two_link_planar (n-joint arm, 2 joints")
+    assert "least-damped mode: 104.6 rad/s" in p.stdout
+    assert re.search(r"\n  u_2 \(\w+\), continuous: gain margin .*; phase margin [-0-9.]+ deg", p.stdout), p.stdout
+    p = cli("scenario", "show", "two_link_planar", "--set", "sim.t_final=0.05")
+    (tmp_path / "arm.toml").write_text(p.stdout, encoding="utf-8")
+    assert cli("run", "arm.toml", "--out", "arm", "--no-plots").returncode == 0
+    p = cli("analyze", "arm", "--scenario", "arm.toml", "--points", "3", "--out", "arm", "--locus", "arm.k_pm")
+    assert p.returncode == 0, p.stderr
+    for name in ("analysis_linear.png", "analysis_mimo.png", "analysis_step.png", "analysis_locus.png"):
+        img = imread(tmp_path / "arm" / name)
+        assert img.shape[0] > 300 and float(np.std(img[..., :3])) > 0.02, name
+    saved = json.loads((tmp_path / "arm" / "analysis.json").read_text())
+    assert saved["kind"] == "flexible_joint" and list(saved["margins"]) == ["continuous u_1", "continuous u_2"]
+    p = cli("report", "arm", "--scenario", "arm.toml")
+    assert p.returncode == 0 and not p.stderr, p.stderr
+    page = (tmp_path / "arm" / "report.html").read_text(encoding="utf-8")
+    section = page.split("<h2>Linear analysis</h2>", 1)[1].split("<h2>", 1)[0]
+    assert section.count("<img") == 2  # analyze's Bode/pole figure and the MIMO view, read from the folder
+    for key, m in saved["margins"].items():
+        label = key.split(" ")[1]
+        row = re.search(rf"<td class=\"l\">{label} \(\w+\), continuous</td><td>([^<]*)</td><td>([^<]*)</td><td>([^<]*)</td>", section)
+        assert row and row.group(3) == f"{m['phase_margin']:.4g}", (key, row and row.groups())
+    assert 'id="verdict">' in page
+    p = cli("analyze", "arm", "--scenario", "arm.toml", "--out", "bad", "--locus", "controller.k_pm")
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--locus" in p.stderr and not (tmp_path / "bad").exists()
+
+
+def test_the_arms_figures_have_units():
+    from figure_checks import check_figure
+
+    from flexarm import linear
+    from flexarm.plots import png_writer
+
+    sc = flexarm.load_scenario("two_link_planar", SHORT)
+    P = flexarm.linearize(sc, inputs=["u_1", "u_2"], outputs=["q_1", "q_2"])
+    for fig in (linear.arm_linear_figure(sc), linear.mimo_figure(P),
+                linear.arm_linear_figure(sc, overrides={"controller.sample_period": 1e-3})):
+        png_writer(fig)(__import__("io").BytesIO())
+        check_figure(fig, "arm linear")
+    titles = [ax.get_title() for ax in linear.mimo_figure(P).axes]
+    assert titles == ["u_1 -> q_1 [rad/(N·m)]", "u_2 -> q_1 [rad/(N·m)]", "u_1 -> q_2 [rad/(N·m)]", "u_2 -> q_2 [rad/(N·m)]"]

@@ -57,11 +57,13 @@ MAX_POINTS = 10_000
 
 
 def _supported(sc: Scenario) -> Scenario:
-    """The analyses are of the one-joint loop and of the flexible link: an arm is refused, naming its kind."""
+    """Every plant kind is analysed: the one joint, the flexible link and the n-joint arm (which needs Pinocchio)."""
     if sc.plant.kind == "flexible_joint":
-        raise ScenarioError("plant.kind", "analyze reads one-joint runs (flexible_joint_1) and flexible links "
-                                          "(flexible_link); an n-joint arm (flexible_joint) is not supported: its "
-                                          "figures are in summary.json and its plots in the run folder")
+        from .arm import available
+
+        if not available:
+            raise ScenarioError("plant.kind", "flexible_joint: this flexarm is built without Pinocchio, which the arm's "
+                                              "analyses need (scripts/setup.sh pinocchio, then reinstall the package)")
     return sc
 
 
@@ -98,6 +100,12 @@ def _from_run_folder(folder: pathlib.Path, scenario: Any) -> Result:
     need = ("t", "q", "q_dot", "theta", "theta_dot", "J_hat", "b_hat", "error", "elastic_torque", "desired_torque")
     if sc.plant.kind == "flexible_link":  # the link's analyses read the hub's columns
         need = ("t", "q", "J_hat", "b_hat", "error")
+    arm = sc.plant.kind == "flexible_joint"
+    if arm:  # the arm's read every joint's state and the estimates
+        from .arm import estimate_names, joint_names
+
+        n = len(joint_names(sc.arm.urdf, sc.arm.locked_joints))
+        need = ("t", *[f"{g}_{j + 1}" for g in ("q", "q_dot", "theta", "theta_dot") for j in range(n)], *estimate_names(n))
     missing = [c for c in need if c not in result.columns]
     if missing:
         raise RunFolderError(str(folder / "trace.csv"), f"lacks the columns {', '.join(missing)}")
@@ -105,7 +113,7 @@ def _from_run_folder(folder: pathlib.Path, scenario: Any) -> Result:
     # (the goldens' trace tolerance), in every column the analyses read.
     ref = simulate(sc)
     n = min(len(ref), len(result))
-    read = ("q", "theta", "J_hat", "b_hat", "q_dot", "theta_dot", "elastic_torque")
+    read = need[1:] if arm else ("q", "theta", "J_hat", "b_hat", "q_dot", "theta_dot", "elastic_torque")
     for c in [c for c in read if c in ref.columns and c in result.columns]:
         diff = np.abs(result.columns[c][:n] - ref.columns[c][:n])
         bad = ~(diff <= 1e-9)
@@ -140,6 +148,11 @@ def analyze(source: Result | Scenario | str | pathlib.Path | Mapping[str, Any] |
     if sc.plant.kind == "flexible_link":  # the link's own analyses (flexarm.link); t0 and window are the joint's
         with np.errstate(all="ignore"):
             return analyze_link(result)
+    if sc.plant.kind == "flexible_joint":  # the arm's (flexarm.arm_analysis): linear analysis and the frozen loop
+        from .arm_analysis import analyze_arm
+
+        with np.errstate(all="ignore"):
+            return analyze_arm(result, points)
     if not (isinstance(t0, (int, float)) and math.isfinite(t0) and 0 <= t0 < sc.sim.t_final):
         raise ScenarioError("t0", f"must be in [0, t_final = {sc.sim.t_final:g}) (got {t0})")
     if window is not None and not (isinstance(window, (int, float)) and 0 < window <= sc.sim.t_final):
@@ -155,10 +168,8 @@ def analyze(source: Result | Scenario | str | pathlib.Path | Mapping[str, Any] |
 
 
 def save_plots(a: Analysis, out_dir: str | pathlib.Path) -> list[pathlib.Path]:
-    """Write the analysis figures as PNG files into ``out_dir``; returns their paths (flexarm.plots)."""
-    from .plots import save_analysis_plots  # matplotlib only when plotting
-
-    return save_analysis_plots(a, out_dir)
+    """Write the analysis figures as PNG files into ``out_dir``; returns their paths (each kind's ``plot``)."""
+    return a.plot(out_dir)
 
 
 # --------------------------------------------------------------------------------------------
@@ -175,7 +186,8 @@ class _Parser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="flexarm analyze",
                  description="Analyse a scenario: bandwidth separation, RK4 step-size stability, Lyapunov identity, "
-                             "the ultimate bounds of Problem 3, excitation (docs/analysis.md).")
+                             "the ultimate bounds of Problem 3, excitation, loop margins; a flexible link's modes; an "
+                             "n-joint arm's linear analysis (docs/analysis.md).")
     ap.add_argument("scenario", nargs="?", default=None,
                     help="built-in name, .toml/.json file, or a run folder (trace.csv or trace.parquet, and "
                          "summary.json) (default: benchmark)")
@@ -189,8 +201,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--out", type=pathlib.Path, default=None, help="write analysis.json, analysis.txt and plots here")
     ap.add_argument("--json", action="store_true", help="print the JSON instead of the text report")
     ap.add_argument("--locus", default=None, metavar="KEY",
-                    help="with --out: also write analysis_locus.png, the frozen loop's root locus over KEY "
-                         "(controller.k_s, k_pm, k_dm or lambda, 0.1 to 10 times its value)")
+                    help="with --out: also write analysis_locus.png, the frozen loop's root locus over KEY, 0.1 to 10 "
+                         "times its value (controller.k_s, k_pm, k_dm or lambda; for an n-joint arm controller.k_s, "
+                         "controller.lambda, arm.k_pm or arm.k_dm, every joint's scaled together)")
     return ap
 
 

@@ -28,7 +28,7 @@ controller is then a static gain at T.
 Every state, input and output has its unit in ``sys.units``; ``sys.operating_point`` holds the state,
 estimates and time it was taken at. Flexible links (plant.kind = "flexible_link"): the modal plant with
 the hub angle, the tip angle q + w(L)/L and the tip deflection w(L) as outputs, and the frozen loop
-(continuous control) from a hub disturbance torque, sampled (without the notch) with the hold and the delay
+(continuous control) from a hub disturbance torque, sampled (the notch filtering the held command) with the hold and the delay
 as the one joint's; the link's controller alone (the law on the measured angle, through the notch on the
 command when it is on). The n-joint arm (plant.kind = "flexible_joint"): the
 core's linearisation about ``x`` = [q, q_dot, theta, theta_dot] (each per joint), or at rest in a
@@ -49,7 +49,7 @@ from . import beam
 from .numerics import plant_jacobian, reference_derivatives
 from .scenario import Scenario, ScenarioError, load_scenario
 
-__all__ = ["linearize", "loop_gain", "margins", "loop_margins", "Margins", "bandwidth", "frequency_response", "WHAT",
+__all__ = ["linearize", "loop_gain", "arm_loop_gains", "margins", "loop_margins", "Margins", "bandwidth", "frequency_response", "WHAT",
            "margins_or_reason", "margin_label", "margins_lines"]
 
 WHAT = ("plant", "controller", "loop")
@@ -327,8 +327,9 @@ def _link_notch(sc: Scenario, r: int) -> tuple[float, float, float] | None:
 def _link_loop_gain(sc: Scenario):
     """The link's loop gain broken at the drive's input: u = -F x (link.link_feedback), through the notch when it
     is on (states z1, z2: z' = [[0, 1], [-w^2, -2 zeta_p w]] z + [0, 1] v, v = -F x, u = v + 2 (zeta_z - zeta_p) w z2);
-    L's output is -u, so that closing it with u_in = -L gives link.frozen_loop_matrix. Sampled control (without the
-    notch): the plant discrete at T with the hold and the delay (the states of linearize's sampled plant)."""
+    L's output is -u, so that closing it with u_in = -L gives link.frozen_loop_matrix. Sampled control: the plant
+    discrete at T with the hold and the delay, and the notch (when on) filtering the held command between samples as
+    the core runs it; broken at the controller's output, before the delay line."""
     m = beam.link_model(sc, exact_modes=1, points=2)
     A, B, _ = beam.input_output(m, sc, sc.link.measurement)
     F = beam.link_feedback(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement)
@@ -336,13 +337,15 @@ def _link_loop_gain(sc: Scenario):
     notch = _link_notch(sc, m.r)
     P = linearize(sc)  # the plant's state names and units (discrete at T when sampled)
     states, units = list(P.state_labels), dict(P.units)
-    if sc.sampled:
-        if notch is not None:
-            raise ScenarioError("link.notch", "the notch's sampled form is not linearised: the sampled link's loop gain "
-                                              "is linearised with link.notch = none")
+    if sc.sampled:  # broken at the controller's output, before the delay line (and the notch on the held command)
         ct = _control()
-        CL = np.concatenate([F, np.zeros(P.nstates - N)])[None, :]
-        L = ct.ss(P.A, P.B[:, [0]], CL, np.zeros((1, 1)), P.dt, states=states, inputs=["u"], outputs=["-u"],
+        T, d = _sample(sc)
+        Ad, Bd, k = _link_sampled_plant(sc, m, A, B)
+        AL, BL = _with_delay(Ad, Bd[:, :1], d, 0)
+        CL = np.concatenate([F, np.zeros(k + d)])[None, :]
+        states = states[:N] + ["notch_1", "notch_2"][:k] + states[N:]
+        units.update({"notch_1": "N·m·s²", "notch_2": "N·m·s"})
+        L = ct.ss(AL, BL, CL, np.zeros((1, 1)), T, states=states, inputs=["u"], outputs=["-u"],
                   name=f"{sc.name} loop gain")
         L.units = {**{k: units[k] for k in states}, "u": "N·m", "-u": "N·m"}
         L.operating_point = {"t": 0.0, "J_hat": float(sc.initial.J_hat), "b_hat": float(sc.initial.b_hat)}
@@ -421,19 +424,42 @@ def _link_controller(sc: Scenario, m, inputs, outputs, point, name):
     return _state_sys(A, B, C, gi, 0, ("notch_1", "notch_2"), ins, outs, name, units, point)
 
 
-def _link_sampled_loop(sc: Scenario, m, A, B, rows, states, units, inputs, outputs, point, name):
-    """The link's frozen loop sampled at T: the plant integrated exactly with the command and d_hub held, the
-    delay_samples commands in flight as states, u_k = -F x_k (link.link_feedback, the law on the measured angle)."""
-    if _link_notch(sc, m.r) is not None:
-        raise ScenarioError("link.notch", "the notch's sampled form is not linearised: the sampled link's loop is "
-                                          "linearised with link.notch = none")
-    T, d = _sample(sc)
-    F = beam.link_feedback(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement)
-    N0 = len(F)
+def _link_sampled_plant(sc: Scenario, m, A, B):
+    """The link's plant as the sampled loop runs it, discrete at T: the held command v (after the delay) through the
+    notch when it is on (its states notch_1, notch_2 integrated with the plant between samples: the core filters the
+    held command continuously), and a hub torque d_hub, held. Returns (Ad, Bd over [v, d_hub], the notch's state
+    count, the hub torque's column of the continuous plant)."""
+    T, _ = _sample(sc)
+    N0 = A.shape[0]
     M, _, _ = beam._mass_stiffness_damping(m, sc)
     Bh = np.zeros(N0)
     Bh[N0 // 2:] = np.linalg.inv(M)[:, 0]  # a torque on the hub
-    Ad, Bd = _zoh(A, np.column_stack([B, Bh]), T)
+    notch = _link_notch(sc, m.r)
+    if notch is None:
+        Ad, Bd = _zoh(A, np.column_stack([B, Bh]), T)
+        return Ad, Bd, 0
+    w, zz, zp = notch  # z' = [[0, 1], [-w^2, -2 zeta_p w]] z + [0, 1] v, u = v + 2 (zeta_z - zeta_p) w z2
+    Aa = np.zeros((N0 + 2, N0 + 2))
+    Aa[:N0, :N0] = A
+    Aa[:N0, N0 + 1] = 2 * (zz - zp) * w * B
+    Aa[N0, N0 + 1] = 1.0
+    Aa[N0 + 1, N0] = -w * w
+    Aa[N0 + 1, N0 + 1] = -2 * zp * w
+    Ba = np.zeros((N0 + 2, 2))
+    Ba[:N0, 0], Ba[N0 + 1, 0], Ba[:N0, 1] = B, 1.0, Bh
+    Ad, Bd = _zoh(Aa, Ba, T)
+    return Ad, Bd, 2
+
+
+def _link_sampled_loop(sc: Scenario, m, A, B, rows, states, units, inputs, outputs, point, name):
+    """The link's frozen loop sampled at T: the plant (and the notch on the held command, when on) integrated exactly
+    with the command and d_hub held, the delay_samples commands in flight as states, u_k = -F x_k (link.link_feedback,
+    the law on the measured angle)."""
+    T, d = _sample(sc)
+    F = beam.link_feedback(m, sc, sc.initial.J_hat, sc.initial.b_hat, sc.link.measurement)
+    Ad, Bd, k = _link_sampled_plant(sc, m, A, B)
+    F = np.concatenate([F, np.zeros(k)])
+    N0 = len(F)
     N = N0 + d
     Acl = np.zeros((N, N))
     Bcl = np.zeros((N, 1))
@@ -448,10 +474,11 @@ def _link_sampled_loop(sc: Scenario, m, A, B, rows, states, units, inputs, outpu
             Acl[N0 + i, N0 + i - 1] = 1.0
     ins = _pick("inputs", inputs, ("d_hub",), ("d_hub",))
     outs = _pick("outputs", outputs, ("q", "tip_angle"), tuple(rows))
-    C = np.array([np.concatenate([rows[o], np.zeros(d)]) for o in outs])
+    C = np.array([np.concatenate([rows[o], np.zeros(k + d)]) for o in outs])
+    filt = ["notch_1", "notch_2"][:k]
     delays = [f"u_delay_{i + 1}" for i in range(d)]
-    units = {**units, **{s: "N·m" for s in delays}}
-    return _state_sys(Acl, Bcl, C, np.zeros((len(outs), 1)), T, states + delays, ins, outs, name, units, point)
+    units = {**units, "notch_1": "N·m·s²", "notch_2": "N·m·s", **{s: "N·m" for s in delays}}
+    return _state_sys(Acl, Bcl, C, np.zeros((len(outs), 1)), T, states + filt + delays, ins, outs, name, units, point)
 
 
 def _link(sc: Scenario, what: str, t: float, x, inputs, outputs):
@@ -690,14 +717,61 @@ def linearize(scenario: Scenario | str | Mapping[str, Any] | None = None, *, wha
 # Loop gain and margins
 # --------------------------------------------------------------------------------------------
 
+def arm_loop_gains(scenario: Scenario | str | Mapping[str, Any] | None = None, *, t: float = 0.0,
+                   x: Sequence[float] | None = None, q0: Sequence[float] | None = None,
+                   overrides: Mapping[str, Any] | None = None) -> list:
+    """The n-joint arm's loop gains, one per joint: L_j broken at u_j with the other joints' loops closed (the
+    loop-at-a-time loop gain), L_j = -F_j P_j, with P_j the plant from u_j to its state with u_i = F_i X (i != j) and
+    F the frozen controller's du/dX, so that closing every L_j (u_j = -L_j) gives linearize(what="loop"). Discrete at
+    T, hold and delay included, when sampled (the break is at the controller's output, before the delay line).
+    Operating point as linearize's (``x`` or ``q0``, default the initial state)."""
+    sc = _scenario(scenario, overrides)
+    if sc.plant.kind != "flexible_joint":
+        raise ScenarioError("plant.kind", f"{sc.plant.kind}: arm_loop_gains reads the n-joint arm (flexible_joint)")
+    _check_arm_loop(sc)
+    K = linearize(sc, what="controller", t=t, x=x, q0=q0)
+    n = len(K.output_labels)
+    plant_states = list(K.input_labels[:4 * n])
+    P = linearize(sc, t=t, x=x, q0=q0, inputs=[f"u_{j + 1}" for j in range(n)], outputs=plant_states)
+    F = np.asarray(K.D[:, :4 * n], dtype=float)
+    A, B, C = (np.asarray(M, dtype=float) for M in (P.A, P.B, P.C))
+    ct = _control()
+    out = []
+    for j in range(n):
+        others = [i for i in range(n) if i != j]
+        Aj = A + B[:, others] @ F[others] @ C
+        L = ct.ss(Aj, B[:, [j]], -F[[j]] @ C, np.zeros((1, 1)), P.dt, states=list(P.state_labels),
+                  inputs=[f"u_{j + 1}"], outputs=[f"-u_{j + 1}"], name=f"{sc.name} loop gain at u_{j + 1}")
+        L.units = {**{k: P.units[k] for k in P.state_labels}, f"u_{j + 1}": "N·m", f"-u_{j + 1}": "N·m"}
+        L.operating_point = P.operating_point
+        out.append(L)
+    return out
+
+
+def _check_arm_loop(sc: Scenario) -> None:
+    if sc.sensing.velocity != "exact":
+        raise ScenarioError("sensing.velocity", f"{sc.sensing.velocity} adds the velocity filters' states; "
+                                                "the arm's loop is linearised with exact velocities")
+
+
 def loop_gain(scenario: Scenario | str | Mapping[str, Any] | None = None, *, t: float = 0.0,
-              x: Sequence[float] | None = None, overrides: Mapping[str, Any] | None = None):
+              x: Sequence[float] | None = None, overrides: Mapping[str, Any] | None = None, joint: int | None = None):
     """The loop gain L broken at the plant's input (one-joint plant): L = -C P, with P the plant from u to the
     measurement and C the frozen controller's measurement gain, so that the loop is 1/(1 + L) in
     python-control's negative-feedback convention. Discrete at T (hold and delay included) when sampled.
     A flexible link (continuous control): broken at the drive's input, the law on the measured angle
-    (link.measurement) and through the notch when it is on; its closed loop is link.frozen_loop_matrix."""
+    (link.measurement) and through the notch when it is on; its closed loop is link.frozen_loop_matrix.
+    The n-joint arm: the loop gain of ``joint`` (1 to n, default 1) broken at its u_j, the other joints' loops
+    closed (:func:`arm_loop_gains`)."""
     sc = _scenario(scenario, overrides)
+    if sc.plant.kind == "flexible_joint":
+        Ls = arm_loop_gains(sc, t=t, x=x)
+        j = 1 if joint is None else joint
+        if not (isinstance(j, int) and not isinstance(j, bool) and 1 <= j <= len(Ls)):
+            raise ScenarioError("joint", f"must be a joint number 1 to {len(Ls)} (got {joint!r})")
+        return Ls[j - 1]
+    if joint is not None:
+        raise ScenarioError("joint", f"is the n-joint arm's (plant.kind = flexible_joint), not {sc.plant.kind}'s")
     if sc.plant.kind == "flexible_link":
         if x is not None:
             raise ScenarioError("x", "the flexible link's model is linear: it has no operating point to choose")
@@ -788,6 +862,14 @@ def margins(source: Any = None, *, t: float = 0.0, x: Sequence[float] | None = N
             v = brentq(lambda v: Lw(v).imag, w[i], w[i + 1], xtol=1e-14, rtol=1e-13)
             if Lw(v).real <= 0:
                 w180.append(v)
+    # L(0) is real: on the negative real axis it is a phase crossover at w = 0, as python-control counts it (an open
+    # loop that gravity makes unstable, the arm's, has one); not when L has a pole at w = 0 (a free rigid body)
+    ev = np.linalg.eigvals(L.A) if L.nstates else np.zeros(0)
+    dc = np.abs(ev - 1.0) if L.dt else np.abs(ev)
+    if not np.any(dc <= 1e-9 * max(1.0, float(np.max(np.abs(ev), initial=0.0)))):
+        g0 = Lw(0.0)
+        if np.isfinite(g0) and g0.real < 0:
+            w180.insert(0, 0.0)
     pm = [float(np.remainder(np.angle(Lw(v), deg=True), 360.0) - 180.0) for v in wc]
     gm = [1.0 / abs(Lw(v)) for v in w180]
     if pm:
@@ -817,12 +899,16 @@ def loop_margins(scenario: Any = None, *, overrides: Mapping[str, Any] | None = 
 
     sc = _scenario(scenario, overrides)
     out: dict[str, Margins] = {}
+    cont = (dataclasses.replace(sc, controller=dataclasses.replace(sc.controller, sample_period=0.0, delay_samples=0))
+            if sc.sampled else sc)
+    if sc.plant.kind == "flexible_joint":  # one loop gain per joint, keys "continuous u_j" and "sampled u_j"
+        for name, v in (("continuous", cont), *((("sampled", sc),) if sc.sampled else ())):
+            for j, L in enumerate(arm_loop_gains(v), 1):
+                out[f"{name} u_{j}"] = margins(L)
+        return out
+    out["continuous"] = margins(cont)
     if sc.sampled:
-        cont = dataclasses.replace(sc, controller=dataclasses.replace(sc.controller, sample_period=0.0, delay_samples=0))
-        out["continuous"] = margins(cont)
         out["sampled"] = margins(sc)
-    else:
-        out["continuous"] = margins(sc)
     return out
 
 
@@ -835,7 +921,14 @@ def margins_or_reason(sc: Scenario) -> tuple[dict, str]:
 
 
 def margin_label(sc: Scenario, name: str) -> str:
-    """What a margins entry describes: the continuous loop, or the sampled one with its period and delay."""
+    """What a margins entry describes: the continuous loop, or the sampled one with its period and delay (the arm's:
+    which joint's loop, "continuous u_j" or "sampled u_j")."""
+    if " u_" in name:
+        from .arm import joint_names
+
+        variant, signal = name.split(" ", 1)
+        joint = joint_names(sc.arm.urdf, sc.arm.locked_joints)[int(signal[2:]) - 1]
+        return f"{signal} ({joint}), {margin_label(sc, variant)}"
     if name == "sampled":
         T, d = _sample(sc)
         return f"sampled (T = {T:g} s, {d} sample(s) of delay; as run)"
@@ -844,8 +937,9 @@ def margin_label(sc: Scenario, name: str) -> str:
 
 def margins_lines(sc: Scenario, margins: Mapping[str, Any], reason: str) -> list[str]:
     """The text report's lines for the loop margins (the numbers as Margins.report prints them)."""
-    lines = ["loop margins (loop gain broken at the plant input, at the initial state and estimates; "
-             "flexarm.linear.margins)"]
+    where = ("each joint's loop gain broken at its u_j, the other joints' loops closed" if sc.plant.kind == "flexible_joint"
+             else "loop gain broken at the plant input")
+    lines = [f"loop margins ({where}, at the initial state and estimates; flexarm.linear.margins)"]
     if not margins:
         return lines + [f"  not linearised: {reason}"]
     return lines + [f"  {margin_label(sc, k)}: {m.report()}" for k, m in margins.items()]
@@ -879,8 +973,11 @@ def bandwidth(sys, dbdrop: float = -3.0) -> float:
 # Figures
 # --------------------------------------------------------------------------------------------
 
-#: The gains a root locus can sweep (``flexarm analyze --locus KEY``).
-LOCUS_KEYS = ("controller.k_s", "controller.k_pm", "controller.k_dm", "controller.lambda")
+#: The gains a root locus can sweep (``flexarm analyze --locus KEY``): the one joint's four, and for the n-joint arm
+#: controller.k_s, controller.lambda and the per-joint servo gains arm.k_pm, arm.k_dm (every joint's scaled together).
+LOCUS_KEYS = ("controller.k_s", "controller.k_pm", "controller.k_dm", "controller.lambda", "arm.k_pm", "arm.k_dm")
+_ARM_LOCUS_KEYS = ("controller.k_s", "controller.lambda", "arm.k_pm", "arm.k_dm")
+_JOINT_LOCUS_KEYS = LOCUS_KEYS[:4]
 
 
 def _omega(P, L) -> np.ndarray:
@@ -972,18 +1069,38 @@ def locus_figure(scenario: Any = None, key: str = "controller.k_s", *, factors: 
     if key not in LOCUS_KEYS:
         raise ScenarioError("--locus", f"must be one of {', '.join(LOCUS_KEYS)} (got {key!r})")
     sc = _scenario(scenario, overrides)
-    if sc.plant.kind != "flexible_joint_1":
-        raise ScenarioError("plant.kind", f"{sc.plant.kind}: the root locus reads the one-joint loop (flexible_joint_1)")
-    section, name = key.split(".")
-    k0 = float(getattr(getattr(sc, section), "lambda_" if name == "lambda" else name))
-    f = np.logspace(-1, 1, 61) if factors is None else np.asarray(factors, dtype=float)
     import dataclasses
 
+    f = np.logspace(-1, 1, 61) if factors is None else np.asarray(factors, dtype=float)
+    section, name = key.split(".")
     field = "lambda_" if name == "lambda" else name
+    if sc.plant.kind == "flexible_joint":
+        if key not in _ARM_LOCUS_KEYS:
+            raise ScenarioError("--locus", f"the n-joint arm's gains are {', '.join(_ARM_LOCUS_KEYS)} (got {key!r}; its servo "
+                                           "gains are per joint, arm.k_pm and arm.k_dm)")
+        k0 = getattr(getattr(sc, section), field)
+        k0 = np.asarray(k0, dtype=float) if isinstance(k0, (list, tuple)) else float(k0)
+
+        def variant(fk):  # every joint's gain scaled together; validated like any scenario
+            v = k0 * float(fk)
+            return sc.with_overrides({key: [float(g) for g in v] if isinstance(v, np.ndarray) else v})
+
+        shown = k0 if isinstance(k0, float) else k0[0]
+        what = key if isinstance(k0, float) else f"{key} (joint 1's; every joint's scaled together)"
+    elif sc.plant.kind == "flexible_joint_1":
+        if key not in _JOINT_LOCUS_KEYS:
+            raise ScenarioError("--locus", f"the one joint's gains are {', '.join(_JOINT_LOCUS_KEYS)} (got {key!r})")
+        k0 = shown = float(getattr(getattr(sc, section), field))
+        what = key
+
+        def variant(fk):  # the gain replaced in place: a positive multiple of a validated gain stays valid
+            return dataclasses.replace(sc, controller=dataclasses.replace(sc.controller, **{field: k0 * float(fk)}))
+    else:
+        raise ScenarioError("plant.kind", f"{sc.plant.kind}: the root locus reads the one-joint loop (flexible_joint_1) "
+                                          "and the n-joint arm (flexible_joint)")
     rows = []
-    for fk in f:  # the gain replaced in place: a positive multiple of a validated gain stays valid
-        v = dataclasses.replace(sc, controller=dataclasses.replace(sc.controller, **{field: k0 * float(fk)}))
-        T = linearize(v, what="loop", x=x)
+    for fk in f:
+        T = linearize(variant(fk), what="loop", x=x)
         rows.append(np.sort_complex(np.linalg.eigvals(T.A)))
     ev = np.array([r[:min(len(r) for r in rows)] for r in rows])
     fig = Figure(figsize=(8, 6), layout="constrained")
@@ -994,13 +1111,149 @@ def locus_figure(scenario: Any = None, key: str = "controller.k_s", *, factors: 
         ax.plot(np.cos(th), np.sin(th), color="0.5", lw=0.8, label="unit circle")
     else:
         ax.axvline(0.0, color="0.5", lw=0.8)
-    sc_ = ax.scatter(ev.real.ravel(), ev.imag.ravel(), c=np.repeat(np.log10(f * k0), ev.shape[1]), s=8, cmap="viridis")
+    sc_ = ax.scatter(ev.real.ravel(), ev.imag.ravel(), c=np.repeat(np.log10(f * shown), ev.shape[1]), s=8, cmap="viridis")
     T0 = np.linalg.eigvals(linearize(sc, what="loop", x=x).A)
-    ax.plot(T0.real, T0.imag, "x", color="tab:red", ms=10, mew=2, label=f"{key} = {k0:g} (the scenario)")
-    fig.colorbar(sc_, ax=ax, label=f"log10 {key}")
+    ax.plot(T0.real, T0.imag, "x", color="tab:red", ms=10, mew=2, label=f"{key} = {shown:g} (the scenario)")
+    fig.colorbar(sc_, ax=ax, label=f"log10 {what}")
     ax.set_xlabel("Re z [-]" if sampled else "Re s [1/s]")
     ax.set_ylabel("Im z [-]" if sampled else "Im s [rad/s]")
-    ax.set_title(f"Root locus of the frozen closed loop over {key} ({f[0] * k0:.3g} to {f[-1] * k0:.3g})")
+    ax.set_title(f"Root locus of the frozen closed loop over {what} ({f[0] * shown:.3g} to {f[-1] * shown:.3g})")
     ax.grid(True, alpha=0.4)
     ax.legend(loc="best", fontsize="small")
+    return fig
+
+
+# --------------------------------------------------------------------------------------------
+# The n-joint arm's figures (flexarm analyze, flexarm report)
+# --------------------------------------------------------------------------------------------
+
+def transmission_zeros(sys) -> np.ndarray:
+    """The finite transmission zeros of a square StateSpace (SISO: its zeros): the finite generalised eigenvalues
+    of the Rosenbrock pencil [[A, B], [C, D]] - z [[I, 0], [0, 0]] (scipy.linalg.eigvals; python-control's
+    MIMO zeros need slycot). Continuous or discrete alike (s or z)."""
+    from scipy.linalg import eigvals
+
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C, sys.D))
+    if B.shape[1] != C.shape[0]:
+        raise ScenarioError("outputs", f"transmission zeros need as many outputs as inputs (got {C.shape[0]} and {B.shape[1]})")
+    n, m = A.shape[0], B.shape[1]
+    if n == 0:
+        return np.zeros(0, dtype=complex)
+    M = np.block([[A, B], [C, D]])
+    N = np.zeros_like(M)
+    N[:n, :n] = np.eye(n)
+    z = eigvals(M, N)
+    scale = max(1.0, float(np.max(np.abs(np.linalg.eigvals(A)))))
+    return np.sort_complex(z[np.isfinite(z) & (np.abs(z) < 1e8 * scale)])
+
+
+def _bode_omega(systems) -> np.ndarray:
+    """A frequency grid for Bode plots of these systems: 0.1 rad/s to 3 times their fastest pole (at least 10^3.5),
+    or up to the Nyquist frequency pi/T when discrete."""
+    dt = next((s.dt for s in systems if s.dt), 0)
+    if dt:
+        return np.logspace(-1, math.log10(math.pi / dt) - 1e-6, 800)
+    fast = max([float(np.max(np.abs(np.linalg.eigvals(s.A)))) for s in systems if s.nstates] or [1.0])
+    return np.logspace(-1, max(3.5, math.log10(3 * fast)), 800)
+
+
+def _ratio_unit(sys, out: str, inp: str) -> str:
+    u = getattr(sys, "units", {})
+    return f"{u.get(out, '?')}/({u.get(inp, '?')})" if "·" in u.get(inp, "") else f"{u.get(out, '?')}/{u.get(inp, '?')}"
+
+
+def arm_linear_figure(scenario: Any = None, *, x: Sequence[float] | None = None, q0: Sequence[float] | None = None,
+                      overrides: Mapping[str, Any] | None = None):
+    """The n-joint arm's linear analysis on one figure: Bode of each joint's plant u_j -> q_j (the other joints
+    open) and of its loop gain L_j (broken at u_j, the other loops closed) with the gain crossovers and phase
+    margins, and the frozen closed loop's poles and transmission zeros q_d -> q (the s-plane, or the z-plane with
+    the unit circle when sampled). Signal names and units are the StateSpace's."""
+    from matplotlib.figure import Figure
+
+    sc = _scenario(scenario, overrides)
+    P = linearize(sc, x=x, q0=q0)
+    n = len(P.input_labels) // 3
+    ins, outs = P.input_labels[:n], P.output_labels[:n]
+    Ls = arm_loop_gains(sc, x=x, q0=q0)
+    T = linearize(sc, what="loop", x=x, q0=q0, inputs=[f"q_d_{j + 1}" for j in range(n)], outputs=outs)
+    ms = [margins(L) for L in Ls]
+    w = _bode_omega([P, *Ls])
+    fig = Figure(figsize=(12, 7.5), layout="constrained")
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.35, 1])
+    ax_m, ax_p, ax_z = fig.add_subplot(gs[0, 0]), fig.add_subplot(gs[1, 0]), fig.add_subplot(gs[:, 1])
+    colours = [f"C{j % 10}" for j in range(n)]
+    for j in range(n):
+        Gp = frequency_response(P[outs[j], ins[j]], w)
+        GL = frequency_response(Ls[j], w)
+        lp = f"{ins[j]} -> {outs[j]} [{_ratio_unit(P, outs[j], ins[j])}]"
+        ll = f"L at {ins[j]} [1]"
+        ax_m.semilogx(w, 20 * np.log10(np.abs(Gp)), ls="--", lw=0.9, color=colours[j], label=lp)
+        ax_m.semilogx(w, 20 * np.log10(np.abs(GL)), lw=1.2, color=colours[j], label=ll)
+        ax_p.semilogx(w, _phase_deg(Gp), ls="--", lw=0.9, color=colours[j])
+        ax_p.semilogx(w, _phase_deg(GL), lw=1.2, color=colours[j])
+        m = ms[j]
+        if math.isfinite(m["gain_crossover"]):
+            ax_m.plot([m["gain_crossover"]], [0.0], "o", color=colours[j], ms=5)
+            ax_p.plot([m["gain_crossover"]], [m["phase_margin"] - 180.0], "o", color=colours[j], ms=5,
+                      label=f"{ins[j]}: PM {m['phase_margin']:.3g} deg at {m['gain_crossover']:.4g} rad/s")
+    ax_m.axhline(0.0, color="0.5", lw=0.7)
+    ax_p.axhline(-180.0, color="0.5", lw=0.7)
+    ax_m.set_ylabel("magnitude [dB]")
+    ax_p.set_ylabel("phase [deg]")
+    ax_p.set_xlabel("frequency ω [rad/s]" + (f" (up to the Nyquist frequency π/T = {math.pi / P.dt:.4g})" if P.dt else ""))
+    ax_m.set_title("Bode: plant u_j -> q_j (dashed) and loop gain L_j at u_j (solid)")
+    pm = min((m["phase_margin"] for m in ms), key=abs)
+    kind = f"discrete, T = {P.dt:g} s" if P.dt else "continuous"
+    fig.suptitle(f"{sc.name}: linear analysis of the arm ({kind}; {n} joints, estimates frozen), "
+                 f"least phase margin {pm:.3g} deg")
+    poles, zeros = np.linalg.eigvals(T.A), transmission_zeros(T)
+    if T.dt:
+        th = np.linspace(0, 2 * np.pi, 400)
+        ax_z.plot(np.cos(th), np.sin(th), color="0.5", lw=0.8, label="unit circle")
+        ax_z.set_xlabel("Re z [-]")
+        ax_z.set_ylabel("Im z [-]")
+    else:
+        ax_z.axvline(0.0, color="0.5", lw=0.8)
+        ax_z.set_xlabel("Re s [1/s]")
+        ax_z.set_ylabel("Im s [rad/s]")
+    ax_z.set_title(f"Closed loop q_d -> q ({n} x {n}), estimates frozen ({'z' if T.dt else 's'})")
+    ax_z.plot(poles.real, poles.imag, "x", color="tab:red", ms=9, mew=2, label=f"poles ({len(poles)})")
+    if len(zeros):
+        ax_z.plot(zeros.real, zeros.imag, "o", mfc="none", color="tab:blue", ms=9, mew=1.5,
+                  label=f"transmission zeros ({len(zeros)})")
+    ax_z.axhline(0.0, color="0.5", lw=0.8)
+    if T.dt:
+        ax_z.set_xlim(-1.6, 1.6)
+        ax_z.set_ylim(-1.3, 1.3)
+        ax_z.set_aspect("equal")
+    for ax in (ax_m, ax_p, ax_z):
+        ax.grid(True, alpha=0.4, which="both" if ax is not ax_z else "major")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="best", fontsize="x-small", ncol=2 if ax is ax_m and n > 3 else 1)
+    return fig
+
+
+def mimo_figure(sys, *, title: str | None = None):
+    """A MIMO view of a StateSpace: one magnitude plot [dB] per input (columns) and output (rows), each labelled
+    with the signals' names and the units of the ratio from ``sys.units``; the diagonal drawn darker."""
+    from matplotlib.figure import Figure
+
+    ins, outs = list(sys.input_labels), list(sys.output_labels)
+    w = _bode_omega([sys])
+    size = max(2.0, min(3.2, 18.0 / max(len(ins), len(outs))))
+    fig = Figure(figsize=(1.0 + size * len(ins), 0.8 + 0.8 * size * len(outs)), layout="constrained")
+    axes = np.atleast_2d(fig.subplots(len(outs), len(ins), sharex=True, sharey=True, squeeze=False))
+    for i, o in enumerate(outs):
+        for j, u in enumerate(ins):
+            ax = axes[i, j]
+            G = frequency_response(sys[o, u], w)
+            with np.errstate(divide="ignore"):
+                ax.semilogx(w, 20 * np.log10(np.abs(G)), lw=1.1, color="tab:blue" if i != j else "tab:red")
+            ax.set_title(f"{u} -> {o} [{_ratio_unit(sys, o, u)}]", fontsize="x-small")
+            ax.grid(True, alpha=0.4, which="both")
+            ax.tick_params(labelsize="x-small")
+            ax.set_ylabel("magnitude [dB]", fontsize="x-small")
+            if i == len(outs) - 1:
+                ax.set_xlabel("ω [rad/s]", fontsize="x-small")
+    fig.suptitle(title or f"{sys.name}: |G(jω)| of every input-output pair" + (f" (discrete, T = {sys.dt:g} s)" if sys.dt else ""))
     return fig

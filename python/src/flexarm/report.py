@@ -125,8 +125,9 @@ def _same_margins(saved: Any, margins: Mapping[str, Any]) -> bool:
     return True
 
 
-def _saved_linear_figure(run_dir: pathlib.Path | None, margins: Mapping[str, Any]) -> dict | None:
-    """analysis_linear.png of the run folder (flexarm analyze --out wrote it) when analysis.json beside it has these
+def _saved_linear_figure(run_dir: pathlib.Path | None, margins: Mapping[str, Any], name: str = "analysis_linear.png"
+                         ) -> bytes | None:
+    """The figure ``name`` of the run folder (flexarm analyze --out wrote it) when analysis.json beside it has these
     margins; None when it is missing, not a regular file of the folder, or of another loop."""
     from .paths import PathError, read_inside
 
@@ -136,7 +137,7 @@ def _saved_linear_figure(run_dir: pathlib.Path | None, margins: Mapping[str, Any
         saved = json.loads(read_inside(run_dir, "analysis.json", 1 << 24).decode("utf-8"))
         if not _same_margins(saved.get("margins") if isinstance(saved, Mapping) else None, margins):
             return None
-        png = read_inside(run_dir, "analysis_linear.png", 1 << 25)
+        png = read_inside(run_dir, name, 1 << 25)
     except (PathError, OSError, ValueError):
         return None
     if not png.startswith(b"\x89PNG\r\n\x1a\n"):
@@ -146,25 +147,47 @@ def _saved_linear_figure(run_dir: pathlib.Path | None, margins: Mapping[str, Any
 
 def _linear(sc: Scenario, run_dir: pathlib.Path | None = None) -> dict[str, Any]:
     """The linear section: the loop margins (flexarm.linear.loop_margins, as analyze prints them) and the Bode and
-    pole-zero figure (flexarm.linear.linear_figure; one-joint loops only): the run folder's analysis_linear.png
-    when analyze wrote it for this loop, else drawn for the page."""
+    pole-zero figure (flexarm.linear.linear_figure for the one joint, arm_linear_figure and the plant's MIMO view
+    for the n-joint arm): the run folder's analysis_linear.png (analysis_mimo.png) when analyze wrote it for this
+    loop, else drawn for the page."""
     from .analysis import loop_margins, margin_label
-    from .linear import linear_figure
+    from .linear import arm_linear_figure, linear_figure, linearize, mimo_figure
 
     margins, reason = loop_margins(sc)
     rows = [[margin_label(sc, k), _margin_cell(m["gain_margin_db"]), _margin_cell(m["phase_crossover"]),
              _margin_cell(m["phase_margin"]), _margin_cell(m["gain_crossover"]), _margin_cell(m["delay_margin"]),
              {"text": "stable" if m["stable"] else "UNSTABLE", "cls": "ok" if m["stable"] else "fail"}]
             for k, m in margins.items()]
-    image = None
+    image, extra = None, []
+
+    def shown(file: str, draw, alt: str) -> dict:
+        png = _saved_linear_figure(run_dir, margins, file)
+        return ({"alt": alt, "src": "data:image/png;base64," + base64.b64encode(png).decode("ascii")} if png
+                else _img(draw(), alt))
+
+    arm = sc.plant.kind == "flexible_joint"
     if margins and sc.plant.kind == "flexible_joint_1":
-        alt = f"Bode of the plant and the loop gain, poles and zeros of the frozen loop of {sc.name}"
-        png = _saved_linear_figure(run_dir, margins)
-        image = ({"alt": alt, "src": "data:image/png;base64," + base64.b64encode(png).decode("ascii")} if png
-                 else _img(linear_figure(sc), alt))
-    note = ("The loop gain broken at the plant input (the loop is 1/(1 + L)), at the initial state and estimates; "
-            "gain margin inf: no phase crossover; delay margin: the extra delay the phase margin allows.")
-    return {"margins": rows, "margins_reason": reason, "margins_note": note, "linear_image": image}
+        image = shown("analysis_linear.png", lambda: linear_figure(sc),
+                      f"Bode of the plant and the loop gain, poles and zeros of the frozen loop of {sc.name}")
+    elif margins and arm:
+        image = shown("analysis_linear.png", lambda: arm_linear_figure(sc),
+                      f"Bode of each joint's plant and loop gain, poles and transmission zeros of the frozen loop of {sc.name}")
+
+        def mimo():
+            from .arm import joint_names
+
+            n = len(joint_names(sc.arm.urdf, sc.arm.locked_joints))
+            P = linearize(sc, inputs=[f"u_{j + 1}" for j in range(n)], outputs=[f"q_{j + 1}" for j in range(n)])
+            return mimo_figure(P, title=f"{sc.name}: plant |q_i/u_j| at the initial state, every pair"
+                                     + (f" (discrete, T = {P.dt:g} s)" if P.dt else ""))
+
+        extra.append(shown("analysis_mimo.png", mimo, f"magnitude of every input-output pair of the plant of {sc.name}"))
+    note = ("Each joint's loop gain broken at its u_j with the other joints' loops closed (the loop is 1/(1 + L)), "
+            if arm else "The loop gain broken at the plant input (the loop is 1/(1 + L)), ") + (
+            "at the initial state and estimates; gain margin inf: no phase crossover; delay margin: the extra delay the "
+            "phase margin allows.")
+    return {"margins": rows, "margins_reason": reason, "margins_note": note, "linear_image": image,
+            "linear_extra": extra}
 
 
 def run_report(run_dir: str | pathlib.Path, scenario: Any = None) -> str:

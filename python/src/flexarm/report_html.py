@@ -64,6 +64,7 @@ _RUN = """{% extends "base" %}{% from "macros" import table, image %}{% block bo
 <p class="na">not linearised: {{ margins_reason }}</p>
 {%- endif %}
 {% if linear_image is not none %}{{ image(linear_image) }}{% endif %}
+{% for img in linear_extra %}{{ image(img) }}{% endfor %}
 <h2>Plots</h2>
 {% for img in images %}{{ image(img) }}{% endfor %}
 <h2>Scenario</h2>
