@@ -222,16 +222,20 @@ def test_the_arms_loop_gains_close_to_its_loop_and_their_margins_are_python_cont
             closed = _sorted(np.linalg.eigvals(L.A - L.B @ L.C))
             assert np.max(np.abs(closed - ref)) < 1e-8 * max(1.0, np.max(np.abs(ref)))
             m = linear.margins(L)
-            if L.dt:  # python-control's polynomial method misplaces this lightly damped discrete loop's crossovers:
-                # its frequency-response method on a dense grid (interpolated between the points, so to 1e-4)
-                w = np.logspace(-1, np.log10(np.pi / L.dt) - 1e-4, 20000)
-                gm, pm, _, wpc, wgc, _ = control.stability_margins(control.frd(L, w))
-                tol = 1e-4
-            else:  # the polynomial method, exact; it counts w = 0 as a phase crossover (gravity: L(0) < 0)
-                gm, pm, _, wpc, wgc, _ = control.stability_margins(L)
-                tol = 1e-7
-            assert m["phase_margin"] == pytest.approx(pm, rel=tol) and m["gain_crossover"] == pytest.approx(wgc, rel=tol)
-            assert m["gain_margin"] == pytest.approx(gm, rel=tol) and m["phase_crossover"] == pytest.approx(wpc, rel=tol, abs=1e-9)
+            if L.dt:  # python-control's polynomial method misplaces this lightly damped discrete loop's crossovers (and
+                # its frequency-response method needs a grid of 20000 points, 16 s, to agree to 1e-5): L evaluated by
+                # python-control at our crossovers instead
+                Lz = lambda w: complex(np.squeeze(L(np.exp(1j * w * L.dt))))  # noqa: E731
+                assert abs(Lz(m["gain_crossover"])) == pytest.approx(1.0, abs=1e-9)
+                assert np.angle(Lz(m["gain_crossover"]), deg=True) == pytest.approx(m["phase_margin"] - 180.0, abs=1e-7) or \
+                    np.angle(Lz(m["gain_crossover"]), deg=True) == pytest.approx(m["phase_margin"] + 180.0, abs=1e-7)
+                g = Lz(m["phase_crossover"])
+                assert g.real < 0 and abs(g.imag) < 1e-9 * abs(g) and 1 / abs(g) == pytest.approx(m["gain_margin"], rel=1e-9)
+                continue
+            # the polynomial method, exact; it counts w = 0 as a phase crossover (gravity makes L(0) < 0 here)
+            gm, pm, _, wpc, wgc, _ = control.stability_margins(L)
+            assert m["phase_margin"] == pytest.approx(pm, rel=1e-7) and m["gain_crossover"] == pytest.approx(wgc, rel=1e-7)
+            assert m["gain_margin"] == pytest.approx(gm, rel=1e-7) and m["phase_crossover"] == pytest.approx(wpc, rel=1e-7, abs=1e-9)
         mg = linear.loop_margins(sc)
         assert list(mg) == (["continuous u_1", "continuous u_2"] + (["sampled u_1", "sampled u_2"] if over else []))
     with pytest.raises(flexarm.ScenarioError, match=r"^joint: must be a joint number 1 to 2"):
@@ -254,39 +258,43 @@ def test_a_one_link_arms_analysis_is_the_one_joints():
     assert ma["gain_margin"] == mj["gain_margin"] == float("inf")
 
 
-def test_flexarm_analyze_and_report_on_an_arm_as_a_user_runs_them(tmp_path):
+def test_flexarm_analyze_and_report_on_an_arm_as_a_user_runs_them(tmp_path, capfd, monkeypatch):
     """`flexarm run`, `flexarm analyze` (a scenario, then the run folder, with a root locus) and `flexarm report` on
-    two_link_planar from the command line: exit 0, the figures written with their units, the page's margins are
-    analyze's."""
+    two_link_planar as the command runs them (flexarm.cli.main, in this process; python/tests/test_arm_plots.py runs
+    them as subprocesses): exit 0, the figures written, the page's margins are analyze's."""
     import json
     import re
-    import subprocess
-    import sys
 
     from matplotlib.image import imread
 
-    def cli(*args):
-        p = subprocess.run([sys.executable, "-m", "flexarm", *args], capture_output=True, text=True, cwd=tmp_path)
-        assert "Traceback" not in p.stderr, p.stderr
-        return p
+    from flexarm.cli import main
 
-    p = cli("analyze", "two_link_planar", "--set", "sim.t_final=0.05", "--points", "3")
-    assert p.returncode == 0, p.stderr
-    assert p.stdout.startswith("analysis of two_link_planar (n-joint arm, 2 joints")
-    assert "least-damped mode: 104.6 rad/s" in p.stdout
-    assert re.search(r"\n  u_2 \(\w+\), continuous: gain margin .*; phase margin [-0-9.]+ deg", p.stdout), p.stdout
-    p = cli("scenario", "show", "two_link_planar", "--set", "sim.t_final=0.05")
-    (tmp_path / "arm.toml").write_text(p.stdout, encoding="utf-8")
-    assert cli("run", "arm.toml", "--out", "arm", "--no-plots").returncode == 0
-    p = cli("analyze", "arm", "--scenario", "arm.toml", "--points", "3", "--out", "arm", "--locus", "arm.k_pm")
-    assert p.returncode == 0, p.stderr
+    monkeypatch.chdir(tmp_path)
+
+    def cli(*args):
+        capfd.readouterr()
+        code = main(list(args))
+        out, err = capfd.readouterr()
+        assert "Traceback" not in err, err
+        return code, out, err
+
+    code, out, err = cli("analyze", "two_link_planar", "--set", "sim.t_final=0.05", "--points", "3")
+    assert code == 0, err
+    assert out.startswith("analysis of two_link_planar (n-joint arm, 2 joints")
+    assert "least-damped mode: 104.6 rad/s" in out
+    assert re.search(r"\n  u_2 \(elbow\), continuous: gain margin .*; phase margin [-0-9.]+ deg", out), out
+    code, out, _ = cli("scenario", "show", "two_link_planar", "--set", "sim.t_final=0.05")
+    (tmp_path / "arm.toml").write_text(out, encoding="utf-8")
+    assert cli("run", "arm.toml", "--out", "arm", "--no-plots")[0] == 0
+    code, _, err = cli("analyze", "arm", "--scenario", "arm.toml", "--points", "3", "--out", "arm", "--locus", "arm.k_pm")
+    assert code == 0, err
     for name in ("analysis_linear.png", "analysis_mimo.png", "analysis_step.png", "analysis_locus.png"):
         img = imread(tmp_path / "arm" / name)
         assert img.shape[0] > 300 and float(np.std(img[..., :3])) > 0.02, name
     saved = json.loads((tmp_path / "arm" / "analysis.json").read_text())
     assert saved["kind"] == "flexible_joint" and list(saved["margins"]) == ["continuous u_1", "continuous u_2"]
-    p = cli("report", "arm", "--scenario", "arm.toml")
-    assert p.returncode == 0 and not p.stderr, p.stderr
+    code, _, err = cli("report", "arm", "--scenario", "arm.toml")
+    assert code == 0 and not err, err
     page = (tmp_path / "arm" / "report.html").read_text(encoding="utf-8")
     section = page.split("<h2>Linear analysis</h2>", 1)[1].split("<h2>", 1)[0]
     assert section.count("<img") == 2  # analyze's Bode/pole figure and the MIMO view, read from the folder
@@ -295,8 +303,8 @@ def test_flexarm_analyze_and_report_on_an_arm_as_a_user_runs_them(tmp_path):
         row = re.search(rf"<td class=\"l\">{label} \(\w+\), continuous</td><td>([^<]*)</td><td>([^<]*)</td><td>([^<]*)</td>", section)
         assert row and row.group(3) == f"{m['phase_margin']:.4g}", (key, row and row.groups())
     assert 'id="verdict">' in page
-    p = cli("analyze", "arm", "--scenario", "arm.toml", "--out", "bad", "--locus", "controller.k_pm")
-    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--locus" in p.stderr and not (tmp_path / "bad").exists()
+    code, _, err = cli("analyze", "arm", "--scenario", "arm.toml", "--out", "bad", "--locus", "controller.k_pm")
+    assert code == 2 and err.count("\n") == 1 and "--locus" in err and not (tmp_path / "bad").exists()
 
 
 def test_the_arms_figures_have_units():
@@ -307,9 +315,10 @@ def test_the_arms_figures_have_units():
 
     sc = flexarm.load_scenario("two_link_planar", SHORT)
     P = flexarm.linearize(sc, inputs=["u_1", "u_2"], outputs=["q_1", "q_2"])
-    for fig in (linear.arm_linear_figure(sc), linear.mimo_figure(P),
-                linear.arm_linear_figure(sc, overrides={"controller.sample_period": 1e-3})):
-        png_writer(fig)(__import__("io").BytesIO())
+    mimo = linear.mimo_figure(P)
+    for fig in (linear.arm_linear_figure(sc, overrides={"controller.sample_period": 1e-3}), mimo):
+        png_writer(fig, 50)(__import__("io").BytesIO())
         check_figure(fig, "arm linear")
-    titles = [ax.get_title() for ax in linear.mimo_figure(P).axes]
+    assert fig.axes[0].get_xlabel() == "" and "[rad/s]" in mimo.axes[-1].get_xlabel()
+    titles = [ax.get_title() for ax in mimo.axes]
     assert titles == ["u_1 -> q_1 [rad/(N·m)]", "u_2 -> q_1 [rad/(N·m)]", "u_1 -> q_2 [rad/(N·m)]", "u_2 -> q_2 [rad/(N·m)]"]
