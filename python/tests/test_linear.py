@@ -357,6 +357,15 @@ def test_the_links_sampled_loop_matches_the_sampled_simulation(delay, notch):
     # python-control's polynomial method misplaces the crossovers of this lightly damped discrete loop (a gain margin
     # 1.0006 at 12.9 rad/s where L = -0.17 - 0.74j); its frequency-response method agrees with ours
     gm, pm, _, wpc, wgc, _ = control.stability_margins(L, method="frd")
-    assert m["phase_margin"] == pytest.approx(pm, rel=1e-6) and m["gain_crossover"] == pytest.approx(wgc, rel=1e-6)
-    assert math.isinf(gm) == math.isinf(m["gain_margin"])
+    if notch == "none":
+        assert m["phase_margin"] == pytest.approx(pm, rel=1e-6) and m["gain_crossover"] == pytest.approx(wgc, rel=1e-6)
+    else:  # python-control's frd grid is coarse about the notch (its PM 53.755 deg against 53.764 here): L evaluated
+        # by python-control at our crossover instead, |L| = 1 and the phase PM - 180 deg there
+        g = complex(np.squeeze(L(np.exp(1j * m["gain_crossover"] * L.dt))))
+        assert abs(g) == pytest.approx(1.0, abs=1e-9) and m["phase_margin"] == pytest.approx(pm, rel=1e-3)
+        assert np.remainder(np.angle(g, deg=True), 360.0) - 180.0 == pytest.approx(m["phase_margin"], abs=1e-7)
+    if notch == "none":  # with the notch's zeros on the axis (zeta_z = 0) L passes 6e-5 right of the origin at the notch
+        # frequency (Im L = 0 at 29.213 rad/s, Re L = +5.9e-5): python-control's interpolated grid puts it left (a
+        # "gain margin" of 3093, 70 dB), a degenerate crossing the exact evaluation does not count
+        assert math.isinf(gm) == math.isinf(m["gain_margin"])
     assert np.max(np.abs(np.sort_complex(np.linalg.eigvals(L.A - L.B @ L.C)) - np.sort_complex(np.linalg.eigvals(T.A)))) < 1e-9

@@ -189,6 +189,11 @@ def test_the_arms_analysis_is_its_linearisation():
     w, z = tm.least_damped_mode(doc, 0.0)
     assert a.least_damped["frequency"] == pytest.approx(w, rel=1e-4) and a.least_damped["damping"] == pytest.approx(z, rel=1e-3)
     assert round(a.least_damped["frequency"], 1) == 104.6 and round(a.least_damped["damping"], 4) == 0.0101
+    # without gravity the elastic modes are the summary's det(K_e - w^2 M_e) = 0 roots (47.39 and 86.86, docs/arm.md),
+    # the rigid-body modes 0
+    g = flexarm.analyze(sc, overrides={"arm.gravity": 0.0}, points=2)
+    assert [m["frequency"] for m in g.plant_modes] == pytest.approx([0, 0, g.elastic_frequency, 86.8567], rel=1e-5, abs=1e-6)
+    assert g.plant_modes[2]["frequency"] == pytest.approx(g.result.summary.elastic_frequency, rel=1e-12)
     # sampled at 1 ms: the discrete loop's mode as s = log(z)/T, the warning's and the hand-derived 105.0 rad/s, 0.0056
     sd = flexarm.load_scenario("two_link_planar", {**SHORT, "controller.sample_period": 1e-3})
     ad = flexarm.analyze(sd, points=2)

@@ -44,6 +44,7 @@ def plant_modes(P) -> list[dict[str, Any]]:
     pos = np.r_[0:n, 2 * n:3 * n]
     vel = np.r_[n:2 * n, 3 * n:4 * n]
     w2 = np.sort(np.linalg.eigvals(-A[np.ix_(vel, pos)]).real)
+    w2[np.abs(w2) <= 1e-9 * max(1.0, float(np.max(np.abs(w2))))] = 0.0  # a free rigid body's zero, not a rounding's -1e-13
     return [{"omega2": float(v), "frequency": math.sqrt(v) if v >= 0 else math.nan,
              "hz": math.sqrt(v) / (2 * math.pi) if v >= 0 else math.nan, "elastic": i >= n} for i, v in enumerate(w2)]
 

@@ -1222,10 +1222,22 @@ def arm_linear_figure(scenario: Any = None, *, x: Sequence[float] | None = None,
         ax_z.plot(zeros.real, zeros.imag, "o", mfc="none", color="tab:blue", ms=9, mew=1.5,
                   label=f"transmission zeros ({len(zeros)})")
     ax_z.axhline(0.0, color="0.5", lw=0.8)
-    if T.dt:
+    if T.dt:  # the unit disc and a margin
         ax_z.set_xlim(-1.6, 1.6)
         ax_z.set_ylim(-1.3, 1.3)
         ax_z.set_aspect("equal")
+        inside = (np.abs(zeros.real) <= 1.6) & (np.abs(zeros.imag) <= 1.3)
+    else:  # the poles' extent: a zero far to the left is counted, not drawn to scale
+        span = max(float(np.max(np.abs(poles))), 1e-12)
+        x0, x1 = min(float(poles.real.min()), 0.0) - 0.1 * span, max(float(poles.real.max()), 0.0) + 0.1 * span
+        tall = max(0.3 * span, 1.15 * float(np.abs(poles.imag).max()))
+        ax_z.set_xlim(x0, x1)
+        ax_z.set_ylim(-tall, tall)
+        inside = (zeros.real >= x0) & (zeros.real <= x1) & (np.abs(zeros.imag) <= tall)
+    if np.any(~inside):
+        ax_z.text(0.02, 0.02, f"{int(np.sum(~inside))} zero(s) outside the view: " + ", ".join(
+            f"{v.real:.4g}" if abs(v.imag) < 1e-9 * max(1.0, abs(v)) else f"{v:.3g}" for v in zeros[~inside]),
+            transform=ax_z.transAxes, fontsize="small")
     for ax in (ax_m, ax_p, ax_z):
         ax.grid(True, alpha=0.4, which="both" if ax is not ax_z else "major")
         if ax.get_legend_handles_labels()[0]:
