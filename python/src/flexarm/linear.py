@@ -1247,25 +1247,36 @@ def arm_linear_figure(scenario: Any = None, *, x: Sequence[float] | None = None,
 
 def mimo_figure(sys, *, title: str | None = None):
     """A MIMO view of a StateSpace: one magnitude plot [dB] per input (columns) and output (rows), each labelled
-    with the signals' names and the units of the ratio from ``sys.units``; the diagonal drawn darker."""
+    with the signals' names and the units of the ratio from ``sys.units``; the diagonal in red. The axes share their
+    scales; the layout is fixed (a constraint solver over 49 axes of a 7-joint arm takes a minute)."""
     from matplotlib.figure import Figure
 
     ins, outs = list(sys.input_labels), list(sys.output_labels)
-    w = _bode_omega([sys])
-    size = max(2.0, min(3.2, 18.0 / max(len(ins), len(outs))))
-    fig = Figure(figsize=(1.0 + size * len(ins), 0.8 + 0.8 * size * len(outs)), layout="constrained")
-    axes = np.atleast_2d(fig.subplots(len(outs), len(ins), sharex=True, sharey=True, squeeze=False))
+    w = _bode_omega([sys])[::4]
+    ni, no = len(ins), len(outs)
+    size = max(1.9, min(3.2, 18.0 / max(ni, no)))
+    fig = Figure(figsize=(1.2 + size * ni, 1.0 + 0.8 * size * no))
+    fig.subplots_adjust(left=0.9 / (1.2 + size * ni), right=0.98, bottom=0.6 / (1.0 + 0.8 * size * no),
+                        top=1 - 0.6 / (1.0 + 0.8 * size * no), wspace=0.12, hspace=0.45)
+    axes = np.atleast_2d(fig.subplots(no, ni, sharex=True, sharey=True, squeeze=False))
+    small = "x-small" if max(ni, no) <= 4 else 6
     for i, o in enumerate(outs):
         for j, u in enumerate(ins):
             ax = axes[i, j]
             G = frequency_response(sys[o, u], w)
             with np.errstate(divide="ignore"):
-                ax.semilogx(w, 20 * np.log10(np.abs(G)), lw=1.1, color="tab:blue" if i != j else "tab:red")
-            ax.set_title(f"{u} -> {o} [{_ratio_unit(sys, o, u)}]", fontsize="x-small")
-            ax.grid(True, alpha=0.4, which="both")
-            ax.tick_params(labelsize="x-small")
-            ax.set_ylabel("magnitude [dB]", fontsize="x-small")
-            if i == len(outs) - 1:
-                ax.set_xlabel("ω [rad/s]", fontsize="x-small")
+                ax.semilogx(w, 20 * np.log10(np.abs(G)), lw=1.0, color="tab:red" if i == j else "tab:blue")
+            ax.set_title(f"{u} -> {o} [{_ratio_unit(sys, o, u)}]", fontsize=small, pad=2)
+            ax.grid(True, alpha=0.4, which="major")
+            ax.tick_params(labelsize=small)
+            ax.set_ylabel("magnitude [dB]" if j == 0 else "[dB]", fontsize=small, labelpad=1)
+            if i == no - 1:
+                ax.set_xlabel("ω [rad/s]", fontsize=small, labelpad=1)
+    from matplotlib.ticker import LogLocator, MaxNLocator, NullLocator
+
+    # few ticks, no minor ones: the shared axes' tick objects are most of the drawing time of a 7 x 7 grid
+    axes[0, 0].xaxis.set_major_locator(LogLocator(numticks=4))
+    axes[0, 0].xaxis.set_minor_locator(NullLocator())
+    axes[0, 0].yaxis.set_major_locator(MaxNLocator(4))
     fig.suptitle(title or f"{sys.name}: |G(jω)| of every input-output pair" + (f" (discrete, T = {sys.dt:g} s)" if sys.dt else ""))
     return fig
