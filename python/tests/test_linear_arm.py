@@ -325,5 +325,9 @@ def test_the_arms_figures_have_units():
         png_writer(fig, 50)(__import__("io").BytesIO())
         check_figure(fig, "arm linear")
     assert fig.axes[0].get_xlabel() == "" and "[rad/s]" in mimo.axes[-1].get_xlabel()
+    w = linear._bode_omega([P])[::4]  # each panel is that pair's frequency response (the figure solves all at once)
+    for ax, (o, u) in zip(mimo.axes, [(o, u) for o in ("q_1", "q_2") for u in ("u_1", "u_2")]):
+        want = 20 * np.log10(np.abs(linear.frequency_response(P[o, u], w)))
+        assert np.max(np.abs(ax.lines[0].get_ydata() - want)) < 1e-9
     titles = [ax.get_title() for ax in mimo.axes]
     assert titles == ["u_1 -> q_1 [rad/(N·m)]", "u_2 -> q_1 [rad/(N·m)]", "u_1 -> q_2 [rad/(N·m)]", "u_2 -> q_2 [rad/(N·m)]"]

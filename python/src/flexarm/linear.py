@@ -1260,10 +1260,15 @@ def mimo_figure(sys, *, title: str | None = None):
                         top=1 - 0.6 / (1.0 + 0.8 * size * no), wspace=0.12, hspace=0.45)
     axes = np.atleast_2d(fig.subplots(no, ni, sharex=True, sharey=True, squeeze=False))
     small = "x-small" if max(ni, no) <= 4 else 6
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C, sys.D))
+    z = np.exp(1j * w * sys.dt) if sys.dt else 1j * w  # every pair at once: C (zI - A)^-1 B + D, one batched solve
+    Gall = (C[None] @ np.linalg.solve(z[:, None, None] * np.eye(len(A))[None] - A[None],
+                                      np.broadcast_to(B.astype(complex), (len(z), *B.shape))) + D[None]
+            if len(A) else np.broadcast_to(D.astype(complex), (len(z), *D.shape)))
     for i, o in enumerate(outs):
         for j, u in enumerate(ins):
             ax = axes[i, j]
-            G = frequency_response(sys[o, u], w)
+            G = Gall[:, i, j]
             with np.errstate(divide="ignore"):
                 ax.semilogx(w, 20 * np.log10(np.abs(G)), lw=1.0, color="tab:red" if i == j else "tab:blue")
             ax.set_title(f"{u} -> {o} [{_ratio_unit(sys, o, u)}]", fontsize=small, pad=2)
