@@ -2,15 +2,17 @@ function sc = flexarm_set(sc, key, value)
 %FLEXARM_SET  Override one key of a scenario by its dotted path (the --set of spec/CLI.md).
 %   SC = FLEXARM_SET(SC, 'plant.stiffness', 10)
 %   SC = FLEXARM_SET(SC, 'reference.amplitudes', [0.1, 2])
-%   SC = FLEXARM_SET(SC, 'sim.t_final', '0.1')    % text is read as a TOML value
-%   SC = FLEXARM_SET(SC, 'name', 'my_run')        % text that is no TOML value stays text
+%   SC = FLEXARM_SET(SC, 'sim.t_final', '0.1')    % text is read as a --set value
+%   SC = FLEXARM_SET(SC, 'name', 'my_run')        % a bare word stays text
 %
 %   KEY is SECTION.KEY or a top-level key (name, description); spaces, tabs and line
 %   breaks around it (and around VALUE) are ignored. A whole section cannot be set
 %   ('plant: set one key, such as plant.stiffness'); any other form is 'KEY: must be a key such as plant.stiffness or
-%   name'; an unknown key is 'KEY: unknown key'. A text VALUE is read as a TOML value
-%   (10, 1e-3, [0.05, 2.0], "text", true, inf); text that is no TOML value is the bare
-%   string, so '10 abc' for a number key is 'must be a number (got '10 abc')'. The value
+%   name'; an unknown key is 'KEY: unknown key'. A text VALUE is read by the ports' rule
+%   of spec/CLI.md: a number (10, 1e-3), true or false, a "string" or a 'string', a flat
+%   list ([0.05, 2.0]); another value that starts with a quote, a bracket or a brace is an
+%   error of KEY; other text is the bare string, so '10 abc' for a number key is 'must be a
+%   number (got '10 abc')'. The value
 %   must have the key's type (a number, a list of numbers, a string); ranges and
 %   cross-field rules are checked by FLEXARM_VALIDATE. A core-profile key (schema
 %   "x-profile": "core") is accepted at its default only and not stored.
@@ -50,10 +52,7 @@ end
 
 if ischar(value)
     text = flexarm_set_trim(value);
-    [ok, raw] = flexarm_toml_value(text, key);
-    if ~ok
-        raw = text;
-    end
+    raw = flexarm_set_value(text, key);
 else
     raw = flexarm_to_raw(value);   % numeric scalar: a number; other numeric arrays: a list
 end

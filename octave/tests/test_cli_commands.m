@@ -54,14 +54,14 @@ fxt_true(rc == 2 && ~isempty(strfind(text, 'plant.stiffness: must be > 0')), 'va
 [rc, text] = fxt_cli_inprocess([{'run', 'soft_joint', '--out', 'o1'}, short]);
 fxt_true(rc == 0 && ~isempty(strfind(text, 'soft_joint: ok')), 'run soft_joint: rc %d, %s', rc, text);
 fxt_write('soft_joint', '{}');
-[rc, text] = fxt_wrapper_text(d, 'run soft_joint --out o2');
-fxt_true(rc == 2 && ~isempty(strfind(text, 'soft_joint: unknown scenario file kind')), ...
-    'a file named soft_joint does not win over the built-in: rc %d, %s', rc, text);
+fxt_error('a file named soft_joint wins over the built-in', @() flexarm_load_scenario('soft_joint'), ...
+    'flexarm:invalid', 'soft_joint: unknown scenario file kind');
 delete('soft_joint');
-[rc, text] = fxt_wrapper_text(d, 'run no_such_scenario');
-fxt_true(rc == 2 && ~isempty(strfind(text, 'no_such_scenario: no such file or built-in scenario')), 'unknown name: %s', text);
+fxt_error('unknown name', @() flexarm_load_scenario('no_such_scenario'), 'flexarm:invalid', ...
+    'no_such_scenario: no such file or built-in scenario');
 
-% File kinds: the extension decides, in any letter case.
+% File kinds: the extension decides, in any letter case. These errors through the command line
+% (exit 2, one line, nothing written): spec/invalid/cli_cases.json in the contract suite.
 bench = fileread(fullfile(p.scenarios, 'benchmark.json'));
 for ext = {'.json', '.JSON', '.Json'}
     fxt_write(['s' ext{1}], bench);
@@ -71,20 +71,18 @@ end
 fxt_write('s.txt', bench);
 fxt_write('s.TOML', 'name = "x"');
 checks = {
-    'scenario validate s.txt', 's.txt: unknown scenario file kind ''.txt'''
-    'scenario validate s.TOML', 's.TOML: TOML is not read'
-    sprintf('run ''%s''', fullfile(p.spec, 'scenarios', 'soft_joint.toml')), fullfile('spec', 'scenarios', 'json', 'soft_joint.json')
-    sprintf('run ''%s''', d), 'must be a regular file (got a folder)'
-    'run /dev/zero', '/dev/zero: must be a regular file (got a device)'
+    's.txt', 's.txt: unknown scenario file kind ''.txt'''
+    's.TOML', 's.TOML: TOML is not read'
+    fullfile(p.spec, 'scenarios', 'soft_joint.toml'), fullfile('spec', 'scenarios', 'json', 'soft_joint.json')
+    d, 'must be a regular file (got a folder)'
+    '/dev/zero', '/dev/zero: must be a regular file (got a device)'
     };
 [st, ~] = system(sprintf('mkfifo ''%s''', fullfile(d, 'fifo.json')));
 if st == 0
-    checks(end + 1, :) = {'run fifo.json', 'fifo.json: must be a regular file (got a FIFO)'};
+    checks(end + 1, :) = {'fifo.json', 'fifo.json: must be a regular file (got a FIFO)'};
 end
 for i = 1:size(checks, 1)
-    [rc, text] = fxt_wrapper_text(d, checks{i, 1});
-    fxt_true(rc == 2 && ~isempty(strfind(text, checks{i, 2})), '%s: rc %d, expected 2 and "%s":\n%s', ...
-        checks{i, 1}, rc, checks{i, 2}, text);
+    fxt_error(checks{i, 1}, @() flexarm_load_scenario(checks{i, 1}), 'flexarm:invalid', checks{i, 2});
 end
 
 % Size: 1 MiB is read, one byte more is refused.
@@ -93,38 +91,53 @@ fxt_write('mib.json', [body repmat(' ', 1, 1048576 - numel(body))]);
 [rc, text] = fxt_cli_inprocess({'scenario', 'validate', 'mib.json'});
 fxt_true(rc == 0, 'a file of exactly 1 MiB is refused (%s)', text);
 fxt_write('big.json', [body repmat(' ', 1, 1048577 - numel(body))]);
-[rc, text] = fxt_wrapper_text(d, 'scenario validate big.json');
-fxt_true(rc == 2 && ~isempty(strfind(text, 'big.json: is larger than 1 MiB')), 'a file over 1 MiB: rc %d, %s', rc, text);
+fxt_error('a file over 1 MiB', @() flexarm_load_scenario('big.json'), 'flexarm:invalid', 'big.json: is larger than 1 MiB');
 
-% --set through the command line.
+% --set values (the ports' rule of spec/CLI.md) and the rules they meet, in process; through
+% the command line (exit 2, one line, nothing written) in the contract suite.
+def = flexarm_default_scenario();
+port = 'a --set value here is a number, true, false, a "string", a ''string'' or a flat list of them';
 sets = {
-    '--set ''plant.stiffness=10 abc''', 'plant.stiffness: must be a number (got ''10 abc'')'
-    '--set ''plant={stiffness=10}''', 'plant: set one key, such as plant.stiffness'
-    '--set plant.stiffness.x=1', 'plant.stiffness.x: must be a key such as plant.stiffness or name'
-    '--set .stiffness=1', '.stiffness: must be a key such as plant.stiffness or name'
-    '--set foo=1', 'foo: must be a key such as plant.stiffness or name'
-    '--set plnt.stiffness=1', 'plnt.stiffness: unknown key'
-    '--set plant.stiffness=[40]', 'plant.stiffness: must be a number (got a list of 1)'
-    '--set plant.stiffness=inf', 'plant.stiffness: must be a finite number'
-    '--set plant.stiffness=nan', 'plant.stiffness: must be a finite number'
-    '--set plant.stiffness=1e400', 'plant.stiffness: must be a finite number (got 1e400)'
-    '--set reference.offset=9007199254740993', 'reference.offset: must be an integer of magnitude at most 2^53'
-    '--set plant.stiffness=true', 'plant.stiffness: must be a number (got true)'
-    '--set name=123', 'name: must be a string (got 123)'
-    '--set actuator.max_torque=5', 'actuator.max_torque: supported by the C++ and Python implementations only'
-    '--set sim.t_final=5001', 'sim.t_final: the trace would hold 10002001 samples'
-    '--set sim.t_final=30000', 'sim.t_final: t_final/dt must be at most 50000000 steps'
+    'plant.stiffness', '10 abc', 'plant.stiffness: must be a number (got ''10 abc'')'
+    'plant.stiffness', '10 # a comment', 'plant.stiffness: must be a number (got ''10 # a comment'')'
+    'plant', '{stiffness=10}', 'plant: set one key, such as plant.stiffness'
+    'plant.stiffness.x', '1', 'plant.stiffness.x: must be a key such as plant.stiffness or name'
+    '.stiffness', '1', '.stiffness: must be a key such as plant.stiffness or name'
+    'foo', '1', 'foo: must be a key such as plant.stiffness or name'
+    'plnt.stiffness', '1', 'plnt.stiffness: unknown key'
+    'plant.stiffness', '[40]', 'plant.stiffness: must be a number (got a list of 1)'
+    'plant.stiffness', 'inf', 'plant.stiffness: must be a number (got ''inf'')'
+    'plant.stiffness', '1e400', 'plant.stiffness: must be a finite number (got 1e400)'
+    'reference.offset', '9007199254740993', 'reference.offset: must be an integer of magnitude at most 2^53'
+    'plant.stiffness', 'true', 'plant.stiffness: must be a number (got true)'
+    'name', '123', 'name: must be a string (got 123)'
+    'reference.amplitudes', '[0.5, [0.2]]', ['reference.amplitudes: ' port]
+    'reference.amplitudes', sprintf('[0.5, # x\n 0.2]'), ['reference.amplitudes: ' port]
+    'reference.amplitudes', '[0.5, NaN]', ['reference.amplitudes: ' port]
+    'description', '"""text"""', ['description: ' port]
+    'description', '{a=1}', ['description: ' port]
+    'name', '"\ud800"', ['name: ' port]
+    'name', '''''''x''''''', ['name: ' port]
+    'actuator.max_torque', '5', 'actuator.max_torque: supported by the C++ and Python implementations only'
+    'sim.t_final', '5001', 'sim.t_final: the trace would hold 10002001 samples'
+    'sim.t_final', '30000', 'sim.t_final: t_final/dt must be at most 50000000 steps'
     };
 for i = 1:size(sets, 1)
-    t0 = tic;
-    [rc, text] = fxt_wrapper_text(d, ['run ' sets{i, 1} ' --out o3']);
-    fxt_true(rc == 2 && ~isempty(strfind(text, sets{i, 2})), '%s: rc %d, expected 2 and "%s":\n%s', ...
-        sets{i, 1}, rc, sets{i, 2}, text);
-    fxt_true(toc(t0) < 20, '%s took %.1f s', sets{i, 1}, toc(t0));
+    fxt_error(sprintf('--set %s=%s', sets{i, 1}, sets{i, 2}), ...
+        @() flexarm_validate(flexarm_set(def, sets{i, 1}, sets{i, 2})), 'flexarm:invalid', sets{i, 3});
 end
+sc = flexarm_set(flexarm_set(def, 'name', '''my_run'''), 'reference.amplitudes', sprintf('[0.5,\n 2]'));
+fxt_true(strcmp(sc.name, 'my_run') && isequal(sc.reference.amplitudes, [0.5, 2]), 'a quoted name, a list over lines');
+sc = flexarm_set(def, 'description', '"caf\u00e9 \"x\""');
+fxt_true(strcmp(sc.description, ['caf' char([195 169]) ' "x"']), 'a JSON string''s escapes: %s', sc.description);
+sc = flexarm_set(def, 'description', '1979-05-27');
+fxt_true(strcmp(sc.description, '1979-05-27'), 'a TOML date is the bare text here');
+[rc, text] = fxt_wrapper_text(d, 'run --set ''plant.stiffness=10 abc'' --out o3');
+fxt_true(rc == 2 && ~isempty(strfind(text, 'plant.stiffness: must be a number')), ...
+    'a --set error through the wrapper: rc %d\n%s', rc, text);
 fxt_true(exist(fullfile(d, 'o3'), 'dir') == 0, 'invalid --set wrote o3');
 [rc, text] = fxt_cli_inprocess({'run', '--set', ' plant.stiffness = 12 ', '--set', 'plant.stiffness=30', ...
-    '--set=name=my_run', '--set', 'actuator.max_torque=0', '--set', 'sim.t_final=1_0e-3', '--out', 'o4'});
+    '--set=name=my_run', '--set', 'actuator.max_torque=0', '--set', 'sim.t_final=1e-2', '--out', 'o4'});
 fxt_true(rc == 0, 'spaces, last-one-wins, --set=, core default: rc %d (%s)', rc, text);
 fxt_true(~isempty(strfind(text, 'my_run: ok, 20 steps')), 'name or t_final not set: %s', text);
 

@@ -1,6 +1,6 @@
 function note = test_cli_signals()
-%TEST_CLI_SIGNALS  SIGTERM and SIGINT sent to the wrapper octave/flexarm, during the
-%   simulation and while the files are written: the wrapper hands the signal to Octave,
+%TEST_CLI_SIGNALS  SIGTERM and SIGINT sent to the wrapper octave/flexarm while the files are
+%   written: the wrapper hands the signal to Octave,
 %   exits 143 or 130 only after Octave has exited, and neither the output folder nor a
 %   temporary folder is left. SIGKILL of the wrapper (which cannot be handed on): Octave
 %   notices and publishes nothing.
@@ -12,9 +12,9 @@ end
 p = fxt_paths();
 helper = fullfile(p.tests, 'fxt_kill.sh');
 root = fxt_tempdir('signals');
+% SIGTERM and SIGINT during the simulation: the contract suite (tests/cross_language/test_cli_contract.py,
+% test_a_signal_publishes_nothing_and_leaves_no_temporary_file) sends them to octave/flexarm too.
 cases = {
-    'TERM', 'sim', '--backend m --set sim.t_final=60', 143
-    'INT', 'sim', '--backend m --set sim.t_final=60', 130
     'TERM', 'write', '--set sim.t_final=1000', 143
     'INT', 'write', '--set sim.t_final=1000', 130
     'KILL', 'sim', '--backend m --set sim.t_final=20', 137
