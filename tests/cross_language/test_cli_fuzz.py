@@ -11,7 +11,8 @@ Python tool accepts and that sets a key marked ``"x-profile": "core"`` away from
 refused by them with the profile message of spec/SEMANTICS.md, naming a core key.
 
 Then a few dozen fuzzed ``--set KEY=VALUE`` values (fewer for Wolfram, whose interpreter takes
-seconds to start), one process each: the same outcomes and the same agreement.
+seconds to start), one process each: the same outcomes and the same agreement, VALUE read by the
+Java and Octave tools by the ports' smaller rule of spec/CLI.md (``port_value`` here says it).
 
 No tracebacks, crashes or hangs: each process has a timeout. The examples are derandomized (the
 same every run).
@@ -23,6 +24,7 @@ import concurrent.futures
 import importlib.util
 import json
 import pathlib
+import re
 import subprocess
 import sys
 import time
@@ -63,6 +65,7 @@ SPECIAL_SETS = [
     "description=1979-13-45", "name=07:32:00", "description=" + "[" * 63, 'description="\\ud800"',
     "description={a=1, a=2}", "description={a=1,\nb=2}", "description={a.b=1}", 'name="x" # c',
     "plant.stiffness=1\nw = 2", "description=" + "[" * 40 + "]" * 40,
+    "name='my_run'", "reference.amplitudes=[0.5, 2]", "reference.amplitudes=[0.5, [0.2]]", 'description="caf\\u00e9"',
 ]
 SPECIAL_FOR = {"python": len(SPECIAL_SETS), "cpp": len(SPECIAL_SETS), "java": len(SPECIAL_SETS),
                "octave": len(SPECIAL_SETS), "wolfram": 5}
@@ -393,15 +396,56 @@ def set_values():
     return out
 
 
+#: The tools that read a --set VALUE by the ports' rule of spec/CLI.md ("--set in the ports"): true,
+#: false, a JSON number, string or flat array, a 'single-quoted' string; any other value starting
+#: with a quote, a bracket or a brace is refused naming the key; other text is the bare string.
+PORT_SETS = {"java", "octave"}
+_JSON_NUMBER = re.compile(r"-?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)?")
+
+
+def port_value(text: str, key: str):
+    """``VALUE`` (its blanks trimmed) by the ports' rule: the value, or ScenarioError naming ``key``."""
+    from flexarm import scenario as sc
+
+    refused = sc.ScenarioError(key, "a --set value here is a number, true, false, a string or a flat list of them")
+    if text in ("true", "false"):
+        return text == "true"
+    if _JSON_NUMBER.fullmatch(text) or text[:1] in ('"', "["):
+        try:
+            value = sc._parse_json(text, key)  # the files' JSON reader: overflow, 2^53, no NaN
+        except sc.ScenarioError:
+            raise refused from None
+        items = value if isinstance(value, list) else [value]
+        if any(x is None or isinstance(x, (list, dict)) for x in items) or value is None:
+            raise refused
+        try:
+            sc._check_tree(value, key, "--set")  # a string with half a surrogate pair
+        except sc.ScenarioError:
+            raise refused from None
+        return value
+    literal = re.fullmatch(r"'([^'\r\n]*)'", text)
+    if literal:
+        return literal.group(1)
+    if text[:1] in ("'", "{"):
+        raise refused
+    return text
+
+
 def _set_reference(text: str, impl: str):
     """The Python reader's outcome of ``--set TEXT`` on the benchmark: (valid, key or changed core keys).
     For the Python and C++ tools, whose `scenario validate` checks what a run checks before it allocates
-    (an arm's URDF and model, the trace size: spec/CLI.md), those checks too."""
+    (an arm's URDF and model, the trace size: spec/CLI.md), those checks too. For the ports, VALUE is
+    read by their rule (port_value), then validated by the Python reader alike."""
     from flexarm.scenario import ScenarioError, load_scenario, parse_override
     from flexarm.simulation import check_run
 
     try:
-        key, value = parse_override(text)
+        given, sep, raw = text.partition("=")
+        if impl in PORT_SETS and sep:
+            key, _ = parse_override(given + "=0")  # the key's own rules
+            value = port_value(raw.strip(" \t\r\n"), key)
+        else:
+            key, value = parse_override(text)
         scenario = load_scenario(None, [(key, value)])
         if impl in CORE_PROFILE:
             check_run(scenario)

@@ -40,6 +40,8 @@ import java.util.Locale;
 import java.util.Map;
 import java.util.jar.JarEntry;
 import java.util.jar.JarFile;
+import java.util.regex.Matcher;
+import java.util.regex.Pattern;
 import java.util.stream.Stream;
 
 /**
@@ -325,9 +327,8 @@ public final class ScenarioLoader {
     /**
      * Sets one key of a partial scenario tree (spec/CLI.md, "--set KEY=VALUE"). KEY is
      * {@code SECTION.KEY} or a top-level key such as {@code name}; spaces around the key, the
-     * {@code =} and the value are ignored. VALUE is read as a TOML value ({@code 10}, {@code 1e-3},
-     * {@code [0.05, 2.0]}, {@code "text"}, {@code true}); anything that is not one is the bare
-     * string. A whole section cannot be set.
+     * {@code =} and the value are ignored. VALUE is read by {@link #parseValue}. A whole section
+     * cannot be set.
      */
     public static void applyOverride(ObjectNode partial, String assignment) {
         int eq = assignment.indexOf('=');
@@ -370,46 +371,6 @@ public final class ScenarioLoader {
         node.set(parts[1], parseValue(key, text));
     }
 
-    /**
-     * The most brackets and braces open at once in a TOML value, outside strings and comments
-     * (unbalanced ones count too): the scan runs before the reader, which would fail on depth.
-     */
-    static int bracketDepth(String text) {
-        int depth = 0;
-        int deepest = 0;
-        int i = 0;
-        int n = text.length();
-        while (i < n) {
-            char c = text.charAt(i);
-            if (c == '"' || c == '\'') {
-                String triple = String.valueOf(c).repeat(3);
-                if (text.startsWith(triple, i)) {
-                    int end = text.indexOf(triple, i + 3);
-                    i = end < 0 ? n : end + 3;
-                    continue;
-                }
-                int j = i + 1;
-                while (j < n && text.charAt(j) != c && text.charAt(j) != '\n') {
-                    j += (c == '"' && text.charAt(j) == '\\') ? 2 : 1;
-                }
-                i = j + 1;
-                continue;
-            }
-            if (c == '#') {
-                int end = text.indexOf('\n', i);
-                i = end < 0 ? n : end + 1;
-                continue;
-            }
-            if (c == '[' || c == '{') {
-                deepest = Math.max(deepest, ++depth);
-            } else if (c == ']' || c == '}') {
-                depth = Math.max(0, depth - 1);
-            }
-            i++;
-        }
-        return deepest;
-    }
-
     /** {@code s} without the spaces, tabs and line breaks around it (what --set ignores; nothing else). */
     static String blankTrim(String s) {
         int b = 0;
@@ -423,25 +384,48 @@ public final class ScenarioLoader {
         return s.substring(b, e);
     }
 
+    /** What a --set value may be in this implementation (spec/CLI.md, "--set in the ports"). */
+    static final String SET_RULE = "a --set value here is a number, true, false, a \"string\", a 'string' or a flat list of them";
+    private static final Pattern JSON_NUMBER = Pattern.compile("-?(0|[1-9][0-9]*)(\\.[0-9]+)?([eE][+-]?[0-9]+)?");
+    private static final Pattern LITERAL = Pattern.compile("'([^'\r\n]*)'");
+
     /**
-     * A command-line value: the value of {@code v = VALUE} read as TOML if that document holds
-     * just {@code v} (a value may span lines inside an array and end in a comment), else the bare
-     * string. A value nested so deep that the document would be deeper than {@link #MAX_DEPTH}
-     * levels is an error of {@code key}.
+     * A command-line value by the ports' rule (spec/CLI.md): {@code true}, {@code false}, a JSON
+     * number, a JSON string, a single-quoted string, or a JSON array of numbers, booleans and
+     * strings; any other value that starts with a quote, a bracket or a brace is an error of
+     * {@code key}; anything else is the bare string.
      */
     static JsonNode parseValue(String key, String text) {
-        if (1 + bracketDepth(text) > MAX_DEPTH) {
-            throw new ScenarioException(key, "the value is nested deeper than " + MAX_DEPTH + " levels");
-        }
-        try {
-            JsonNode doc = TOML.readTree("v = " + text + "\n");
-            if (doc != null && doc.size() == 1 && doc.has("v")) {
-                return convertDates(doc.get("v"));
+        if (text.equals("true") || text.equals("false") || JSON_NUMBER.matcher(text).matches()
+                || text.startsWith("\"") || text.startsWith("[")) {
+            JsonNode v;
+            try {
+                v = JSON.readTree(text);
+            } catch (JacksonException e) {
+                v = null;
             }
-        } catch (JacksonException | java.time.DateTimeException e) {
-            // not a TOML value (a date such as 1979-13-45 included): the bare string
+            boolean ok = v != null && (v.isValueNode() && !hasSurrogate(v) || v.isArray());
+            for (JsonNode item : ok && v.isArray() ? v : JsonNodeFactory.instance.arrayNode()) {
+                ok &= item.isValueNode() && !item.isNull() && !hasSurrogate(item);
+            }
+            if (!ok || v.isNull()) {
+                throw new ScenarioException(key, SET_RULE, "got " + text.replaceAll("[\r\n]+", " "));
+            }
+            return v;
+        }
+        Matcher m = LITERAL.matcher(text);
+        if (m.matches()) {
+            return TextNode.valueOf(m.group(1));
+        }
+        if (text.startsWith("'") || text.startsWith("{")) {
+            throw new ScenarioException(key, SET_RULE, "got " + text.replaceAll("[\r\n]+", " "));
         }
         return TextNode.valueOf(text);
+    }
+
+    /** Whether a text node holds half of a surrogate pair (an escape of no character, such as "\\ud800"). */
+    private static boolean hasSurrogate(JsonNode v) {
+        return v.isTextual() && v.textValue().codePoints().anyMatch(c -> c >= 0xD800 && c <= 0xDFFF);
     }
 
     // ---------------------------------------------------------------- resolving and building

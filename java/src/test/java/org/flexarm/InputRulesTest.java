@@ -201,22 +201,31 @@ class InputRulesTest {
         assertEquals("my_run", sc.name());
     }
 
+    /** spec/CLI.md, "--set in the ports": numbers, booleans, strings and flat lists; other bracketed or quoted values are refused. */
     @Test
-    void setValuesAreTomlValuesOrBareStrings() {
+    void setValuesByThePortsRule() {
         ScenarioException e = rejectedSet("plant.stiffness=10 abc");
         assertEquals("plant.stiffness: must be a number (got '10 abc')", e.getMessage());
+        assertEquals("plant.stiffness: must be a number (got '10 # c')", rejectedSet("plant.stiffness=10 # c").getMessage());
         assertEquals("run_2", ScenarioLoader.benchmark(List.of("name=run_2")).name());
         assertEquals("run 2", ScenarioLoader.benchmark(List.of("description=run 2")).description());
-        assertEquals("a=b", ScenarioLoader.benchmark(List.of("description=\"a=b\"")).description());
+        assertEquals("1979-05-27", ScenarioLoader.benchmark(List.of("description=1979-05-27")).description());
+        assertEquals("a=b \"\u00e9\"", ScenarioLoader.benchmark(List.of("description=\"a=b \\\"\\u00e9\\\"\"")).description());
         assertEquals("quoted", ScenarioLoader.benchmark(List.of("name='quoted'")).name());
         assertEquals(1e-3, ScenarioLoader.benchmark(List.of("sim.dt=1e-3", "sim.t_final=1")).sim().dt());
-        assertEquals(1000.0, ScenarioLoader.benchmark(List.of("plant.stiffness=1_000", "sim.dt=1e-5", "sim.t_final=0.01"))
-                .plant().stiffness());
+        Scenario sc = ScenarioLoader.benchmark(List.of("reference.amplitudes=[0.5,\n 0.2]", "reference.frequencies=[1, 2]"));
+        assertEquals(0.2, sc.reference().amplitudes()[1]);
         assertEquals("must be a number", rejectedSet("plant.stiffness=true").rule());
         assertEquals("must be a number", rejectedSet("plant.stiffness=\"10\"").rule());
         assertEquals("must be a number", rejectedSet("plant.stiffness=").rule());
-        assertEquals("plant.stiffness: must be a number (got '[1, 2')", rejectedSet("plant.stiffness=[1, 2").getMessage());
-        assertEquals("must be a number", rejectedSet("plant.stiffness={a = 1}").rule());
+        assertEquals("must be a number", rejectedSet("plant.stiffness=1_000").rule());
+        assertEquals("must be a number", rejectedSet("plant.stiffness=inf").rule());
+        for (String v : List.of("[1, 2", "{a = 1}", "[[1]]", "[1, [2]]", "[1, {}]", "[null]", "[NaN]", "\"\"\"x\"\"\"",
+                "'''x'''", "'a", "\"\\ud800\"", "[0.5, # x\n 0.2]", "\"a\" b")) {
+            e = rejectedSet("description=" + v);
+            assertEquals("description", e.key(), v);
+            assertEquals(ScenarioLoader.SET_RULE, e.rule(), v);
+        }
         // The last of a key wins.
         assertEquals(25.0, ScenarioLoader.benchmark(List.of("plant.stiffness=10", "plant.stiffness=25")).plant().stiffness());
     }

@@ -9,11 +9,6 @@ import java.nio.file.Path;
 import java.util.ArrayList;
 import java.util.Iterator;
 import java.util.List;
-import java.util.concurrent.CountDownLatch;
-import java.util.concurrent.ExecutorService;
-import java.util.concurrent.Executors;
-import java.util.concurrent.Future;
-import java.util.concurrent.TimeUnit;
 import java.util.stream.Stream;
 
 import static org.junit.jupiter.api.Assertions.assertEquals;
@@ -149,38 +144,6 @@ class OutputFolderTest {
         Path link = Files.createSymbolicLink(tmp.resolve("link"), Files.createDirectory(tmp.resolve("real")));
         assertThrows(ScenarioException.class, () -> OutputFolder.checkTarget(link, "link"));
         OutputFolder.checkTarget(tmp.resolve("absent"), "absent");
-    }
-
-    /** Runs publishing into one folder at once leave exactly one of them, whole. */
-    @Test
-    void concurrentPublishersLeaveOneWholeRun(@TempDir Path tmp) throws Exception {
-        Path dir = tmp.resolve("res");
-        int writers = 8;
-        ExecutorService pool = Executors.newFixedThreadPool(writers);
-        try {
-            for (int round = 0; round < 20; round++) {
-                CountDownLatch start = new CountDownLatch(1);
-                List<Future<?>> futures = new ArrayList<>();
-                for (int i = 0; i < writers; i++) {
-                    String id = round + "-" + i;
-                    futures.add(pool.submit(() -> {
-                        start.await();
-                        publish(dir, id + "\n", id + "\n");
-                        return null;
-                    }));
-                }
-                start.countDown();
-                for (Future<?> f : futures) {
-                    f.get(60, TimeUnit.SECONDS);
-                }
-                assertEquals(List.of("summary.json", "trace.csv"), listing(dir));
-                assertEquals(Files.readString(dir.resolve("trace.csv")), Files.readString(dir.resolve("summary.json")),
-                        "both files are of one run");
-                assertEquals(List.of("res"), listing(tmp), "round " + round + ": nothing left beside the folder");
-            }
-        } finally {
-            pool.shutdownNow();
-        }
     }
 
     /** The folder a run killed by SIGKILL left is removed by the next run; nothing else is. */

@@ -128,9 +128,8 @@ class ScenarioLoaderTest {
                     assertRejected(dotted, "\"x\"", what);
                     assertRejected(dotted, "true", what);
                     assertRejected(dotted, "[1]", what);
-                    assertRejected(dotted, "nan", "must be a finite number");
-                    assertRejected(dotted, "inf", "must be a finite number");
-                    assertRejected(dotted, "-inf", "must be a finite number");
+                    assertRejected(dotted, "nan", what); // --set reads no TOML nan or inf: the bare text
+                    assertRejected(dotted, "-inf", what);
                     assertRejected(dotted, "1e400", "must be a finite number");
                     assertRejected(dotted, "9007199254740993", "must be an integer of magnitude at most 2^53");
                     assertRejected(dotted, "-9007199254740993", "must be an integer of magnitude at most 2^53");
@@ -144,7 +143,7 @@ class ScenarioLoaderTest {
                 }
                 if (types.equals(List.of("array"))) {
                     assertRejected(dotted, "[1e400, 1]", "must be a finite number");
-                    assertRejected(dotted, "[[1], [2]]", "must be a list of numbers");
+                    assertRejected(dotted, "[[1], [2]]", ScenarioLoader.SET_RULE); // in a file: InputRulesTest.nestingDepth
                 }
             }
         }
