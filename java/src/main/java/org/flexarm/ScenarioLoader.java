@@ -278,12 +278,13 @@ public final class ScenarioLoader {
     }
 
     /**
-     * TOML dates and times (read as such, {@link POJONode}s) become {@link TomlDateNode}s: a value
-     * of no scenario key's type, which each key's type check refuses with its own rule.
+     * TOML dates and times (read as such, {@link POJONode}s of java.time values) become POJONodes of
+     * their literal text: a value of no scenario key's type, which each key's type check refuses
+     * with its own rule, and which prints without a java.time serializer.
      */
     static JsonNode convertDates(JsonNode node) {
         if (node instanceof POJONode p) {
-            return new TomlDateNode(String.valueOf(p.getPojo()));
+            return new POJONode(String.valueOf(p.getPojo()));
         }
         if (node instanceof ObjectNode o) {
             for (Map.Entry<String, JsonNode> e : o.properties()) {

@@ -3,6 +3,7 @@ package org.flexarm;
 import com.fasterxml.jackson.databind.JsonNode;
 import com.fasterxml.jackson.databind.node.JsonNodeFactory;
 import com.fasterxml.jackson.databind.node.ObjectNode;
+import com.fasterxml.jackson.databind.node.POJONode;
 
 import java.math.BigInteger;
 import java.util.ArrayList;
@@ -391,6 +392,8 @@ final class ScenarioSchema {
         String text;
         if (value.isObject()) {
             return "a table";
+        } else if (value.isPojo()) {
+            text = "a TOML date or time " + ((POJONode) value).getPojo();
         } else if (value.isTextual()) {
             text = "'" + value.textValue() + "'";
         } else if (value.isBigDecimal() && !Double.isFinite(value.doubleValue())) {

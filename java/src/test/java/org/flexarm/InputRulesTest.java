@@ -158,6 +158,11 @@ class InputRulesTest {
         for (String v : List.of("true", "'40'", "[40]", "2020-01-01")) {
             assertEquals("must be a number", rejected(write(tmp, "n.toml", "plant.stiffness = " + v + "\n")).rule(), v);
         }
+        // A TOML date or time is a value of no key's type.
+        ScenarioException e = rejected(write(tmp, "d.toml", "description = 1979-05-27T07:32:00Z\n"));
+        assertEquals("description", e.key());
+        assertTrue(e.getMessage().contains("a TOML date or time 1979-05-27T07:32Z"), e.getMessage());
+        assertEquals("reference.amplitudes", rejected(write(tmp, "l.toml", "[reference]\namplitudes = [0.5, 07:32:00]\n")).key());
     }
 
     @Test
