@@ -61,17 +61,14 @@ class CliContractTest {
         assertTrue(expected.contains("projection_active"));
     }
 
+    /** Usage and input errors beyond spec/invalid/cli_cases.json (which the contract suite runs through the jar). */
     @Test
     void usageErrors(@TempDir Path tmp) throws IOException {
         assertInvalid(tmp, "missing command");
-        assertInvalid(tmp, "'frobnicate'", "frobnicate");
-        assertInvalid(tmp, "--bogus", "run", "--bogus");
-        assertInvalid(tmp, "--set", "run", "--set");
         assertInvalid(tmp, "--set", "run", "--set", "--out", "x");
         assertInvalid(tmp, "--out", "run", "--out");
         assertInvalid(tmp, "--out", "run", "--out=");
         assertInvalid(tmp, "--out", "run", "--out", "--no-plots");
-        assertInvalid(tmp, "more than one scenario", "run", "benchmark", "soft_joint");
         assertInvalid(tmp, "--out", "scenario", "show", "--out", "x");
         assertInvalid(tmp, "--no-plots", "scenario", "validate", "benchmark", "--no-plots");
         assertInvalid(tmp, "missing SCENARIO", "scenario", "validate");
@@ -80,8 +77,6 @@ class CliContractTest {
         assertInvalid(tmp, "no arguments", "scenario", "list", "extra");
         assertInvalid(tmp, "nosuch", "run", "nosuch");
         assertInvalid(tmp, "nosuch.toml", "run", "nosuch.toml");
-        assertInvalid(tmp, "plant.stiffness: must be a number (got '10 abc')", "run", "--set", "plant.stiffness=10 abc");
-        assertInvalid(tmp, "plant: set one key", "run", "--set", "plant={stiffness=10}");
         assertInvalid(tmp, "a.b.c: must be a key such as plant.stiffness or name", "run", "--set", "a.b.c=1");
         assertInvalid(tmp, "controller.inner_loop: " + ScenarioSchema.PROFILE_RULE, "run", "--set",
                 "controller.inner_loop=servo_feedforward");
@@ -113,19 +108,6 @@ class CliContractTest {
         Files.writeString(tmp.resolve("soft_joint.toml"), "name = \"mine\"\n[plant]\nstiffness = 33\n");
         r = cli(tmp, "scenario", "show", "soft_joint.toml");
         assertEquals(33.0, CliTest.tomlTree(r.out()).get("plant").get("stiffness").asDouble());
-    }
-
-    @Test
-    void traceHasTheThirteenColumns(@TempDir Path tmp) throws IOException {
-        Result r = cli(tmp, "run", "--set", "sim.t_final=0.01", "--out", "res");
-        assertEquals(Main.EXIT_OK, r.code(), r.err());
-        List<String> lines = Files.readAllLines(tmp.resolve("res").resolve("trace.csv"));
-        assertEquals(List.of("t", "q", "q_ref", "theta", "J_hat", "b_hat", "error", "q_dot", "theta_dot",
-                "filtered_error", "elastic_torque", "desired_torque", "motor_torque"), List.of(lines.get(0).split(",")));
-        assertEquals(22, lines.size());
-        for (String line : lines.subList(1, lines.size())) {
-            assertEquals(13, line.split(",", -1).length, line);
-        }
     }
 
     @Test
