@@ -123,8 +123,10 @@ for i = 1:size(bad, 1)
     err = fxt_error(bad{i, 1}, @() flexarm_load_scenario(bad{i, 1}), 'flexarm:invalid', bad{i, 2});
     fxt_true(strncmp(err.message, bad{i, 2}, numel(bad{i, 2})), '%s: message %s', bad{i, 1}, err.message);
 end
-fxt_error('core key --set to inf', @() flexarm_set(def, 'actuator.max_torque', 'inf'), 'flexarm:invalid', ...
+fxt_error('core key --set to 1e400', @() flexarm_set(def, 'actuator.max_torque', '1e400'), 'flexarm:invalid', ...
     'actuator.max_torque: must be a finite number');
+fxt_error('core key --set to inf (text, as the ports read --set)', @() flexarm_set(def, 'actuator.max_torque', 'inf'), ...
+    'flexarm:invalid', 'actuator.max_torque: must be a number');
 
 % A core key that only the schema knows: no change to the toolbox needed.
 schema = jsondecode(fileread(fullfile(p.spec, 'schema', 'scenario.schema.json')));
