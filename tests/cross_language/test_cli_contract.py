@@ -178,8 +178,7 @@ def test_a_signal_publishes_nothing_and_leaves_no_temporary_file(tmp_path, impl,
             os.killpg(proc.pid, signal.SIGKILL)
     left_running = [_cmdline(p) for p in _session(proc.pid)]  # a wrapper exits only after its interpreter has
     time.sleep(1.0)  # an interpreter left running would write now
-    for pid in _session(proc.pid):
-        os.kill(pid, signal.SIGKILL)
+    _kill_session(proc.pid)
     assert rc == code, f"{impl}: exit {rc} after {sig.name}"
     assert left_running == [], f"{impl}: {left_running} still running after the tool exited"
     assert "Traceback" not in proc.stderr.read()
@@ -302,6 +301,16 @@ def _session(sid: int) -> list[int]:
     return pids
 
 
+def _kill_session(sid: int) -> None:
+    """SIGKILL to every process of session sid; one that ended between the listing and the kill is
+    no error (the kill loop then raised ProcessLookupError and failed the test at random)."""
+    for pid in _session(sid):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
 def _cmdline(pid: int) -> str:
     try:
         return pathlib.Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")[:200]
@@ -357,11 +366,9 @@ def test_a_sigkilled_runs_folder_is_removed_by_the_next_run(tmp_path, impl):
         deadline = time.monotonic() + TIMEOUT.get(impl, 120)
         while not temporary() and proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.005)
-        for pid in _session(proc.pid):
-            os.kill(pid, signal.SIGKILL)
+        _kill_session(proc.pid)
     finally:
-        for pid in _session(proc.pid):
-            os.kill(pid, signal.SIGKILL)
+        _kill_session(proc.pid)
         proc.wait(timeout=60)
     for _ in range(200):  # the interpreter of a wrapper is in its own process group
         if not _session(proc.pid):
