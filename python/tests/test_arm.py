@@ -310,3 +310,26 @@ def test_sampled_arm_stops_when_its_estimates_turn_non_finite_before_the_plant_d
     bad = ~np.isfinite(estimates).all(axis=1)
     assert bad[-1] and not bad[:-1].any()
     assert res.summary.stop_time == pytest.approx(res.columns["t"][-1] + dt, abs=1e-12)
+
+
+def _final_state(res):
+    return np.concatenate([arm.joint_array(res, s)[-1] for s in ("q", "q_dot", "theta", "theta_dot")]
+                          + [np.array([res.columns[c][-1] for c in res.columns if "_hat_" in c])])
+
+
+def test_dopri5_runs_the_arm_and_agrees_with_rk4_at_a_small_step():
+    """sim.integrator = dopri5 on the two-link arm (continuous and sampled at 1 ms): the output grid
+    kept, the step-size figures reported, the final state within 1e-8 of rk4 at dt = 2.5e-5."""
+    toml = SPEC / "scenarios" / "core" / "two_link_planar.toml"
+    for period in (0.0, 1e-3):
+        ov = {"sim.t_final": 0.5, "controller.sample_period": period}
+        fine = flexarm.simulate(flexarm.load_scenario(toml, {**ov, "sim.dt": 2.5e-5}))
+        dp = flexarm.simulate(flexarm.load_scenario(toml, {**ov, "sim.integrator": "dopri5", "sim.rtol": 1e-10,
+                                                           "sim.atol": 1e-13}))
+        assert dp.summary.ok and dp.summary.accepted_steps > 0 and fine.summary.accepted_steps is None
+        np.testing.assert_array_equal(dp.t, np.arange(2501) * 2e-4)
+        a, b = _final_state(dp), _final_state(fine)
+        assert np.max(np.abs(a - b) / (1.0 + np.abs(b))) < 1e-8, period
+        loose = flexarm.simulate(flexarm.load_scenario(toml, {**ov, "sim.integrator": "dopri5", "sim.rtol": 1e-5,
+                                                              "sim.atol": 1e-8}))
+        assert loose.summary.accepted_steps < dp.summary.accepted_steps

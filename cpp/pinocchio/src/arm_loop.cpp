@@ -440,7 +440,7 @@ ArmLoopModel::ArmLoopModel(ArmModel model, const Scenario& sc)
       disturbed(!is_zero(sc.disturbance.link) || !is_zero(sc.disturbance.motor)), sensor(sc.sensing), reference(sc.reference), limits(sc.limits),
       dt(sc.sim.dt), steps(sc.steps()), record_every(sc.sim.record_every), steps_per_sample(sc.steps_per_sample()),
       delay(sc.controller.delay_samples),
-      sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt) {
+      sample_period(static_cast<double>(sc.steps_per_sample()) * sc.sim.dt), integrator(integrator_settings(sc.sim)) {
     reject_unsupported(sc);
     const auto& a = sc.arm;
     // The scenario's list when given, else each joint's URDF <transmission>, else the default.
@@ -831,8 +831,8 @@ struct ArmLoopBase {
     ArmLoopData d;
 
     ArmLoopBase(const ArmLoopModel& model, const ArmSignals& signals) : L(model), S(signals), d(model) {}
-    /// RK4 at dt (validate() refuses sim.integrator = dopri5 for the arm).
-    Timing timing() const { return {L.dt, L.steps, L.record_every, L.steps_per_sample, L.limits, IntegratorSettings{}}; }
+    /// RK4 at dt, or dopri5 with dt the output grid (sim.integrator).
+    Timing timing() const { return {L.dt, L.steps, L.record_every, L.steps_per_sample, L.limits, L.integrator}; }
     const SignalLayout& layout() const { return S.layout; }
     SummaryColumns summary_columns() const {
         const auto& names = S.layout.names();
@@ -852,8 +852,9 @@ struct ArmLoopBase {
     void finish(Summary& sm, const Recorder&, const Trace&, long long) const { sm.arm_first_frequency = L.elastic_modes()[0]; }
 };
 
-/// The arm under continuous control: X = [q, q', theta, theta', a_hat], the law in every RK4 stage,
-/// the estimates clamped (and projected) after each step.
+/// The arm under continuous control: X = [q, q', theta, theta', a_hat], the law in every RK4 stage
+/// (or dopri5 stage: the derivative holds no state between calls, so any t, stage = kAnyStage, is
+/// evaluated as t_k is), the estimates clamped (and projected) after each (accepted) step.
 struct ArmContinuousLoop : ArmLoopBase {
     using State = VectorXd;
     using ArmLoopBase::ArmLoopBase;
@@ -915,6 +916,7 @@ struct ArmSampledLoop : ArmLoopBase {
     }
     /// The estimates the controller last used are finite (the runner checks the plant state).
     bool finite() const { return X.tail(L.na).allFinite(); }
+    /// Any stage and t (rk4's or dopri5's, kAnyStage): the command is held, the plant has no other state.
     void plant_derivative(int, double t, const PlantState& xs, PlantState& xdot) {
         xdot.resize(plant_size());
         arm_plant_derivative(L, d, t, xs, held, xdot);

@@ -140,9 +140,6 @@ inline void Scenario::validate() const {
         throw ValidationError("limits.max_deflection", "is exceeded by initial.state (|theta - q| = " + show(d0) + ")");
 
     if (!(sim.rtol < 1.0)) throw ValidationError("sim.rtol", "must be < 1 (got " + show(sim.rtol) + ")");
-    // The arm's loop is not on the runner (sim/runner.hpp) yet: it integrates with rk4 only.
-    if (sim.integrator != "rk4" && plant.kind == "flexible_joint")
-        throw ValidationError("sim.integrator", sim.integrator + " is not available for plant.kind = flexible_joint yet (rk4)");
 
     if (adaptation.stiffness == "estimate") {
         if (plant.kind != "flexible_joint_1")

@@ -51,6 +51,7 @@ struct ArmLoopModel {
     double dt;
     long long steps, record_every, steps_per_sample, delay;
     double sample_period;
+    IntegratorSettings integrator;  ///< sim.integrator, sim.rtol, sim.atol
     Eigen::VectorXd initial;  ///< X(0)
 
     /// Throws ValidationError naming the key for every value that does not fit the URDF.
