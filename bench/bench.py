@@ -18,7 +18,10 @@ not the absolute times):
 - work against precision: the final-state error (against a DOP853 rtol 1e-13 reference) and CPU time
   of flexarm's fixed-step rk4 at several dt and of its error-controlled dopri5 (sim.integrator) at
   rtol 1e-4 ... 1e-10, on the benchmark and the Quanser flexible link, in interleaved rounds with the
-  spread and the load; `python bench/bench.py --work-precision` runs this row alone.
+  spread and the load; `python bench/bench.py --work-precision` runs this row alone;
+- the same on the 7-joint Panda over 1 s, with pin + scipy solve_ivp (RK45, DOP853, LSODA, Radau) on
+  the same closed loop beside flexarm, each row also as a ratio to pin + solve_ivp RK45 rtol 1e-6 of
+  the same round (`python bench/bench.py --arm-work-precision` alone).
 Writes bench/results/latest.json. `python bench/bench.py --arm` runs the arm rows alone, `--cli` the
 command-line row alone.
 """
@@ -444,6 +447,161 @@ def _pin_closed_loop(sc):
     return rhs, x0, n
 
 
+def _arm_final_state(res, n: int):
+    """The final state of a flexarm arm run in the order of _pin_closed_loop's x: q, q', theta, theta', a_hat."""
+    import numpy as np
+
+    from flexarm import arm
+
+    parts = [arm.joint_array(res, s)[-1] for s in ("q", "q_dot", "theta", "theta_dot")]
+    return np.concatenate(parts + [np.array([res.columns[c][-1] for c in res.columns if "_hat_" in c])])
+
+
+def bench_arm_work_precision(rounds: int = 5, t_final: float = 1.0) -> tuple[dict | None, str]:
+    """Work against precision on the 7-joint Panda (spec/scenarios/core/panda_elastic.toml over a short
+    horizon, t_final): flexarm rk4 at several dt and dopri5 at rtol 1e-4 ... 1e-10 (the whole
+    flexarm.simulate call, trace included), and pin + scipy solve_ivp (RK45, DOP853, LSODA, Radau; the
+    right-hand side of _pin_closed_loop, Pinocchio's Python bindings with the same law, no t_eval: the
+    solver's own steps only) at rtol 1e-4 ... 1e-10 (Radau 1e-4, 1e-6, 1e-8), atol = 1e-3 rtol. Final-state error (the whole state
+    of 105 entries, max_i |x_i - x_ref,i| / (1 + |x_ref,i|)) against flexarm dopri5 at rtol 1e-13, checked
+    against scipy's DOP853 at rtol 1e-13 on the Pinocchio right-hand side. CPU time of the process over
+    `rounds` interleaved rounds (one more to warm up), each row's time also as a ratio to the baseline
+    pin + solve_ivp RK45 rtol 1e-6 of the same round."""
+    import numpy as np
+
+    import flexarm
+    from flexarm import arm
+
+    if not arm.available:
+        return None, "skipped: the Panda work-precision rows (flexarm built without Pinocchio)"
+    try:
+        import pinocchio  # noqa: F401
+        from scipy.integrate import solve_ivp
+    except ImportError as e:
+        return None, f"skipped: the Panda work-precision rows ({e})"
+
+    def scenario(integrator, dt, rtol=1e-6):
+        return flexarm.load_scenario(PANDA, {"sim.t_final": t_final, "sim.integrator": integrator, "sim.dt": dt,
+                                             "sim.rtol": rtol, "sim.atol": rtol * 1e-3})
+
+    base = scenario("rk4", flexarm.load_scenario(PANDA).sim.dt)
+    dt0 = base.sim.dt
+    rhs, x0, n = _pin_closed_loop(base)
+    ref = _arm_final_state(flexarm.simulate(scenario("dopri5", dt0, 1e-13)), n)
+
+    def error(x):
+        return float(np.max(np.abs(x - ref) / (1.0 + np.abs(ref))))
+
+    if error(x0) == 0.0:
+        raise RuntimeError("the Panda does not move from x0")
+    check = {}
+    sol = solve_ivp(rhs, (0.0, t_final), x0, method="DOP853", rtol=1e-13, atol=1e-16)
+    check["pin + scipy DOP853 rtol 1e-13"] = error(sol.y[:, -1])
+    check["flexarm rk4 dt 2.5e-5"] = error(_arm_final_state(flexarm.simulate(scenario("rk4", 2.5e-5)), n))
+
+    flex, scipy_rows = {}, {}
+    for dt in (5e-4, dt0, 1e-4, 5e-5):
+        try:
+            flex[f"flexarm rk4 dt {dt:g}"] = scenario("rk4", dt)
+        except flexarm.ScenarioError:  # dt does not resolve the fastest elastic mode
+            pass
+    grids = [dt0] + [g for g in (5e-4,) if g > dt0]
+    for g in grids:
+        for e in range(4, 11):
+            try:
+                flex[f"flexarm dopri5 rtol 1e-{e} (dt {g:g})"] = scenario("dopri5", g, 10.0 ** -e)
+            except flexarm.ScenarioError:
+                break
+    for method in ("RK45", "DOP853", "LSODA", "Radau"):
+        # Radau (implicit, a finite-difference Jacobian of 105 columns) takes 2 to 18 s a run at 1e-4 ... 1e-8
+        # on a shared 2-core machine (1 s horizon), more at 1e-10: every other decade to 1e-8
+        for e in (range(4, 9, 2) if method == "Radau" else range(4, 11)):
+            scipy_rows[f"pin + solve_ivp {method} rtol 1e-{e}"] = (method, 10.0 ** -e)
+    baseline = "pin + solve_ivp RK45 rtol 1e-6"
+
+    def run_flex(sc):
+        return lambda: _arm_final_state(flexarm.simulate(sc), n)
+
+    def run_scipy(method, rtol):
+        def go():
+            s = solve_ivp(rhs, (0.0, t_final), x0, method=method, rtol=rtol, atol=rtol * 1e-3)
+            go.nfev = int(s.nfev)
+            if s.status != 0:
+                raise RuntimeError(f"solve_ivp {method} rtol {rtol:g}: {s.message}")
+            return s.y[:, -1]
+        return go
+
+    fns = {baseline: run_scipy("RK45", 1e-6)}
+    fns.update({k: run_flex(sc) for k, sc in flex.items()})
+    fns.update({k: run_scipy(*v) for k, v in scipy_rows.items() if k != baseline})
+    times = {k: [] for k in fns}
+    errors, loads = {}, []
+    for i in range(rounds + 1):  # the first round warms up and is not counted
+        if i and hasattr(os, "getloadavg"):
+            loads.append(os.getloadavg()[0])
+        for label, fn in fns.items():
+            c0 = time.process_time()
+            x = fn()
+            c1 = time.process_time()
+            if i:
+                times[label].append(c1 - c0)
+            errors[label] = error(x)
+    evals = {}
+    for k, sc in flex.items():
+        s = flexarm.simulate(sc).summary
+        evals[k] = s.derivative_evaluations or 4 * s.steps
+    for k, fn in fns.items():
+        if hasattr(fn, "nfev"):
+            evals[k] = fn.nfev
+    base_t = times[baseline]
+    rows = []
+    for k, v in times.items():
+        r = [b / a for a, b in zip(v, base_t)]
+        rows.append({"configuration": k, "final_state_error": errors[k], "evaluations": evals.get(k),
+                     "cpu_s": {"median": statistics.median(v), "min": min(v), "max": max(v)},
+                     "baseline_over_this": {"median": statistics.median(r), "min": min(r), "max": max(r)}})
+
+    def best(prefix, tol):
+        ok = [r for r in rows if r["configuration"].startswith(prefix) and r["final_state_error"] <= tol]
+        return min(ok, key=lambda r: r["cpu_s"]["median"]) if ok else None
+
+    matched = []
+    for e in range(4, 11):
+        tol = 10.0 ** -e
+        f, p = best("flexarm", tol), best("pin", tol)
+        m = {"error_at_most": tol, "flexarm": f and f["configuration"], "pin_solve_ivp": p and p["configuration"]}
+        if f and p:
+            r = [b / a for a, b in zip(times[f["configuration"]], times[p["configuration"]])]
+            m["pin_over_flexarm"] = {"median": statistics.median(r), "min": min(r), "max": max(r)}
+        matched.append(m)
+    return {"t_final": t_final, "dt": dt0, "rounds": rounds, "baseline": baseline,
+            "reference": f"flexarm dopri5 rtol 1e-13, atol 1e-16 (dt {dt0:g})", "reference_check": check,
+            "load_average": {"min": min(loads, default=float("nan")), "max": max(loads, default=float("nan"))},
+            "rows": rows, "matched_error": matched}, ""
+
+
+def print_arm_work_precision(wp: dict) -> None:
+    checks = ", ".join(f"{k} {v:.1e}" for k, v in wp["reference_check"].items())
+    print(f"\n7-joint Panda, work against precision over {wp['t_final']:g} s ({wp['rounds']} interleaved rounds, CPU time "
+          f"of the process; load average {wp['load_average']['min']:.1f} to {wp['load_average']['max']:.1f}):")
+    print(f"  final-state error against {wp['reference']} (it differs from {checks})")
+    print(f"  {'configuration':<40} {'error':>9} {'evaluations':>12} {'CPU median':>11} {'(min, max)':>20} "
+          f"{'baseline/this':>14} {'(min, max)':>14}")
+    for r in wp["rows"]:
+        t, b = r["cpu_s"], r["baseline_over_this"]
+        ev = f"{r['evaluations']:,}" if r["evaluations"] is not None else ""
+        print(f"  {r['configuration']:<40} {r['final_state_error']:>9.1e} {ev:>12} {t['median'] * 1e3:>8.1f} ms "
+              f"({t['min'] * 1e3:.1f}, {t['max'] * 1e3:.1f}) {b['median']:>13.2f}x ({b['min']:.2f}, {b['max']:.2f})")
+    print(f"  at matched error (the cheapest row of each side that reaches it; baseline {wp['baseline']}):")
+    for m in wp["matched_error"]:
+        if "pin_over_flexarm" in m:
+            r = m["pin_over_flexarm"]
+            print(f"    error <= {m['error_at_most']:.0e}: {m['pin_solve_ivp']} / {m['flexarm']} = {r['median']:.1f}x "
+                  f"({r['min']:.1f}, {r['max']:.1f})")
+        else:
+            print(f"    error <= {m['error_at_most']:.0e}: flexarm {m['flexarm']}, pin + solve_ivp {m['pin_solve_ivp']}")
+
+
 def bench_arm() -> tuple[dict | None, str]:
     import flexarm
     from flexarm import arm
@@ -519,8 +677,14 @@ def main() -> int:
     if sys.argv[1:] == ["--cli"]:  # the command-line row alone (bench/results is left as it is)
         print_cli_run(bench_cli_run())
         return 0
-    if sys.argv[1:] == ["--work-precision"]:  # the work-precision row alone (bench/results is left as it is)
+    if sys.argv[1:] == ["--work-precision"]:  # the work-precision rows alone (bench/results is left as it is)
         print_work_precision(bench_work_precision())
+        awp, note = bench_arm_work_precision()
+        print(note, file=sys.stderr) if note else print_arm_work_precision(awp)
+        return 0
+    if sys.argv[1:] == ["--arm-work-precision"]:  # the Panda's work-precision rows alone
+        awp, note = bench_arm_work_precision()
+        print(note, file=sys.stderr) if note else print_arm_work_precision(awp)
         return 0
     rows = []
     base, info = bench_scipy(rtol=1e-9)
@@ -571,6 +735,12 @@ def main() -> int:
 
     wp = bench_work_precision()
     print_work_precision(wp)
+    awp, note = bench_arm_work_precision()
+    if note:
+        print(note, file=sys.stderr)
+    else:
+        print_arm_work_precision(awp)
+        wp["panda"] = awp
 
     am = run_arm_rows()
 
