@@ -891,4 +891,122 @@ TEST(ArmTraceSize, TheArmsRealColumnsAreCountedBeforeTheTraceIsAllocated) {
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// sim.integrator = dopri5 on the arm (sim/runner.hpp, sim/adaptive.hpp): the two-link planar arm of
+// spec/scenarios/core against rk4 at a small step, continuous and sampled, the work and the error
+// against the tolerance, and the stop rules on the output grid.
+
+/// The two-link planar scenario (the golden's input) over `t_final` with the given integrator.
+Scenario two_link_planar(const std::string& integrator, double dt, double rtol, double t_final = 1.0) {
+    Scenario sc = scenario_of(read_json("golden_core/two_link_planar.json")["input"]);
+    sc.sim.t_final = t_final;
+    sc.sim.integrator = integrator;
+    sc.sim.dt = dt;
+    sc.sim.rtol = rtol;
+    sc.sim.atol = rtol * 1e-3;
+    sc.validate();
+    return sc;
+}
+
+/// max over the final state [q, q', theta, theta', a_hat] (the trace's last row) of |a - b| / (1 + |b|).
+double arm_final_difference(const flexarm::Result& a, const flexarm::Result& b) {
+    double d = 0.0;
+    for (const auto& name : a.trace.names) {
+        const bool state = name.rfind("q_", 0) == 0 || name.rfind("theta_", 0) == 0 || name.find("_hat_") != std::string::npos;
+        if (!state || name.rfind("q_ref", 0) == 0 || name.find("measured") != std::string::npos) continue;
+        const double x = a.trace.column(name)->back(), y = b.trace.column(name)->back();
+        d = std::max(d, std::fabs(x - y) / (1.0 + std::fabs(y)));
+    }
+    return d;
+}
+
+TEST(ArmDopri5, ContinuousAgreesWithRk4AtASmallStep) {
+    const auto fine = flexarm::simulate(two_link_planar("rk4", 2.5e-5, 1e-6));
+    const auto dp = flexarm::simulate(two_link_planar("dopri5", 2e-4, 1e-10));
+    ASSERT_TRUE(dp.summary.ok()) << dp.summary.reason;
+    ASSERT_TRUE(dp.summary.integration.has_value());
+    EXPECT_FALSE(fine.summary.integration.has_value());
+    // rk4 at 2.5e-5 is within ~1e-13 of the solution (4th order; 2e-4 is the golden's 1e-9 step)
+    const double d = arm_final_difference(dp, fine);
+    RecordProperty("final_difference", flexarm::detail::show(d));
+    EXPECT_LT(d, 1e-8);
+    const auto& t = *dp.trace.column("t");
+    ASSERT_EQ(t.size(), 5001u);  // the output grid t_k = k dt
+    for (std::size_t k = 0; k < t.size(); k += 7) ASSERT_EQ(t[k], static_cast<double>(k) * 2e-4);
+    const auto& q2 = *dp.trace.column("q_2");
+    const auto& q2f = *fine.trace.column("q_2");
+    for (std::size_t k = 0; k < t.size(); k += 250) EXPECT_NEAR(q2[k], q2f[8 * k], 1e-8) << "sample " << k;
+    const auto& fig = *dp.summary.integration;
+    EXPECT_EQ(fig.evaluations, 2 + 5001 + 6 * (fig.accepted + fig.rejected));
+    EXPECT_GT(dp.summary.arm_first_frequency.value_or(0.0), 0.0);
+}
+
+TEST(ArmDopri5, LooserToleranceFewerStepsAndTheErrorFollowsIt) {
+    const auto ref = flexarm::simulate(two_link_planar("rk4", 2.5e-5, 1e-6));
+    long long previous = 0;
+    double previous_error = 0.0;
+    for (int e = 4; e <= 10; e += 2) {
+        const auto r = flexarm::simulate(two_link_planar("dopri5", 2e-4, std::pow(10.0, -e)));
+        ASSERT_TRUE(r.summary.ok()) << r.summary.reason;
+        const long long steps = r.summary.integration->accepted;
+        const double err = arm_final_difference(r, ref);
+        RecordProperty("steps_rtol_1e-" + std::to_string(e), std::to_string(steps));
+        RecordProperty("error_rtol_1e-" + std::to_string(e), flexarm::detail::show(err));
+        if (e > 4) {
+            EXPECT_GT(steps, previous) << "rtol 1e-" << e;  // tighter: more steps
+            // 100x tighter: the error 100x smaller, within a factor of 10 either way
+            EXPECT_GT(previous_error / err, 10.0) << "rtol 1e-" << e << ": " << previous_error << " then " << err;
+            EXPECT_LT(previous_error / err, 1000.0) << "rtol 1e-" << e << ": " << previous_error << " then " << err;
+        }
+        previous = steps;
+        previous_error = err;
+    }
+}
+
+TEST(ArmDopri5, SampledEndsAStepAtEveryControllerSample) {
+    Scenario fine_sc = two_link_planar("rk4", 2.5e-5, 1e-6), dp_sc = two_link_planar("dopri5", 2e-4, 1e-10);
+    fine_sc.controller.sample_period = dp_sc.controller.sample_period = 1e-3;
+    fine_sc.validate();
+    dp_sc.validate();
+    const auto fine = flexarm::simulate(fine_sc);
+    const auto dp = flexarm::simulate(dp_sc);
+    ASSERT_TRUE(dp.summary.ok()) << dp.summary.reason;
+    // the held command never changes inside a step: agreement to the tolerance, not to a hold's jump
+    const double d = arm_final_difference(dp, fine);
+    RecordProperty("final_difference", flexarm::detail::show(d));
+    EXPECT_LT(d, 1e-8);
+    EXPECT_GE(dp.summary.integration->accepted, 1000);  // at least one step per hold
+    const auto& u = *dp.trace.column("motor_torque_1");
+    const auto& uf = *fine.trace.column("motor_torque_1");
+    for (std::size_t k = 0; k < u.size(); k += 250) EXPECT_NEAR(u[k], uf[8 * k], 1e-6) << "sample " << k;
+}
+
+TEST(ArmDopri5, StopRulesStopOnTheGridWithReasonAndTrace) {
+    // The velocity rule (the arm starts at rest; its deflection is largest at the start, in static equilibrium)
+    for (const double period : {0.0, 1e-3}) {
+        Scenario sc = two_link_planar("dopri5", 2e-4, 1e-8);
+        sc.controller.sample_period = period;
+        const auto free = flexarm::simulate(sc);
+        ASSERT_TRUE(free.summary.ok());
+        std::vector<double> fastest(free.trace.size(), 0.0);  // max_j max(|q_j'|, |theta_j'|) per sample
+        for (const char* c : {"q_dot_1", "q_dot_2", "theta_dot_1", "theta_dot_2"}) {
+            const auto& v = *free.trace.column(c);
+            for (std::size_t k = 0; k < fastest.size(); ++k) fastest[k] = std::max(fastest[k], std::fabs(v[k]));
+        }
+        const double limit = 0.9 * *std::max_element(fastest.begin(), fastest.end());
+        sc.limits.max_velocity = limit;
+        sc.validate();
+        const auto stopped = flexarm::simulate(sc);
+        EXPECT_EQ(stopped.summary.status, "velocity_limit") << "period " << period;
+        EXPECT_NE(stopped.summary.reason.find("limits.max_velocity"), std::string::npos) << stopped.summary.reason;
+        std::size_t first = 0;
+        while (fastest[first] <= limit) ++first;
+        ASSERT_GT(first, 1u);
+        EXPECT_EQ(stopped.summary.stop_time, static_cast<double>(first) * 2e-4) << "period " << period;
+        ASSERT_EQ(stopped.trace.size(), first) << "period " << period;  // up to the sample before the failing one
+        EXPECT_EQ(stopped.trace.column("q_2")->back(), free.trace.column("q_2")->at(first - 1));
+        ASSERT_TRUE(stopped.summary.integration.has_value());
+    }
+}
+
 }  // namespace
