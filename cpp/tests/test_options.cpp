@@ -1,10 +1,14 @@
 // The core-v2 options, each against what its equation says (docs/core.md): leakage, saturation
 // with frozen adaptation, sampled control and delay, sensing, the controller's own model, the
-// feed-forward inner loop, disturbances and the safety limits.
+// feed-forward inner loop, disturbances and the safety limits; and the controller registry's
+// second kind, the composite law (control/composite.hpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <string>
+#include <tuple>
 
 #include "common.hpp"
 
@@ -286,6 +290,201 @@ TEST(StepStability, TheBenchmarkIsWellInside) {
     const flexarm::Scenario sc;
     EXPECT_GT(flexarm::largest_stable_step(flexarm::linearised_eigenvalues(flexarm::LoopModel(sc))), 0.05);
     EXPECT_TRUE(flexarm::simulate(sc).warnings.empty());
+}
+
+}  // namespace
+
+// controller.kind = "composite" (control/composite.hpp, docs/composite.md): the registry's second kind.
+namespace {
+
+using CompositeLoopLaw = flexarm::CompositeLaw<flexarm::LoopModel>;
+
+Scenario composite(double K = 40.0, double k_v = 2.0) {
+    Scenario sc;
+    sc.controller.kind = "composite";
+    sc.plant.stiffness = K;
+    sc.controller.k_v = k_v;
+    return sc;
+}
+
+Eigen::Vector4cd composite_eigenvalues(const Scenario& sc) { return flexarm::linearised_eigenvalues<CompositeLoopLaw>(flexarm::LoopModel(sc)); }
+
+/// The eigenvalue of the elastic mode: the largest imaginary part.
+std::complex<double> elastic_eigenvalue(const Eigen::Vector4cd& e) {
+    int j = 0;
+    for (int i = 1; i < 4; ++i)
+        if (e[i].imag() > e[j].imag()) j = i;
+    return e[j];
+}
+
+/// d of z'' + d z' + omega_e^2 z as K grows (control/composite.hpp), at the initial J_hat.
+double fast_damping(const Scenario& sc) {
+    const auto& p = sc.plant;
+    const double J = p.link_inertia + p.motor_inertia;
+    return sc.controller.k_v / p.motor_inertia - (sc.controller.k_s + sc.initial.J_hat * sc.controller.lambda) / J +
+           p.motor_damping * p.link_inertia / (p.motor_inertia * J) + p.link_damping * p.motor_inertia / (p.link_inertia * J);
+}
+
+TEST(Composite, TheFastDampingAddsKvOverJmToTheLinearisedLoop) {
+    // Exactly: u gains -k_v (theta' - q'), so the trace of the frozen loop's A gains -k_v / J_m at any K.
+    const double J_m = Scenario{}.plant.motor_inertia;
+    const auto e0 = composite_eigenvalues(composite(40.0, 0.0)), e2 = composite_eigenvalues(composite(40.0, 2.0));
+    EXPECT_NEAR((e2.sum() - e0.sum()).real(), -2.0 / J_m, 1e-6 * 2.0 / J_m);
+    // As K grows the elastic pair's real part tends to -d/2, the fast subsystem's closed form; the
+    // error falls like 1/K (the slow and fast time scales part as omega_e grows like sqrt(K)).
+    double last = 0.0;
+    for (double K : {4e3, 4e4, 4e5}) {
+        for (double k_v : {0.0, 2.0}) {
+            const Scenario sc = composite(K, k_v);
+            const double err = std::fabs(elastic_eigenvalue(composite_eigenvalues(sc)).real() + 0.5 * fast_damping(sc));
+            if (k_v == 2.0) {
+                if (last > 0.0) EXPECT_LT(err, 0.2 * last) << "K = " << K;
+                last = err;
+            }
+            EXPECT_LT(err, 2e-2 * 4e3 / K) << "K = " << K << ", k_v = " << k_v;
+        }
+    }
+}
+
+TEST(Composite, WithoutFastDampingTheElasticModeIsUnstableAtEveryStiffness) {
+    // The slow law feeds the link velocity back at the motor: -(k_s + J_hat lambda) / J of damping.
+    for (double K : {40.0, 4e3, 4e5}) EXPECT_GT(elastic_eigenvalue(composite_eigenvalues(composite(K, 0.0))).real(), 6.0) << "K = " << K;
+    // k_v,min of control/composite.hpp is the boundary, as K grows.
+    Scenario sc = composite(4e5);
+    const flexarm::Composite c(sc.controller, sc.adaptation);
+    const auto& p = sc.plant;
+    const double k_min = flexarm::composite_kv_min(c, sc.initial.J_hat, p.link_inertia, p.link_damping, p.motor_inertia, p.motor_damping, 0.0);
+    EXPECT_NEAR(k_min, 0.6648, 1e-4);
+    sc.controller.k_v = 1.01 * k_min;
+    EXPECT_LT(elastic_eigenvalue(composite_eigenvalues(sc)).real(), 0.0);
+    sc.controller.k_v = 0.99 * k_min;
+    EXPECT_GT(elastic_eigenvalue(composite_eigenvalues(sc)).real(), 0.0);
+    // The run says so: k_v = 0 warns and oscillates away; the default k_v does not warn.
+    Scenario bad = composite(40.0, 0.0);
+    bad.validate();
+    const auto r = flexarm::simulate(bad);
+    ASSERT_FALSE(r.warnings.empty());
+    EXPECT_EQ(r.warnings.back().first, "controller.k_v");
+    EXPECT_NE(r.summary.status, "ok");
+    Scenario good = composite();
+    good.validate();
+    EXPECT_TRUE(flexarm::simulate(good).warnings.empty());
+}
+
+/// The rigid model (J_l + J_m) q'' + (b_l + b_m) q' = u under the slow law alone, RK4 at the run's dt.
+std::vector<double> rigid_run(const Scenario& sc) {
+    const flexarm::Composite c(sc.controller, sc.adaptation);
+    const double J = sc.plant.link_inertia + sc.plant.motor_inertia, b = sc.plant.link_damping + sc.plant.motor_damping;
+    auto f = [&](double t, const Eigen::Vector4d& x, Eigen::Vector4d& xd) {
+        flexarm::ControlOutput o;
+        const flexarm::Measurement m{x[0], x[1], x[0], x[1]};  // no deflection: u = u_s
+        flexarm::composite_control(c, flexarm::reference(sc.reference, t), m, x.tail<2>(), o);
+        xd << x[1], (o.motor_torque - b * x[1]) / J, o.rate[0], o.rate[1];
+    };
+    Eigen::Vector4d x(sc.initial.state[0], sc.initial.state[1], sc.initial.J_hat, sc.initial.b_hat), k1, k2, k3, k4;
+    const double h = sc.sim.dt;
+    std::vector<double> q{x[0]};
+    for (long long k = 0; k < sc.steps(); ++k) {
+        const double t = static_cast<double>(k) * h;
+        f(t, x, k1);
+        f(t + h / 2, x + h / 2 * k1, k2);
+        f(t + h / 2, x + h / 2 * k2, k3);
+        f(t + h, x + h * k3, k4);
+        x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+        q.push_back(x[0]);
+    }
+    return q;
+}
+
+TEST(Composite, OnAStiffJointItTracksAsTheRigidAdaptiveLaw) {
+    // Singular perturbation: q(t) = q_rigid(t) + O(1/K) with the fast mode damped (the box is never reached here).
+    double last = 0.0;
+    for (double K : {4e3, 4e4}) {
+        Scenario sc = composite(K);
+        sc.sim.dt = 2.5e-4;
+        sc.sim.t_final = 6.0;
+        sc.validate();
+        const auto r = flexarm::simulate(sc);
+        ASSERT_EQ(r.summary.status, "ok");
+        const double d = max_diff(col(r, "q"), rigid_run(sc));
+        if (last > 0.0) EXPECT_LT(d, 0.2 * last) << "K = " << K;
+        last = d;
+        EXPECT_LT(d, 0.05 * r.summary.max_abs_error) << "K = " << K;
+    }
+}
+
+TEST(Composite, TheTraceIsItsLawContinuousAndSampled) {
+    for (double T : {0.0, 2e-3}) {
+        Scenario sc = composite();
+        sc.controller.sample_period = T;
+        sc.validate();
+        const auto r = flexarm::simulate(sc);
+        ASSERT_EQ(r.summary.status, "ok");
+        const auto &t = col(r, "t"), &q = col(r, "q"), &qd = col(r, "q_dot"), &thd = col(r, "theta_dot"), &J = col(r, "J_hat"),
+                   &b = col(r, "b_hat"), &s = col(r, "filtered_error"), &us = col(r, "desired_torque"), &u = col(r, "motor_torque");
+        const long long m = sc.steps_per_sample() > 0 ? sc.steps_per_sample() : 1;
+        const double lam = sc.controller.lambda;
+        double worst = 0.0;
+        for (std::size_t k = 0; k < t.size(); k += static_cast<std::size_t>(m)) {  // the controller's samples
+            const auto ref = flexarm::reference(sc.reference, t[k]);
+            const double e = q[k] - ref.q, qr = ref.q_dot - lam * e, qrr = ref.q_ddot - lam * (qd[k] - ref.q_dot);
+            worst = std::max({worst, std::fabs(s[k] - (qd[k] - qr)), std::fabs(us[k] - (J[k] * qrr + b[k] * qr - sc.controller.k_s * s[k])),
+                              std::fabs(u[k] - (us[k] - sc.controller.k_v * (thd[k] - qd[k])))});
+        }
+        EXPECT_LT(worst, 1e-9) << "T = " << T;
+        EXPECT_LT(r.summary.rms_error, 0.02) << "T = " << T;
+    }
+}
+
+TEST(Composite, RulesNameTheirKey) {
+    auto expect_key = [](Scenario sc, const char* key) {
+        try {
+            sc.validate();
+            ADD_FAILURE() << key << " accepted";
+        } catch (const flexarm::ValidationError& e) {
+            EXPECT_EQ(e.key(), key) << e.what();
+        }
+    };
+    Scenario sc = composite(40.0, -1.0);
+    expect_key(sc, "controller.k_v");
+    sc = composite();
+    sc.controller.k_v = std::nan("");
+    expect_key(sc, "controller.k_v");
+    sc = composite();
+    sc.plant.kind = "flexible_link";
+    expect_key(sc, "controller.kind");
+    sc = composite();
+    sc.controller.inner_loop = "backstepping";
+    expect_key(sc, "controller.inner_loop");
+    sc = composite();
+    sc.controller.inner_loop = "servo_feedforward";
+    expect_key(sc, "controller.inner_loop");
+    sc = composite();
+    sc.adaptation.stiffness = "estimate";
+    expect_key(sc, "adaptation.stiffness");
+    sc = composite();
+    sc.controller.kind = "Composite";
+    expect_key(sc, "controller.kind");
+    composite().validate();  // and the kind itself is valid, sampled too
+    sc = composite();
+    sc.controller.sample_period = 2e-3;
+    sc.controller.delay_samples = 1;
+    sc.validate();
+}
+
+TEST(Registry, TheTableTakesControllerKindFromTheRegistry) {
+    std::string choices, rules;
+    bool k_v = false;
+    flexarm::describe(Scenario{}, [&](const flexarm::Field& f, const auto&) {
+        const std::string key = std::string(f.section) + "." + f.key;
+        if (key == "controller.kind") choices = f.choices;
+        if (key == "controller.k_v") k_v = f.core && f.rule == flexarm::Rule::nonnegative;
+    });
+    EXPECT_EQ(choices, "two_loop_adaptive|composite");
+    EXPECT_TRUE(k_v);
+    for (const auto& r : flexarm::cross_field_rules()) rules += r;
+    EXPECT_NE(rules.find("controller.kind = composite"), std::string::npos);
+    EXPECT_EQ(Scenario{}.controller.kind, std::get<0>(flexarm::ControllerKinds{}).name);  // the default is the first kind
 }
 
 }  // namespace

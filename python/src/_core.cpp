@@ -82,7 +82,7 @@ nb::list sections() {
     return out;
 }
 
-std::vector<std::string> cross_field_rules() { return {std::begin(flexarm::kCrossFieldRules), std::end(flexarm::kCrossFieldRules)}; }
+std::vector<std::string> cross_field_rules() { return flexarm::cross_field_rules(); }
 
 using flexarm_python::to_scenario;
 
@@ -190,7 +190,9 @@ std::vector<double> derivative(const nb::dict& d, double t, const std::vector<do
     const flexarm::LoopSignals S(L);
     flexarm::LoopModel::State X, Xd;
     for (int i = 0; i < 6; ++i) X[i] = x[static_cast<std::size_t>(i)];
-    flexarm::loop_derivative(L, S, t, flexarm::reference(sc.reference, t), X, Xd);
+    flexarm::with_joint_law(L, [&](const auto& law) {  // the lesson's law, or controller.kind's (control/registry.hpp)
+        if constexpr (std::decay_t<decltype(law)>::nx == 2) flexarm::joint_derivative(L, S, law, t, flexarm::reference(sc.reference, t), X, Xd);
+    });
     return {Xd.data(), Xd.data() + 6};
 }
 
@@ -205,11 +207,14 @@ std::vector<double> step(const nb::dict& d, double t, const std::vector<double>&
     const auto r0 = flexarm::reference(sc.reference, t), rh = flexarm::reference(sc.reference, t + 0.5 * dt),
                r1 = flexarm::reference(sc.reference, t + dt);
     flexarm::Rk4Data<X> w;
-    flexarm::rk4_step(
-        [&](int stage, double ts, const X& xs, X& xd) { flexarm::loop_derivative(L, S, ts, stage == 0 ? r0 : (stage == 3 ? r1 : rh), xs, xd); },
-        t, x0, dt, w, next);
-    auto a = next.tail<2>();
-    flexarm::clamp_into(L.controller.box, a);
+    flexarm::with_joint_law(L, [&](const auto& law) {  // the lesson's law, or controller.kind's (control/registry.hpp)
+        if constexpr (std::decay_t<decltype(law)>::nx == 2) {
+            flexarm::rk4_step(
+                [&](int stage, double ts, const X& xs, X& xd) { flexarm::joint_derivative(L, S, law, ts, stage == 0 ? r0 : (stage == 3 ? r1 : rh), xs, xd); },
+                t, x0, dt, w, next);
+            law.post_step(next.template tail<2>());
+        }
+    });
     return {next.data(), next.data() + 6};
 }
 

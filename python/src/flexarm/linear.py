@@ -138,7 +138,8 @@ def _own(v: Any, plant: float) -> float:
 def _controller_rows(sc: Scenario, J_hat: float, b_hat: float, drive: tuple[float, float, float] | None = None
                      ) -> dict[str, np.ndarray]:
     """The two-loop law with frozen estimates as rows over [q, q_dot, theta, theta_dot, q_d, q_d_dot, q_d_ddot]
-    (control/two_loop_adaptive.hpp): e, s, tau_s_d, u. ``drive``: the plant's (K, J_m, b_m) the controller's
+    (control/two_loop_adaptive.hpp; controller.kind = composite: control/composite.hpp, tau_s_d holding its slow
+    law u_s): e, s, tau_s_d, u. ``drive``: the plant's (K, J_m, b_m) the controller's
     "plant" values stand for (default the one joint's)."""
     c, p = sc.controller, sc.plant
     lam = c.lambda_
@@ -152,6 +153,8 @@ def _controller_rows(sc: Scenario, J_hat: float, b_hat: float, drive: tuple[floa
     q_ddot_r = rdd - lam * e_dot
     s = qd - q_dot_r
     tau_d = J_hat * q_ddot_r + b_hat * q_dot_r - c.k_s * s
+    if c.kind == "composite":  # control/composite.hpp: u = u_s - k_v (theta_dot - q_dot), u_s in the tau_s_d row
+        return {"u": tau_d - c.k_v * (thd - qd), "tau_s_d": tau_d, "e": e, "s": s}
     theta_d = q + tau_d / K
     u = K * (th - q) - c.k_pm * (th - theta_d) - c.k_dm * (thd - q_dot_r)
     if c.inner_loop == "servo_feedforward":

@@ -5,39 +5,16 @@
 #pragma once
 
 #include <cstddef>
+#include <iterator>
 #include <string>
 #include <type_traits>
+#include <vector>
 
+#include "../control/registry.hpp"
+#include "field.hpp"
 #include "parameters.hpp"
 
 namespace flexarm {
-
-/// How a key's value is written in a scenario file.
-enum class Kind {
-    number,           ///< double
-    integer,          ///< long long, a whole number of magnitude <= 2^53
-    bounds,           ///< [min, max] pair of doubles
-    list,             ///< list of doubles
-    state,            ///< [q, q_dot, theta, theta_dot]
-    choice,           ///< one of a few strings (Field::choices, '|'-separated)
-    number_or_plant,  ///< a number, or the string "plant" (std::optional<double>, empty = "plant")
-    text,             ///< free string (name, description)
-};
-
-/// The range rule of a number (of each entry of a list; of the min of a [min, max] pair).
-enum class Rule { any, positive, nonnegative };
-
-/// One row of the table.
-struct Field {
-    const char* section;  ///< "" for the top-level keys name and description
-    const char* key;
-    Kind kind;
-    Rule rule;
-    const char* unit;
-    bool core;            ///< "x-profile": "core": run by the C++ core and the Python package only
-    const char* choices;  ///< Kind::choice: the allowed strings, '|'-separated
-    const char* doc;
-};
 
 /// A [min, max] pair bound to two fields.
 template <typename D>
@@ -83,6 +60,13 @@ inline constexpr const char* kCrossFieldRules[] = {
     "Integer keys (type integer) take whole numbers only, at most 2^53.",
     "plant.kind = flexible_joint: arm.urdf names a URDF of 1-DOF joints (after arm.locked_joints); arm.stiffness and arm.motor_inertia have one entry per joint or come from each joint's URDF <transmission> (docs/arm.md), the other per-joint lists none or one; arm.initial_estimates, estimate_min and estimate_max none or 11 per joint, min <= initial <= max; sim.dt <= 2 pi / (20 omega_max) with omega_j = sqrt(K_j (1/J_m,j + 1/M_jj(q0))); checked when the run starts (needs Pinocchio).",
 };
+
+/// kCrossFieldRules, then each controller kind's rules (control/registry.hpp): the schema's x-rules.
+inline std::vector<std::string> cross_field_rules() {
+    std::vector<std::string> out(std::begin(kCrossFieldRules), std::end(kCrossFieldRules));
+    for (const auto& kind : controller_kinds()) out.insert(out.end(), kind.rules.begin(), kind.rules.end());
+    return out;
+}
 
 /// Calls `v(field, value)` for every key of the scenario, in schema order. `value` is a double&,
 /// long long&, std::string&, std::optional<double>&, Bounds<double>, std::vector<double>& or
@@ -135,8 +119,7 @@ void describe(S& sc, Visitor&& v) {
             "flexible_link: r, clamped assumed modes simulated (1 to 30; 0, a rigid link, with drive = elastic); sim.dt must resolve the highest."}, sc.plant.modes);
     v(Field{"plant", "modal_damping", Kind::number, Rule::nonnegative, "1", true, "",
             "flexible_link: damping ratio zeta of every mode, D_eta = diag(2 zeta omega_i)."}, sc.plant.modal_damping);
-    v(Field{"controller", "kind", Kind::choice, Rule::any, "", true, "two_loop_adaptive",
-            "Controller: two_loop_adaptive is the lesson's adaptive outer loop with a motor-side servo (section 5)."}, sc.controller.kind);
+    v(Field{"controller", "kind", Kind::choice, Rule::any, "", true, controller_kind_choices(), controller_kind_doc()}, sc.controller.kind);
     v(Field{"controller", "lambda", Kind::number, Rule::positive, "1/s", false, "",
             "Filtered-error bandwidth: s = e_dot + lambda e."}, sc.controller.lambda);
     v(Field{"controller", "k_s", Kind::number, Rule::positive, "N·m·s/rad", false, "",
@@ -161,6 +144,8 @@ void describe(S& sc, Visitor&& v) {
             "0: continuous control, evaluated in every RK4 stage. > 0: sampled control at this period (a whole multiple of sim.dt) with zero-order hold; the estimates then advance once per sample."}, sc.controller.sample_period);
     v(Field{"controller", "delay_samples", Kind::integer, Rule::nonnegative, "samples", true, "",
             "Whole samples between a measurement and the command it produces (needs sample_period > 0)."}, sc.controller.delay_samples);
+    for (const auto& kind : controller_kinds())  // the keys a controller kind adds (control/registry.hpp)
+        for (const auto& row : kind.keys) v(row.field, sc.controller.*row.member);
     v(Field{"adaptation", "gamma_J", Kind::number, Rule::nonnegative, "kg·m²·s²/rad²", false, "",
             "Adaptation gain of J_hat (0 freezes the estimate)."}, sc.adaptation.gamma_J);
     v(Field{"adaptation", "gamma_b", Kind::number, Rule::nonnegative, "N·m·s²/rad³", false, "",

@@ -40,7 +40,8 @@ struct PlantParameters {
     std::string drive{"rigid"};
 };
 
-/// [controller] the two-loop adaptive controller, its own model of the plant, and its sampling.
+/// [controller] the controller (controller.kind, control/registry.hpp): the two-loop adaptive controller, its own
+/// model of the plant, the keys other kinds add, and its sampling.
 struct ControllerParameters {
     std::string kind{"two_loop_adaptive"};
     double lambda{3.0};  ///< [1/s]
@@ -55,6 +56,7 @@ struct ControllerParameters {
     std::optional<double> motor_damping{};  ///< nominal b_m [N·m·s/rad]; empty = the plant's
     double sample_period{0.0};              ///< [s]; 0 = continuous
     long long delay_samples{0};
+    double k_v{2.0};  ///< [N·m·s/rad] composite (control/composite.hpp): fast damping of theta' - q'
 };
 
 /// [adaptation] a_hat' = Proj(-Gamma Y s - sigma Gamma (a_hat - a_0)), a = [J_l, b_l].

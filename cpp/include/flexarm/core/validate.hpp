@@ -1,5 +1,5 @@
 // Scenario::validate(): the per-key rules of the description table, then the cross-field rules
-// (kCrossFieldRules, in that order). Also the advisory warnings of a valid scenario.
+// (kCrossFieldRules, in that order, with controller.kind's own among them). Also the advisory warnings of a valid scenario.
 #pragma once
 
 #include <cmath>
@@ -144,20 +144,7 @@ inline void Scenario::validate() const {
     if (sim.integrator != "rk4" && plant.kind == "flexible_joint")
         throw ValidationError("sim.integrator", sim.integrator + " is not available for plant.kind = flexible_joint yet (rk4)");
 
-    if (adaptation.stiffness == "estimate") {
-        if (plant.kind != "flexible_joint_1")
-            throw ValidationError("adaptation.stiffness", "estimate is for the one-joint plant (plant.kind = flexible_joint_1)");
-        if (controller.sample_period > 0.0)
-            throw ValidationError("adaptation.stiffness", "estimate needs continuous control (controller.sample_period = 0)");
-    }
-    if (controller.inner_loop == "backstepping") {
-        const char* key = "controller.inner_loop";
-        if (plant.kind != "flexible_joint_1") throw ValidationError(key, "backstepping is for the one-joint plant (plant.kind = flexible_joint_1)");
-        if (controller.sample_period > 0.0) throw ValidationError(key, "backstepping needs continuous control (controller.sample_period = 0)");
-        if (adaptation.stiffness != "known") throw ValidationError(key, "backstepping needs the known stiffness (adaptation.stiffness = known)");
-        if (adaptation.leakage != 0.0) throw ValidationError(key, "backstepping's update laws have no leakage (adaptation.leakage = 0)");
-        if (!(initial.J_hat > 0.0)) throw ValidationError("initial.J_hat", "must be > 0 with backstepping (rho_hat starts at 1/J_hat)");
-    }
+    check_controller_kind(*this);  // the rules of controller.kind (control/registry.hpp)
     const double T = controller.sample_period;
     if (T > 0.0) {
         if (!whole_multiple(T, sim.dt))

@@ -154,7 +154,7 @@ inline std::vector<std::pair<std::string, std::string>> run_warnings(const Scena
 
 /// Whether a scenario takes the trace-free continuous path (else simulate() or the sampled loop).
 inline bool continuous_summary_path(const Scenario& sc, const BatchOptions& opt) {
-    return !opt.keep_traces && sc.plant.kind == "flexible_joint_1" && !(sc.controller.sample_period > 0.0) &&
+    return !opt.keep_traces && sc.plant.kind == "flexible_joint_1" && sc.controller.kind == "two_loop_adaptive" && !(sc.controller.sample_period > 0.0) &&
            sc.adaptation.stiffness != "estimate" && sc.controller.inner_loop != "backstepping" && sc.sim.integrator == "rk4";
 }
 
@@ -171,8 +171,8 @@ inline Result run_one(const Scenario& sc, const BatchOptions& opt) {
     Result res;
     try {
         sc.validate();
-        // Other plant kinds and the stiffness estimate: simulate() itself.
-        if (opt.keep_traces || sc.plant.kind != "flexible_joint_1" || sc.adaptation.stiffness == "estimate" ||
+        // Other plant kinds, other controller kinds and the stiffness estimate: simulate() itself.
+        if (opt.keep_traces || sc.plant.kind != "flexible_joint_1" || sc.controller.kind != "two_loop_adaptive" || sc.adaptation.stiffness == "estimate" ||
             sc.controller.inner_loop == "backstepping" || sc.sim.integrator != "rk4") {
             res = simulate(sc);
             if (!opt.keep_traces) res.trace = Trace{};

@@ -55,6 +55,8 @@ struct LoopModel {
     StiffnessEstimator estimator;
     bool backstepping_on;        ///< controller.inner_loop = "backstepping"
     Backstepping backstepping;
+    ControllerParameters controller_settings;  ///< [controller], for the laws of other controller kinds (control/registry.hpp)
+    AdaptationParameters adaptation_settings;  ///< [adaptation], likewise
 
     explicit LoopModel(const Scenario& sc)
         : plant(sc.plant), controller(sc.controller, sc.adaptation, sc.plant), actuator(sc.actuator), sensor(sc.sensing),
@@ -64,7 +66,8 @@ struct LoopModel {
           integrator(integrator_settings(sc.sim)),
           estimate_stiffness(sc.adaptation.stiffness == "estimate"),
           estimator{sc.adaptation.gamma_K, sc.adaptation.stiffness_filter, controller.J_m, controller.b_m, sc.initial.state[3]},
-          backstepping_on(sc.controller.inner_loop == "backstepping"), backstepping(sc.controller, sc.adaptation, sc.plant) {
+          backstepping_on(sc.controller.inner_loop == "backstepping"), backstepping(sc.controller, sc.adaptation, sc.plant),
+          controller_settings(sc.controller), adaptation_settings(sc.adaptation) {
         const auto& s0 = sc.initial.state;
         initial << s0[0], s0[1], s0[2], s0[3], sc.initial.J_hat, sc.initial.b_hat;
     }
@@ -320,9 +323,11 @@ struct JointContinuousLoop : JointLoopBase {
 };
 
 /// The one joint under sampled control: at each controller sample the sensors measure, a law (the
-/// built-in one, or a caller's through hold()) commands u, the command is delayed by whole samples,
-/// saturated and held while the plant integrates at dt.
-struct JointSampledLoop : JointLoopBase {
+/// built-in one, another kind's, or a caller's through hold()) commands u, the command is delayed by
+/// whole samples, saturated and held while the plant integrates at dt. The law's estimates advance
+/// once per sample, a_hat + T a_hat' then its post_step (the projection), unless frozen.
+template <typename Law>
+struct JointSampledLoopWith : JointLoopBase {
     using PlantState = FlexibleJoint1::State;
     SensorData sensor_data;
     std::vector<double> queue;  ///< delay line: the command of sample j acts from sample j + delay on; zero before
@@ -330,11 +335,12 @@ struct JointSampledLoop : JointLoopBase {
     double applied{0.0};
     Measurement meas{};     ///< at the current controller sample
     ReferenceSample ref{};  ///< q_d, q_d', q_d'' there
-    TwoLoopAdaptive::State a_hat;  ///< the built-in law's estimates
-    ControlOutput c{};
+    Law law;
+    typename Law::State a_hat;  ///< the law's estimates
+    typename Law::Output out{};
 
-    JointSampledLoop(const LoopModel& L, const LoopSignals& S)
-        : JointLoopBase{L, S}, sensor_data(L.sensor), queue(static_cast<std::size_t>(L.delay + 1), 0.0), a_hat(L.initial.template tail<2>()) {}
+    JointSampledLoopWith(const LoopModel& L, const LoopSignals& S)
+        : JointLoopBase{L, S}, sensor_data(L.sensor), queue(static_cast<std::size_t>(L.delay + 1), 0.0), law{L}, a_hat(law.initial()) {}
     PlantState plant_initial() const { return L.initial.template head<4>(); }
     void measure(double t, const PlantState& x, double* sig) {
         ref = reference(L.reference, t);
@@ -342,8 +348,8 @@ struct JointSampledLoop : JointLoopBase {
         S.write_measurement(meas, sig);
     }
     /// (commanded u, estimates in use, controller signals) => the held command and its signals.
-    void hold(double u_cmd, const TwoLoopAdaptive::State& a_used, const ControlOutput& out, double* sig) {
-        S.controller.write(a_used, out, sig);
+    void hold(double u_cmd, const TwoLoopAdaptive::State& a_used, const ControlOutput& c, double* sig) {
+        S.controller.write(a_used, c, sig);
         queue[head] = u_cmd;
         head = (head + 1) % queue.size();
         const double u_delayed = queue[head];  // the oldest entry: delay samples ago
@@ -351,13 +357,20 @@ struct JointSampledLoop : JointLoopBase {
         S.put(S.applied_torque, applied, sig);
         S.put(S.saturated, saturates(L.actuator, u_delayed) ? 1.0 : 0.0, sig);
     }
-    /// The built-in law: u from the estimates now, then the estimates' update (unless frozen).
-    void control(double, const PlantState&, double* sig) {
-        flexarm::control(L.controller, ref, meas, a_hat, c);
-        const bool frozen = L.controller.freeze_on_saturation && saturates(L.actuator, c.motor_torque);
-        const TwoLoopAdaptive::State used = a_hat;
-        if (!frozen) sampled_update(L.controller, a_hat, c.rate, L.sample_period);
-        hold(c.motor_torque, used, c, sig);
+    /// The law: u from the estimates now, then the estimates' update (unless frozen).
+    void control(double t, const PlantState&, double* sig) {
+        law.control(t, ref, meas, a_hat, out);
+        ControlOutput& c = Law::servo(out);
+        const bool frozen = law.freezes() && saturates(L.actuator, c.motor_torque);
+        const typename Law::State used = a_hat;
+        if (!frozen) {
+            typename Law::State rate;
+            law.rates(t, a_hat, out, c.motor_torque, meas, rate);
+            a_hat += L.sample_period * rate;
+            law.post_step(a_hat);
+        }
+        hold(c.motor_torque, Law::estimates(used), c, sig);
+        law.write(S, used, out, sig);
     }
     void plant_derivative(int, double t, const PlantState& x, PlantState& xdot) const {
         flexarm::plant_derivative(L.plant, x, disturbance_input(L, t, applied), xdot);
@@ -371,5 +384,8 @@ struct JointSampledLoop : JointLoopBase {
         }
     }
 };
+
+/// The one joint under sampled control with the lesson's law (and a caller's law through hold()).
+using JointSampledLoop = JointSampledLoopWith<TwoLoopLaw>;
 
 }  // namespace flexarm

@@ -8,10 +8,13 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <tuple>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "../core/parameters.hpp"
+#include "../control/registry.hpp"
 #include "../core/validate.hpp"
 #include "closed_loop.hpp"
 #include "recorder.hpp"
@@ -110,6 +113,78 @@ inline Result simulate_sampled(const LoopModel& L) {
     return run_sampled(loop);
 }
 
+namespace detail {
+template <typename Kind, typename = void>
+struct has_advice : std::false_type {};
+template <typename Kind>
+struct has_advice<Kind, std::void_t<decltype(Kind::advice(std::declval<const LoopModel&>()))>> : std::true_type {};
+}  // namespace detail
+
+/// (loop) => the run of a registered controller kind's law (control/registry.hpp), continuous or
+/// sampled, with the step-size check of its own linearised loop and the kind's advice.
+template <typename Kind>
+inline Result simulate_with_law(const LoopModel& L) {
+    using Law = typename Kind::template Law<LoopModel>;
+    const LoopSignals S(L);
+    Result res;
+    if (L.sampled()) {
+        JointSampledLoopWith<Law> loop(L, S);
+        res = run_sampled(loop);
+    } else {
+        JointContinuousLoop<Law> loop(L, S);
+        res = run_continuous(loop);
+        res.warnings = step_stability_warnings<Law>(L);
+    }
+    if constexpr (detail::has_advice<Kind>::value)
+        for (auto& w : Kind::advice(L)) res.warnings.push_back(std::move(w));
+    return res;
+}
+
+namespace detail {
+template <typename Kind, typename = void>
+struct has_law : std::false_type {};
+template <typename Kind>
+struct has_law<Kind, std::void_t<typename Kind::template Law<LoopModel>>> : std::true_type {};
+
+/// (loop, controller.kind) => the run of that kind's law, when a registered kind of that name has one.
+template <std::size_t I = 0>
+inline bool simulate_registered(const LoopModel& L, const std::string& kind, Result& res) {
+    if constexpr (I == std::tuple_size_v<ControllerKinds>) {
+        return false;
+    } else {
+        using Kind = std::tuple_element_t<I, ControllerKinds>;
+        if constexpr (has_law<Kind>::value)
+            if (kind == Kind::name) {
+                res = simulate_with_law<Kind>(L);
+                return true;
+            }
+        return simulate_registered<I + 1>(L, kind, res);
+    }
+}
+
+template <std::size_t I, typename F>
+inline bool visit_registered_law(const LoopModel& L, F&& f) {
+    if constexpr (I == std::tuple_size_v<ControllerKinds>) {
+        return false;
+    } else {
+        using Kind = std::tuple_element_t<I, ControllerKinds>;
+        if constexpr (has_law<Kind>::value)
+            if (L.controller_settings.kind == Kind::name) {
+                f(typename Kind::template Law<LoopModel>{L});
+                return true;
+            }
+        return visit_registered_law<I + 1>(L, f);
+    }
+}
+}  // namespace detail
+
+/// (loop, f) => f(law) with the law of the loop's controller.kind when the registry gives it one
+/// (control/registry.hpp), else with the lesson's law and the model's K (TwoLoopLaw).
+template <typename F>
+inline void with_joint_law(const LoopModel& L, F&& f) {
+    if (!detail::visit_registered_law<0>(L, f)) f(TwoLoopLaw{L});
+}
+
 #ifdef FLEXARM_WITH_PINOCCHIO
 /// The n-joint arm (plant.kind = "flexible_joint"), compiled in cpp/pinocchio (flexarm_pinocchio).
 Result simulate_arm(const Scenario& sc);
@@ -130,7 +205,14 @@ inline Result simulate_scenario(const Scenario& sc) {
 #endif
     }
     const LoopModel L(sc);
-    Result res = L.sampled() ? simulate_sampled(L) : simulate_continuous(L);
+    Result res;
+    if (sc.controller.kind != TwoLoopAdaptiveKind::name && simulate_registered(L, sc.controller.kind, res)) {
+        auto own = std::move(res.warnings);
+        res.warnings = warnings(sc);
+        for (auto& w : own) res.warnings.push_back(std::move(w));
+        return res;
+    }
+    res = L.sampled() ? simulate_sampled(L) : simulate_continuous(L);
     res.warnings = warnings(sc);
     if (!L.backstepping_on)  // the step check linearises the lesson's servo loop
         for (auto& w : step_stability_warnings(L)) res.warnings.push_back(std::move(w));

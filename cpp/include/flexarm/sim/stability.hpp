@@ -24,19 +24,24 @@ inline double rk4_amplification(std::complex<double> z) {
     return std::abs(1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0);
 }
 
-/// Eigenvalues of the loop linearised in the plant state at (t = 0, x0), estimates frozen [1/s].
+/// Eigenvalues of the loop linearised in the plant state at (t = 0, x0), estimates frozen [1/s], under
+/// a law (sim/closed_loop.hpp; the lesson's by default).
+template <typename Law = TwoLoopLaw>
 inline Eigen::Vector4cd linearised_eigenvalues(const LoopModel& L) {
     const LoopSignals S(L);
+    const Law law{L};
     const ReferenceSample r = reference(L.reference, 0.0);
+    JointLoopState<Law> x0;
+    x0 << L.initial.template head<4>(), law.initial();
     Eigen::Matrix4d A;
     for (int j = 0; j < 4; ++j) {
         const double h = 1e-6 * (1.0 + std::fabs(L.initial[j]));
-        LoopModel::State xp = L.initial, xm = L.initial, fp, fm;
+        JointLoopState<Law> xp = x0, xm = x0, fp, fm;
         xp[j] += h;
         xm[j] -= h;
-        loop_derivative(L, S, 0.0, r, xp, fp);
-        loop_derivative(L, S, 0.0, r, xm, fm);
-        A.col(j) = (fp.head<4>() - fm.head<4>()) / (2.0 * h);
+        joint_derivative(L, S, law, 0.0, r, xp, fp);
+        joint_derivative(L, S, law, 0.0, r, xm, fm);
+        A.col(j) = (fp.template head<4>() - fm.template head<4>()) / (2.0 * h);
     }
     return linalg::eigenvalues(A);
 }
@@ -58,10 +63,11 @@ inline double largest_stable_step(const Eigen::Vector4cd& eig) {
 }
 
 /// (loop) => a warning when continuous control's dt leaves the RK4 region at the initial point.
+template <typename Law = TwoLoopLaw>
 inline std::vector<std::pair<std::string, std::string>> step_stability_warnings(const LoopModel& L) {
     std::vector<std::pair<std::string, std::string>> out;
     if (L.sampled()) return out;
-    const auto eig = linearised_eigenvalues(L);
+    const auto eig = linearised_eigenvalues<Law>(L);
     const double h = largest_stable_step(eig);
     if (L.dt > h) {
         double fastest = 0.0;
