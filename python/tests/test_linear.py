@@ -47,7 +47,9 @@ def test_the_plants_transfer_functions_are_the_closed_forms(over):
 
 
 @pytest.mark.parametrize("over", [{}, {"controller.inner_loop": "servo_feedforward"},
-                                  {"controller.stiffness": 30.0, "controller.motor_inertia": 0.06, "plant.joint_damping": 0.4}])
+                                  {"controller.stiffness": 30.0, "controller.motor_inertia": 0.06, "plant.joint_damping": 0.4},
+                                  {"controller.kind": "composite"},
+                                  {"controller.kind": "composite", "controller.k_v": 0.5, "plant.joint_damping": 0.4}])
 def test_the_frozen_loop_is_the_cores_loop_derivative(over):
     """The controller written here, closed on the plant, against central differences of the core's derivative."""
     sc = flexarm.load_scenario(None, over)
@@ -101,11 +103,11 @@ def test_the_sampled_plants_eigenvalues_are_exp_lambda_T(T):
     assert np.sum(np.abs(ev) < 1e-12) == 2  # the delay line's two poles at z = 0
 
 
-@pytest.mark.parametrize("delay", [0, 2])
-def test_the_sampled_loop_matches_the_sampled_simulation(delay):
+@pytest.mark.parametrize("delay,kind", [(0, "two_loop_adaptive"), (2, "two_loop_adaptive"), (1, "composite")])
+def test_the_sampled_loop_matches_the_sampled_simulation(delay, kind):
     """The discrete frozen loop (hold and delay as states) against the sampled simulation of a small setpoint
     step, sample by sample: the free decay toward the setpoint is the discrete model's, to 1e-6 of the step."""
-    over = {**SETPOINT, "controller.sample_period": 2e-3, "controller.delay_samples": delay}
+    over = {**SETPOINT, "controller.sample_period": 2e-3, "controller.delay_samples": delay, "controller.kind": kind}
     Td = flexarm.linearize(overrides=over, what="loop", inputs=["q_d"], outputs=["q", "theta"])
     eps = 1e-3
     r = flexarm.simulate(flexarm.load_scenario(None, {**over, "reference.offset": eps}))

@@ -506,6 +506,10 @@ def _warnings(sc: Scenario, step: StepStability, result: Result) -> list[tuple[s
                     "lesson's servo loop with these gains, not this one (its proof: docs/analysis.md)"))
         out.append(("controller.inner_loop", "backstepping: the estimates are not projected, so the bounds of "
                     "Problem 3 that use the projection box do not apply"))
+    if sc.controller.kind == "composite":
+        out.append(("controller.kind", "composite: the servo and separation checks describe the lesson's two-loop law; "
+                    "the step-size and frozen-loop checks read the composite loop (docs/composite.md), whose J_hat, b_hat "
+                    "estimate J_l + J_m and b_l + b_m"))
     if not (g.J_bounds[0] <= p.link_inertia <= g.J_bounds[1]):
         out.append(("adaptation.J_bounds", f"[{g.J_bounds[0]:g}, {g.J_bounds[1]:g}] excludes the true J_l = "
                     f"{p.link_inertia:g}: projection no longer keeps dV/dt <= -(k_s + b_l) s^2 + s eps_tau, and the "
