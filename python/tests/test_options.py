@@ -55,6 +55,50 @@ def test_own_controller_reproduces_the_built_in_sampled_run():
     assert np.any(built_in.J_hat == 0.22)  # the projection acted in both
 
 
+def composite_controller(sc: flexarm.Scenario):
+    """The composite law (docs/composite.md) written in Python for the sampled loop: u = u_s - k_v (theta' - q')."""
+    c, a = sc.controller, sc.adaptation
+    T = c.sample_period
+    (J_lo, J_hi), (b_lo, b_hi) = a.J_bounds, a.b_bounds
+
+    def proj(v, r, lo, hi):
+        return 0.0 if (v <= lo and r < 0) or (v >= hi and r > 0) else r
+
+    def law(t, meas, ref, state):
+        J_hat, b_hat = (sc.initial.J_hat, sc.initial.b_hat) if state is None else (state["next_J"], state["next_b"])
+        q, q_dot, theta, theta_dot = meas
+        q_d, qd_d, qdd_d = ref
+        e = q - q_d
+        q_dot_r = qd_d - c.lambda_ * e
+        q_ddot_r = qdd_d - c.lambda_ * (q_dot - qd_d)
+        s = q_dot - q_dot_r
+        u_s = J_hat * q_ddot_r + b_hat * q_dot_r - c.k_s * s
+        u = u_s - c.k_v * (theta_dot - q_dot)
+        rJ = proj(J_hat, -a.gamma_J * q_ddot_r * s, J_lo, J_hi)
+        rb = proj(b_hat, -a.gamma_b * q_dot_r * s, b_lo, b_hi)
+        next_J = min(max(J_hat + T * rJ, J_lo), J_hi)
+        next_b = min(max(b_hat + T * rb, b_lo), b_hi)
+        return u, {"J_hat": J_hat, "b_hat": b_hat, "filtered_error": s, "desired_torque": u_s,
+                   "next_J": next_J, "next_b": next_b}
+
+    return law
+
+
+def test_the_composite_law_in_python_reproduces_the_built_in_sampled_run():
+    """controller.kind = composite, sampled with a delay: the law as docs/composite.md writes it, to 1e-12."""
+    sc = flexarm.load_scenario("soft_joint", {"controller.kind": "composite", "controller.k_v": 1.5,
+                                              "controller.sample_period": 2e-3, "controller.delay_samples": 1,
+                                              "adaptation.J_bounds": [0.05, 0.3], "sim.t_final": 6.0})
+    built_in = flexarm.simulate(sc)
+    mine = flexarm.simulate(sc, controller=composite_controller(sc))
+    assert built_in.summary.ok and list(mine.columns) == list(built_in.columns)
+    for col in ("q", "theta", "J_hat", "b_hat", "motor_torque", "filtered_error", "desired_torque"):
+        np.testing.assert_allclose(mine.columns[col], built_in.columns[col], rtol=0, atol=1e-12, err_msg=col)
+    assert np.any(built_in.J_hat == 0.3)  # the projection acted in both
+    lesson = flexarm.simulate(sc.with_overrides({"controller.kind": "two_loop_adaptive"}))
+    assert np.abs(lesson.motor_torque - built_in.motor_torque).max() > 0.1  # and it is not the lesson's law
+
+
 def test_own_controller_needs_sampled_control():
     with pytest.raises(flexarm.ScenarioError) as info:
         flexarm.simulate(flexarm.load_scenario(), controller=lambda t, m, r, s: (0.0, s))
