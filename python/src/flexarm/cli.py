@@ -214,6 +214,12 @@ def _print_summary(result, out_dir: pathlib.Path, overrides: Sequence[str] = ())
             ("peak deflection", f"{s.peak_deflection:.6g} rad (largest |theta_i - q_i|)"),
             ("peak elastic torque", f"{s.peak_elastic_torque:.6g} N·m"),
         ]
+    elif result.scenario.controller.kind == "composite":  # its estimates stand for link and motor (docs/composite.md)
+        rows += [
+            ("final J_hat", f"{s.J_hat_final:.6f} kg·m²   (true J_l + J_m = {p.link_inertia + p.motor_inertia:g})"),
+            ("final b_hat", f"{s.b_hat_final:.6f} N·m·s/rad (true b_l + b_m = {p.link_damping + p.motor_damping:g})"),
+            ("elastic frequency", f"{s.elastic_frequency:.4f} rad/s"),
+        ]
     else:
         rows += [
             ("final J_hat", f"{s.J_hat_final:.6f} kg·m²   (true J_l = {p.link_inertia:g})"),
