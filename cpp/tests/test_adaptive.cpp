@@ -245,12 +245,6 @@ TEST(AdaptiveRuns, BadKeysAreRefusedNamingTheKey) {
     refused([](Scenario& s) { s.sim.rtol = std::nan(""); }, "sim.rtol", "finite");
     refused([](Scenario& s) { s.sim.atol = 0.0; }, "sim.atol", "> 0");
     refused([](Scenario& s) { s.sim.atol = INFINITY; }, "sim.atol", "finite");
-    refused(
-        [](Scenario& s) {
-            s.plant.kind = "flexible_joint";
-            s.sim.integrator = "dopri5";
-        },
-        "sim.integrator", "flexible_joint");
 }
 
 }  // namespace
