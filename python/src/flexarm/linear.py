@@ -979,8 +979,8 @@ def bandwidth(sys, dbdrop: float = -3.0) -> float:
 #: The gains a root locus can sweep (``flexarm analyze --locus KEY``): the one joint's four, and for the n-joint arm
 #: controller.k_s, controller.lambda and the per-joint servo gains arm.k_pm, arm.k_dm (every joint's scaled together).
 LOCUS_KEYS = ("controller.k_s", "controller.k_pm", "controller.k_dm", "controller.lambda", "arm.k_pm", "arm.k_dm")
-_ARM_LOCUS_KEYS = ("controller.k_s", "controller.lambda", "arm.k_pm", "arm.k_dm")
-_JOINT_LOCUS_KEYS = LOCUS_KEYS[:4]
+ARM_LOCUS_KEYS = ("controller.k_s", "controller.lambda", "arm.k_pm", "arm.k_dm")
+JOINT_LOCUS_KEYS = LOCUS_KEYS[:4]
 
 
 def _omega(P, L) -> np.ndarray:
@@ -1078,8 +1078,8 @@ def locus_figure(scenario: Any = None, key: str = "controller.k_s", *, factors: 
     section, name = key.split(".")
     field = "lambda_" if name == "lambda" else name
     if sc.plant.kind == "flexible_joint":
-        if key not in _ARM_LOCUS_KEYS:
-            raise ScenarioError("--locus", f"the n-joint arm's gains are {', '.join(_ARM_LOCUS_KEYS)} (got {key!r}; its servo "
+        if key not in ARM_LOCUS_KEYS:
+            raise ScenarioError("--locus", f"the n-joint arm's gains are {', '.join(ARM_LOCUS_KEYS)} (got {key!r}; its servo "
                                            "gains are per joint, arm.k_pm and arm.k_dm)")
         k0 = getattr(getattr(sc, section), field)
         k0 = np.asarray(k0, dtype=float) if isinstance(k0, (list, tuple)) else float(k0)
@@ -1091,8 +1091,8 @@ def locus_figure(scenario: Any = None, key: str = "controller.k_s", *, factors: 
         shown = k0 if isinstance(k0, float) else k0[0]
         what = key if isinstance(k0, float) else f"{key} (joint 1's; every joint's scaled together)"
     elif sc.plant.kind == "flexible_joint_1":
-        if key not in _JOINT_LOCUS_KEYS:
-            raise ScenarioError("--locus", f"the one joint's gains are {', '.join(_JOINT_LOCUS_KEYS)} (got {key!r})")
+        if key not in JOINT_LOCUS_KEYS:
+            raise ScenarioError("--locus", f"the one joint's gains are {', '.join(JOINT_LOCUS_KEYS)} (got {key!r})")
         k0 = shown = float(getattr(getattr(sc, section), field))
         what = key
 

@@ -527,8 +527,8 @@ def _bandwidth(base: Scenario, key: str = "controller.lambda", factors: Sequence
     separation omega_e / bandwidth against the rule's omega_e / max(lambda, (k_s + b_l)/J_l). No simulation."""
     import dataclasses
 
-    if key not in linear.LOCUS_KEYS:
-        raise ScenarioError("--gain", f"must be one of {', '.join(linear.LOCUS_KEYS)} (got {key!r})")
+    if key not in linear.JOINT_LOCUS_KEYS:
+        raise ScenarioError("--gain", f"must be one of {', '.join(linear.JOINT_LOCUS_KEYS)} (got {key!r})")
     if base.plant.kind != "flexible_joint_1":
         raise ScenarioError("plant.kind", f"{base.plant.kind}: the bandwidth study reads the one-joint loop (flexible_joint_1)")
     f = [float(x) for x in factors]
@@ -664,7 +664,7 @@ def study(name: str, *, base: Scenario | str | None = None, overrides: Mapping[s
 
     ``options`` go to the study: ``factors`` (adaptation_gain), ``values`` (stiffness, motor_inertia),
     ``t_final`` (excitation, default 300 s; spillover, default 3 s, at least 2 s); ``key`` and ``factors``
-    (bandwidth: the gain scaled, one of linear.LOCUS_KEYS, default controller.lambda, and its factors). With ``out_dir`` the table, plots and finding are written.
+    (bandwidth: the gain scaled, one of linear.JOINT_LOCUS_KEYS, default controller.lambda, and its factors). With ``out_dir`` the table, plots and finding are written.
     """
     if name not in STUDIES:
         from .scenario import did_you_mean
