@@ -218,7 +218,8 @@ def sample(tmp_path_factory):
     """FILES files in one folder: name -> (text, doc, known invalid, in-process outcome). The documents
     the Python tool accepts with one-joint profile keys only come first, 12 a depth of them, so that
     every tool is tried on enough documents it must accept (about one generated document in nine is
-    one); then the others in the order generated."""
+    one), then 3 a depth of those it accepts that use core keys (the ports refuse them for their
+    profile only); then the others in the order generated."""
     folder = tmp_path_factory.mktemp("cli_fuzz")
     seen: set[str] = set()
     candidates = []
@@ -232,6 +233,9 @@ def sample(tmp_path_factory):
         candidates.append((text, doc, invalid, out, out.ok and not core_changes(json.loads(text))))
     probe.unlink()
     first = [c for c in candidates if c[4]][:12 * fz.DEPTH]
+    # then documents the Python tool accepts that use core keys (a port refuses them for its profile
+    # only), 3 a depth: left to the draw, a sample of 60 once held none
+    first += [c for c in candidates if c[3].ok and not c[4]][:3 * fz.DEPTH]
     chosen = first + [c for c in candidates if not any(c is f for f in first)][:FILES - len(first)]
     files: dict[str, tuple] = {}
     for text, doc, invalid, out, _ in chosen:
