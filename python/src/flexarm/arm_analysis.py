@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 
 from .arm import estimate_names
-from .joint_analysis import DAMPING_MARGINAL, SAMPLES_PER_ELASTIC_PERIOD, STEPS_PER_ELASTIC_PERIOD, Check, StepStability
+from .joint_analysis import DAMPING_MARGINAL, SAMPLES_PER_ELASTIC_PERIOD, STEPS_PER_ELASTIC_PERIOD, StepStability
+from .checks import Check, ChecksByName, json_ready
 from .linear import linearize, margins_lines, margins_or_reason, transmission_zeros
 from .numerics import rk4_amplification, rk4_step_limit
 from .simulation import Result
@@ -65,7 +66,7 @@ def _damping(s: np.ndarray) -> tuple[float, float]:
 
 
 @dataclass(frozen=True)
-class ArmAnalysis:
+class ArmAnalysis(ChecksByName):
     scenario: str
     joints: tuple  #: the joints' names, in the order of every per-joint signal
     elastic_frequency: float  #: the summary's first_mode_frequency: lowest elastic mode at q0, links and motors free [rad/s]
@@ -85,27 +86,8 @@ class ArmAnalysis:
     margins_reason: str = ""
     operating_point: dict = field(default_factory=dict)
 
-    def check(self, name: str) -> Check:
-        for c in self.bandwidth:
-            if c.name == name:
-                return c
-        raise KeyError(name)
-
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: complex numbers [re, im], non-finite numbers None."""
-
-        def clean(v):
-            if isinstance(v, (complex, np.complexfloating)):
-                return [clean(float(v.real)), clean(float(v.imag))]
-            if isinstance(v, (float, np.floating)):
-                return float(v) if math.isfinite(v) else None
-            if isinstance(v, (bool, np.bool_)):
-                return bool(v)
-            if isinstance(v, (list, tuple)):
-                return [clean(x) for x in v]
-            if isinstance(v, dict):
-                return {k: clean(x) for k, x in v.items() if not isinstance(x, np.ndarray)}
-            return v
 
         st = self.step
         out = {"scenario": self.scenario, "kind": "flexible_joint", "joints": list(self.joints),
@@ -118,7 +100,7 @@ class ArmAnalysis:
                "warnings": [{"key": k, "message": m} for k, m in self.warnings],
                "margins": {k: dict(m) for k, m in self.margins.items()}, "margins_reason": self.margins_reason or None}
         out["step"]["stable"] = st.stable
-        return clean(out)
+        return json_ready(out)
 
     def report(self) -> str:
         """The text report."""

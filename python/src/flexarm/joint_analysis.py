@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from .checks import Check, ChecksByName, json_ready
 from .linear import margins_lines, margins_or_reason
 from .numerics import (closed_loop_jacobian, cumtrapz, default_window, elastic_frequency, gram_closed_form,
                        gram_windowed, lambda_min, plant_jacobian, reference_derivatives, regressor, rk4_amplification,
@@ -36,19 +37,6 @@ DAMPING_MARGINAL = 0.1
 # --------------------------------------------------------------------------------------------
 # Results
 # --------------------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Check:
-    """One bandwidth-separation item: a measured value against its requirement."""
-
-    name: str
-    key: str  #: the scenario key to change when it fails ("" when none)
-    value: float
-    requirement: str
-    verdict: str  #: "ok", "marginal", "fail" or "n/a"
-    detail: str
-    change: str = ""  #: what to change when the verdict is not "ok"
-
 
 @dataclass(frozen=True)
 class StepStability:
@@ -138,7 +126,7 @@ class Excitation:
 
 
 @dataclass(frozen=True)
-class Analysis:
+class Analysis(ChecksByName):
     scenario: str
     elastic_frequency: float
     bandwidth: tuple  #: of Check
@@ -156,29 +144,8 @@ class Analysis:
         """ε_τ(t) = τ_s − τ_s,d [N·m] (trace columns elastic_torque and desired_torque)."""
         return self.result.elastic_torque - self.result.desired_torque
 
-    def check(self, name: str) -> Check:
-        for c in self.bandwidth:
-            if c.name == name:
-                return c
-        raise KeyError(name)
-
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: arrays are left out, complex numbers are [re, im], non-finite numbers None."""
-
-        def clean(v):
-            if isinstance(v, np.ndarray):
-                return None
-            if isinstance(v, complex):
-                return [_f(v.real), _f(v.imag)]
-            if isinstance(v, (float, np.floating)):
-                return _f(v)
-            if isinstance(v, (np.bool_,)):
-                return bool(v)
-            if isinstance(v, (list, tuple)):
-                return [clean(x) for x in v]
-            if isinstance(v, dict):
-                return {k: clean(x) for k, x in v.items() if not isinstance(x, np.ndarray)}
-            return v
 
         out = {"scenario": self.scenario, "elastic_frequency": self.elastic_frequency,
                "bandwidth": [asdict(c) for c in self.bandwidth]}
@@ -189,7 +156,7 @@ class Analysis:
         out["warnings"] = [{"key": k, "message": m} for k, m in self.warnings]
         out["margins"] = {k: dict(m) for k, m in self.margins.items()}
         out["margins_reason"] = self.margins_reason or None
-        return clean(out)
+        return json_ready(out)
 
     def report(self) -> str:
         """The text report."""

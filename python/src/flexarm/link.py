@@ -27,6 +27,7 @@ import numpy as np
 from .beam import (LinkModel, _show_zero, cantilever_frequency_function, closed_loop_matrix, frozen_loop_matrix,  # noqa: F401
                    input_output, link_feedback, link_model, link_zeros, mode_shape_figure, plant_matrix,
                    transmission_zeros, zero_dynamics)
+from .checks import Check, ChecksByName, json_ready
 from .linear import margins_lines, margins_or_reason
 from .numerics import regressor, rk4_step_limit
 
@@ -52,18 +53,7 @@ class ModeCheck:
 
 
 @dataclass(frozen=True)
-class Check:
-    name: str
-    key: str
-    value: float
-    requirement: str
-    verdict: str  #: "ok", "marginal", "fail" or "n/a"
-    detail: str
-    change: str = ""
-
-
-@dataclass(frozen=True)
-class LinkAnalysis:
+class LinkAnalysis(ChecksByName):
     scenario: str
     first_frequency: float  #: first mode of the simulated model on its hub [rad/s]
     modes: tuple  #: of ModeCheck
@@ -86,33 +76,16 @@ class LinkAnalysis:
     def elastic_frequency(self) -> float:
         return self.first_frequency
 
-    def check(self, name: str) -> Check:
-        for c in self.bandwidth:
-            if c.name == name:
-                return c
-        raise KeyError(name)
-
     def to_dict(self) -> dict[str, Any]:
-        def clean(v):
-            if isinstance(v, complex):
-                return [clean(v.real), clean(v.imag)]
-            if isinstance(v, (float, np.floating)):
-                return float(v) if math.isfinite(v) else None
-            if isinstance(v, (list, tuple)):
-                return [clean(x) for x in v]
-            if isinstance(v, dict):
-                return {k: clean(x) for k, x in v.items()}
-            return v
-
-        return clean({"scenario": self.scenario, "kind": "flexible_link", "first_frequency": self.first_frequency,
-                      "modes": [asdict(m) for m in self.modes], "bandwidth": [asdict(c) for c in self.bandwidth],
-                      "eigenvalues_initial": list(self.eigenvalues_initial),
-                      "eigenvalues_final": list(self.eigenvalues_final),
-                      "least_modal_damping": self.least_modal_damping, "dt_max": self.dt_max,
-                      "composite": self.composite, "zeros": self.zeros, "payload": self.payload,
-                      "margins": {k: dict(v) for k, v in self.margins.items()},
-                      "margins_reason": self.margins_reason or None,
-                      "warnings": [{"key": k, "message": m} for k, m in self.warnings]})
+        return json_ready({"scenario": self.scenario, "kind": "flexible_link", "first_frequency": self.first_frequency,
+                           "modes": [asdict(m) for m in self.modes], "bandwidth": [asdict(c) for c in self.bandwidth],
+                           "eigenvalues_initial": list(self.eigenvalues_initial),
+                           "eigenvalues_final": list(self.eigenvalues_final),
+                           "least_modal_damping": self.least_modal_damping, "dt_max": self.dt_max,
+                           "composite": self.composite, "zeros": self.zeros, "payload": self.payload,
+                           "margins": {k: dict(v) for k, v in self.margins.items()},
+                           "margins_reason": self.margins_reason or None,
+                           "warnings": [{"key": k, "message": m} for k, m in self.warnings]})
 
     def report(self) -> str:
         p = self.result.scenario.plant
