@@ -210,3 +210,18 @@ def test_a_stopped_run_is_analysed_from_a_t0_before_its_end():
     assert err.value.key == "t0" and "t = 0.027 s" in str(err.value) and "deflection_limit" in str(err.value)
     a = fa.analyze("benchmark", overrides=overrides, t0=0.01)
     assert a.result.summary.status == "deflection_limit" and len(a.result) == 55
+
+
+def test_the_bounds_warning_names_what_the_composite_law_estimates():
+    """The composite law's J_hat, b_hat estimate J_l + J_m = 0.40 and b_l + b_m = 0.11 (benchmark): bounds
+    that hold J_l = 0.35 and b_l = 0.08 but not those sums warn, and bounds around the sums do not."""
+    over = {"controller.kind": "composite", "sim.t_final": 1.0,
+            "adaptation.J_bounds": [0.05, 0.38], "adaptation.b_bounds": [0.0, 0.1]}
+    warned = dict(fa.analyze(None, overrides=over, t0=0.5, points=2).warnings)
+    assert "J_l + J_m = 0.4" in warned["adaptation.J_bounds"]
+    assert "b_l + b_m = 0.11" in warned["adaptation.b_bounds"]
+    two_loop = dict(fa.analyze(None, overrides={**over, "controller.kind": "two_loop_adaptive"}, t0=0.5, points=2).warnings)
+    assert "adaptation.J_bounds" not in two_loop and "adaptation.b_bounds" not in two_loop
+    wide = dict(fa.analyze(None, overrides={**over, "adaptation.J_bounds": [0.05, 0.5],
+                                            "adaptation.b_bounds": [0.0, 0.2]}, t0=0.5, points=2).warnings)
+    assert "adaptation.J_bounds" not in wide and "adaptation.b_bounds" not in wide

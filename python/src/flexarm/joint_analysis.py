@@ -477,13 +477,18 @@ def _warnings(sc: Scenario, step: StepStability, result: Result) -> list[tuple[s
         out.append(("controller.kind", "composite: the servo and separation checks describe the lesson's two-loop law; "
                     "the step-size and frozen-loop checks read the composite loop (docs/composite.md), whose J_hat, b_hat "
                     "estimate J_l + J_m and b_l + b_m"))
-    if not (g.J_bounds[0] <= p.link_inertia <= g.J_bounds[1]):
-        out.append(("adaptation.J_bounds", f"[{g.J_bounds[0]:g}, {g.J_bounds[1]:g}] excludes the true J_l = "
-                    f"{p.link_inertia:g}: projection no longer keeps dV/dt <= -(k_s + b_l) s^2 + s eps_tau, and the "
+    # The estimates' true values: J_l, b_l for the two-loop law; J_l + J_m, b_l + b_m for the composite law.
+    composite = sc.controller.kind == "composite"
+    J_true = p.link_inertia + p.motor_inertia if composite else p.link_inertia
+    b_true = p.link_damping + p.motor_damping if composite else p.link_damping
+    J_name, b_name = ("J_l + J_m", "b_l + b_m") if composite else ("J_l", "b_l")
+    if not (g.J_bounds[0] <= J_true <= g.J_bounds[1]):
+        out.append(("adaptation.J_bounds", f"[{g.J_bounds[0]:g}, {g.J_bounds[1]:g}] excludes the true {J_name} = "
+                    f"{J_true:g}: projection no longer keeps dV/dt <= -(k_s + b_l) s^2 + s eps_tau, and the "
                     "bounds of Problem 3 do not apply"))
-    if not (g.b_bounds[0] <= p.link_damping <= g.b_bounds[1]):
-        out.append(("adaptation.b_bounds", f"[{g.b_bounds[0]:g}, {g.b_bounds[1]:g}] excludes the true b_l = "
-                    f"{p.link_damping:g}: projection no longer keeps dV/dt <= -(k_s + b_l) s^2 + s eps_tau, and the "
+    if not (g.b_bounds[0] <= b_true <= g.b_bounds[1]):
+        out.append(("adaptation.b_bounds", f"[{g.b_bounds[0]:g}, {g.b_bounds[1]:g}] excludes the true {b_name} = "
+                    f"{b_true:g}: projection no longer keeps dV/dt <= -(k_s + b_l) s^2 + s eps_tau, and the "
                     "bounds of Problem 3 do not apply"))
     if not step.stable:
         out.append(("sim.dt", f"dt = {sc.sim.dt:g} s is outside the RK4 stability region of the linearised loop "
