@@ -78,7 +78,7 @@ def median_process_seconds(fn, repeats: int, warmup: int = 2) -> float:
     return statistics.median(times)
 
 
-def bench_scipy(**tolerances) -> tuple[float, dict]:
+def bench_scipy(repeats: int = 3, **tolerances) -> tuple[float, dict]:
     import numpy as np
     from scipy.integrate import solve_ivp
     from scipy_model import rhs_factory
@@ -92,7 +92,7 @@ def bench_scipy(**tolerances) -> tuple[float, dict]:
     def run():
         out["sol"] = solve_ivp(rhs, (0.0, 12.0), x0, method="RK45", t_eval=t, **tolerances)
 
-    sec = median_seconds(run, repeats=3, warmup=0)
+    sec = median_seconds(run, repeats=repeats, warmup=0)
     return sec, {"J_hat_final": float(out["sol"].y[4, -1]), "nfev": int(out["sol"].nfev)}
 
 
@@ -100,7 +100,7 @@ def _golden_J_hat() -> float:
     return json.loads((ROOT / "spec" / "golden" / "benchmark.json").read_text())["summary"]["J_hat_final"]
 
 
-def bench_python() -> tuple[float, dict]:
+def bench_python(repeats: int = 50) -> tuple[float, dict]:
     import flexarm
 
     sc = flexarm.load_scenario()
@@ -109,15 +109,15 @@ def bench_python() -> tuple[float, dict]:
     def run():
         out["r"] = flexarm.simulate(sc)
 
-    sec = median_seconds(run, repeats=50, warmup=3)
+    sec = median_seconds(run, repeats=repeats, warmup=3)
     return sec, {"J_hat_final": out["r"].summary.J_hat_final}
 
 
-def bench_cpp() -> tuple[float, dict] | None:
+def bench_cpp(repeats: int = 50) -> tuple[float, dict] | None:
     exe = ROOT / "cpp" / "build" / "flexarm-bench"
     if not exe.exists():
         return None
-    line = subprocess.run([str(exe), "50"], capture_output=True, text=True, check=True).stdout
+    line = subprocess.run([str(exe), str(repeats)], capture_output=True, text=True, check=True).stdout
     data = json.loads(line)
     return data["median_ms"] / 1e3, {}
 
@@ -133,20 +133,41 @@ def bench_java() -> tuple[float, dict] | None:
     return (float(m.group(1)) / 1e3, {}) if m else None
 
 
-def _interleaved(fns: dict, rounds: int) -> dict:
-    """Median of each timer over `rounds` rounds that run every timer once in turn (load drifts
-    alike for all), plus the median per-round ratio of each to the first."""
-    import statistics as st
+def _load() -> float:
+    return os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
 
+
+def _interleaved(fns: dict, rounds: int) -> dict:
+    """Each timer's seconds over `rounds` rounds that run every timer once in turn (load drifts alike
+    for all): median, min and max, and the per-round ratio of each to the first (median, min, max),
+    with the load average before each round."""
     names = list(fns)
     per = {n: [] for n in names}
+    loads = []
     for _ in range(rounds):
+        loads.append(_load())
         for n in names:
             per[n].append(fns[n]())
-    out = {n: st.median(v) for n, v in per.items()}
     first = names[0]
-    ratios = {n: st.median(a / b for a, b in zip(per[n], per[first])) for n in names}
-    return {"median_s": out, "ratio_to_first": ratios}
+    ratios = {n: [a / b for a, b in zip(per[n], per[first])] for n in names}
+    return {"rounds": rounds, "median_s": {n: statistics.median(v) for n, v in per.items()},
+            "min_s": {n: min(v) for n, v in per.items()}, "max_s": {n: max(v) for n, v in per.items()},
+            "ratio_to_first": {n: statistics.median(v) for n, v in ratios.items()},
+            "ratio_min": {n: min(v) for n, v in ratios.items()}, "ratio_max": {n: max(v) for n, v in ratios.items()},
+            "load_average": {"min": min(loads), "max": max(loads)}}
+
+
+def _spread(res: dict, name: str, invert: bool = False, digits: int = 2) -> str:
+    """'median (min-max)' of the ratio to the first timer (of first/this when invert: "times faster")."""
+    m, lo, hi = res["ratio_to_first"][name], res["ratio_min"][name], res["ratio_max"][name]
+    if invert:
+        m, lo, hi = 1.0 / m, 1.0 / hi, 1.0 / lo
+    return f"{m:.{digits}f}x ({lo:.{digits}f}-{hi:.{digits}f})"
+
+
+def _load_text(res: dict) -> str:
+    la = res["load_average"]
+    return f"{res['rounds']} interleaved rounds, load average {la['min']:.1f} to {la['max']:.1f}"
 
 
 def bench_single_run(rounds: int = 7) -> tuple[list, list[str]]:
@@ -170,7 +191,9 @@ def bench_single_run(rounds: int = 7) -> tuple[list, list[str]]:
                   "flexarm summary only (simulate_batch of 1)":
                       lambda: median_cpu_seconds(lambda: _core.simulate_batch([d], 1), 15, 2)}
         res = _interleaved(timers, rounds)
-    rows = [(name, res["median_s"][name], res["ratio_to_first"][name]) for name in timers]
+    rows = [(name, res["median_s"][name], res["ratio_to_first"][name], res["ratio_min"][name], res["ratio_max"][name])
+            for name in timers]
+    notes.append(_load_text(res))
     notes.append(f"lab's main() with its CSV output: {first['main_cpu_ms']:.1f} ms CPU; lab J_hat(t_f + dt) = "
                  f"{first['J_hat_final']:.6f} (one extra step), RMS {first['rms_error']:.6f}")
     return rows, notes
@@ -198,19 +221,30 @@ def bench_python_controller() -> dict:
         return u, (min(max(J_hat + T * rJ, J_lo), J_hi), min(max(b_hat + T * rb, b_lo), b_hi))
 
     calls = round(sc.sim.t_final / T)
-    own = median_seconds(lambda: flexarm.simulate(sc, controller=law), 5, 1)
-    builtin = median_seconds(lambda: flexarm.simulate(sc), 5, 1)
-    noop = median_seconds(lambda: flexarm.simulate(sc, controller=lambda t, m, r, s: (0.0, s)), 5, 1)
+
+    def timed(fn):
+        def once():
+            t0 = time.thread_time()
+            fn()
+            return time.thread_time() - t0
+        return once
+
+    flexarm.simulate(sc, controller=law)  # warm-up
+    res = _interleaved({"built in": timed(lambda: flexarm.simulate(sc)),
+                        "own": timed(lambda: flexarm.simulate(sc, controller=law)),
+                        "noop": timed(lambda: flexarm.simulate(sc, controller=lambda t, m, r, s: (0.0, s)))}, 5)
+    own, builtin, noop = (res["median_s"][k] for k in ("own", "built in", "noop"))
     ref = flexarm.simulate(sc).summary.rms_error
     mine = flexarm.simulate(sc, controller=law).summary.rms_error
     return {"calls": calls, "own_s": own, "builtin_s": builtin, "noop_s": noop,
             "per_call_us": (own - builtin) / calls * 1e6, "loop_per_call_us": (noop - builtin) / calls * 1e6,
-            "rms_error_own_minus_builtin": mine - ref}
+            "rms_error_own_minus_builtin": mine - ref, "rounds": res}
 
 
-def bench_sweep(n_side: int = 32) -> dict:
+def bench_sweep(n_side: int = 32, rounds: int = 5) -> dict:
     """1,024 variants of the benchmark (32 stiffnesses x 32 outer gains) through flexarm.sweep, and
-    the same runs one by one through flexarm.simulate in a Python loop."""
+    the same runs one by one through flexarm.simulate in a Python loop, in interleaved rounds (wall
+    time; the loop is the first timer, so each ratio is loop / this = "times faster")."""
     import tempfile
 
     import flexarm
@@ -219,29 +253,40 @@ def bench_sweep(n_side: int = 32) -> dict:
     sw = Sweep(None, grid={"plant.stiffness": {"linspace": [20.0, 60.0, n_side]},
                            "controller.k_s": {"linspace": [2.0, 8.0, n_side]}})
     n = len(sw)
-    out = {"variants": n, "cpus": os.cpu_count()}
-    t0, c0 = time.perf_counter(), time.process_time()
-    table = run_sweep(sw, progress=False)
-    out["sweep_s"], out["sweep_cpu_s"] = time.perf_counter() - t0, time.process_time() - c0
-    with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        run_sweep(sw, pathlib.Path(tmp) / "s", progress=False)
-        out["sweep_parquet_s"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    run_sweep(sw, threads=1, progress=False)
-    out["sweep_one_thread_s"] = time.perf_counter() - t0
     variants = sw.variants()
     scenarios = [sw.scenario.with_overrides(v) for v in variants]
-    t0, c0 = time.perf_counter(), time.process_time()
-    loop = [flexarm.simulate(s).summary.rms_error for s in scenarios]
-    out["loop_s"], out["loop_cpu_s"] = time.perf_counter() - t0, time.process_time() - c0
+    out = {"variants": n, "cpus": os.cpu_count()}
+    keep, cpu = {}, {"loop": [], "sweep": []}
+
+    def wall(name, fn):
+        def once():
+            t0, c0 = time.perf_counter(), time.process_time()
+            keep[name] = fn()
+            if name in cpu:
+                cpu[name].append(time.process_time() - c0)
+            return time.perf_counter() - t0
+        return once
+
+    run_sweep(sw, progress=False)  # warm-up: the thread pool and the first imports
+    flexarm.simulate(scenarios[0])
+    with tempfile.TemporaryDirectory() as tmp:
+        res = _interleaved({
+            "loop": wall("loop", lambda: [flexarm.simulate(s).summary.rms_error for s in scenarios]),
+            "sweep": wall("sweep", lambda: run_sweep(sw, progress=False)),
+            "parquet": wall("parquet", lambda: run_sweep(sw, pathlib.Path(tmp) / "s", progress=False)),
+            "one thread": wall("one thread", lambda: run_sweep(sw, threads=1, progress=False))}, rounds)
+    out["rounds"] = res
+    out["sweep_s"], out["loop_s"] = res["median_s"]["sweep"], res["median_s"]["loop"]
+    out["sweep_parquet_s"], out["sweep_one_thread_s"] = res["median_s"]["parquet"], res["median_s"]["one thread"]
+    out["sweep_cpu_s"], out["loop_cpu_s"] = statistics.median(cpu["sweep"]), statistics.median(cpu["loop"])
     t0 = time.perf_counter()
     for v in variants[: n // 8]:
         flexarm.simulate(sw.scenario, **{k.replace(".", "__"): x for k, x in v.items()})
     out["loop_with_overrides_s"] = (time.perf_counter() - t0) * 8
-    rms = table.column("rms_error").to_pylist()
-    out["max_rms_difference"] = max(abs(a - b) for a, b in zip(rms, loop))
-    out["speedup"] = out["loop_s"] / out["sweep_s"]
+    rms = keep["sweep"].column("rms_error").to_pylist()
+    out["max_rms_difference"] = max(abs(a - b) for a, b in zip(rms, keep["loop"]))
+    out["speedup"] = 1.0 / res["ratio_to_first"]["sweep"]
+    out["speedup_min"], out["speedup_max"] = 1.0 / res["ratio_max"]["sweep"], 1.0 / res["ratio_min"]["sweep"]
     out["cpu_ratio"] = out["loop_cpu_s"] / out["sweep_cpu_s"]
     return out
 
@@ -619,35 +664,57 @@ def bench_arm() -> tuple[dict | None, str]:
         res["s"] = flexarm.simulate(sc, controller__sample_period=1e-3)
 
     # Single-thread code on a shared machine: compared by the process's CPU time (every thread's, so
-    # a BLAS thread numpy starts counts too), with wall time beside it.
-    out["continuous_s"] = median_process_seconds(continuous, repeats=3, warmup=1)
-    out["sampled_1khz_s"] = median_process_seconds(sampled, repeats=3, warmup=1)
-    out["continuous_wall_s"] = median_seconds(continuous, repeats=3, warmup=0)
-    out["sampled_1khz_wall_s"] = median_seconds(sampled, repeats=3, warmup=0)
-    out["continuous_rms_error"] = res["c"].summary.rms_error
-    out["sampled_rms_error"] = res["s"].summary.rms_error
+    # a BLAS thread numpy starts counts too), with wall time beside it; interleaved rounds, the
+    # solve_ivp loop first, so each ratio is its time / flexarm's.
     a = sc.arm
     locked = [j.strip() for j in a.locked_joints.split(",") if j.strip()]
     per, _ = arm._pinocchio.control_update_seconds(a.urdf, locked, a.gravity, list(a.stiffness), list(a.motor_inertia), 20000)
     out["control_update_us"] = per * 1e6
+    timers, walls = {}, {}
+
+    def cpu(name, fn):
+        def once():
+            t0, c0 = time.perf_counter(), time.process_time()
+            fn()
+            walls.setdefault(name, []).append(time.perf_counter() - t0)
+            return time.process_time() - c0
+        return once
+
     try:
         import pinocchio  # noqa: F401
         from scipy.integrate import solve_ivp
-    except ImportError as e:
-        return out, f"skipped: the solve_ivp baseline ({e})"
-    import numpy as np
+        import numpy as np
 
-    rhs, x0, n = _pin_closed_loop(sc)
-    grid = np.arange(round(sc.sim.t_final / 1e-3) + 1) * 1e-3
-    t0, c0 = time.perf_counter(), time.process_time()
-    sol = solve_ivp(rhs, (0.0, sc.sim.t_final), x0, method="RK45", rtol=1e-6, atol=1e-9, t_eval=grid)
-    out["scipy_s"] = time.process_time() - c0
-    out["scipy_wall_s"] = time.perf_counter() - t0
+        rhs, x0, n = _pin_closed_loop(sc)
+        grid = np.arange(round(sc.sim.t_final / 1e-3) + 1) * 1e-3
+
+        def scipy_run():
+            res["scipy"] = solve_ivp(rhs, (0.0, sc.sim.t_final), x0, method="RK45", rtol=1e-6, atol=1e-9, t_eval=grid)
+
+        timers["pin + solve_ivp"] = cpu("pin + solve_ivp", scipy_run)
+        note = ""
+    except ImportError as e:
+        note = f"skipped: the solve_ivp baseline ({e})"
+    timers["continuous"] = cpu("continuous", continuous)
+    timers["sampled"] = cpu("sampled", sampled)
+    continuous()  # warm-up
+    rounds = _interleaved(timers, 5)
+    out["rounds"] = rounds
+    out["continuous_s"], out["sampled_1khz_s"] = rounds["median_s"]["continuous"], rounds["median_s"]["sampled"]
+    out["continuous_wall_s"] = statistics.median(walls["continuous"])
+    out["sampled_1khz_wall_s"] = statistics.median(walls["sampled"])
+    out["continuous_rms_error"] = res["c"].summary.rms_error
+    out["sampled_rms_error"] = res["s"].summary.rms_error
+    if note:
+        return out, note
+    sol = res["scipy"]
+    out["scipy_s"] = rounds["median_s"]["pin + solve_ivp"]
+    out["scipy_wall_s"] = statistics.median(walls["pin + solve_ivp"])
     out["scipy_nfev"] = int(sol.nfev)
     q = arm.joint_array(res["c"], "q")
     out["scipy_max_q_difference"] = float(np.max(np.abs(sol.y[:n, -1] - q[-1])))
-    out["speedup_continuous"] = out["scipy_s"] / out["continuous_s"]
-    out["speedup_sampled"] = out["scipy_s"] / out["sampled_1khz_s"]
+    out["speedup_continuous"] = 1.0 / rounds["ratio_to_first"]["continuous"]
+    out["speedup_sampled"] = 1.0 / rounds["ratio_to_first"]["sampled"]
     return out, ""
 
 
@@ -664,10 +731,50 @@ def run_arm_rows() -> dict | None:
         if "scipy_s" in am:
             print(f"  pin + scipy solve_ivp (RK45, rtol 1e-6, atol 1e-9, {am['scipy_nfev']} evaluations) {am['scipy_s']:8.3f} s "
                   f"({am['scipy_wall_s']:.3f} s): "
-                  f"its time / flexarm's {am['speedup_continuous']:.2f} continuous, {am['speedup_sampled']:.2f} sampled; "
+                  f"its time / flexarm's {_spread(am['rounds'], 'continuous', invert=True)} continuous, "
+                  f"{_spread(am['rounds'], 'sampled', invert=True)} sampled; "
                   f"final q differs by {am['scipy_max_q_difference']:.1e} rad")
+        print(f"  ({_load_text(am['rounds'])})")
         print(f"  one controller update (regressor + law + adaptation rate), 7 joints, in C++: {am['control_update_us']:.2f} us")
     return am
+
+
+def bench_implementations(rounds: int = 5) -> tuple[list, dict]:
+    """The benchmark through each implementation in interleaved rounds: each round runs every one once
+    (the compiled ones their own median of a few runs), each timed against the round's scipy baseline."""
+    impls = {"scipy solve_ivp RK45 rtol 1e-9 (baseline)": lambda: bench_scipy(1, rtol=1e-9),
+             "scipy solve_ivp RK45 rtol 1e-9 atol 1e-9": lambda: bench_scipy(1, rtol=1e-9, atol=1e-9),
+             "flexarm Python API (C++ core)": lambda: bench_python(15),
+             "flexarm C++ core": lambda: bench_cpp(15),
+             "flexarm Java (warm JIT)": bench_java}
+    infos = {}
+    for label in list(impls):
+        r = impls[label]()
+        if r is None:
+            print(f"skipped: {label} (not built)", file=sys.stderr)
+            del impls[label]
+            continue
+        infos[label] = r[1]
+
+    def timer(label):
+        def once():
+            sec, info = impls[label]()
+            infos[label] = info
+            return sec
+        return once
+
+    res = _interleaved({label: timer(label) for label in impls}, rounds)
+    return [(label, res["median_s"][label], infos[label]) for label in impls], res
+
+
+def print_implementations(rows: list, res: dict) -> None:
+    golden = _golden_J_hat()
+    print(f"{'implementation':<44} {'median':>12}  {'vs baseline: median (min-max)':<30} {'J_hat - golden':>15}")
+    for label, sec, info in rows:
+        dev = f"{info['J_hat_final'] - golden:>15.1e}" if "J_hat_final" in info else f"{'':>15}"
+        print(f"{label:<44} {sec * 1e3:>9.3f} ms  {_spread(res, label, invert=True, digits=1):<30} {dev}")
+    print(f"({_load_text(res)}; {os.cpu_count()} cpus. Absolute times grow when others share the machine; "
+          "the ratios are measured within each round)")
 
 
 def main() -> int:
@@ -686,46 +793,32 @@ def main() -> int:
         awp, note = bench_arm_work_precision()
         print(note, file=sys.stderr) if note else print_arm_work_precision(awp)
         return 0
-    rows = []
-    base, info = bench_scipy(rtol=1e-9)
-    rows.append(("scipy solve_ivp RK45 rtol 1e-9 (baseline)", base, info))
-    tight, info = bench_scipy(rtol=1e-9, atol=1e-9)
-    rows.append(("scipy solve_ivp RK45 rtol 1e-9 atol 1e-9", tight, info))
-    for label, fn in (("flexarm Python API (C++ core)", bench_python), ("flexarm C++ core", bench_cpp),
-                      ("flexarm Java (warm JIT)", bench_java)):
-        r = fn()
-        if r is None:
-            print(f"skipped: {label} (not built)", file=sys.stderr)
-            continue
-        rows.append((label, r[0], r[1]))
-    golden = _golden_J_hat()
-    print(f"{'implementation':<44} {'median':>12} {'vs baseline':>12} {'J_hat - golden':>15}")
-    for label, sec, info in rows:
-        dev = f"{info['J_hat_final'] - golden:>15.1e}" if "J_hat_final" in info else f"{'':>15}"
-        print(f"{label:<44} {sec * 1e3:>9.3f} ms {base / sec:>11.1f}x {dev}")
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"\nmachine: {os.cpu_count()} cpus, load average {load:.1f} (times are noisy when others run; the ratios "
-          "are measured in the same run)")
+    rows, res = bench_implementations()
+    print_implementations(rows, res)
+    base = rows[0][1]
+    load = _load()
 
     single, notes = bench_single_run()
     if single:
-        print(f"\n{'single run (CPU time, interleaved rounds)':<44} {'median':>12} {'vs lab loop':>12}")
-        for label, sec, ratio in single:
-            print(f"{label:<44} {sec * 1e3:>9.3f} ms {ratio:>11.2f}x")
+        print(f"\n{'single run (CPU time)':<44} {'median':>12}  vs lab loop: median (min-max)")
+        for label, sec, ratio, lo, hi in single:
+            print(f"{label:<44} {sec * 1e3:>9.3f} ms  {ratio:.2f}x ({lo:.2f}-{hi:.2f})")
     for n in notes:
         print(f"  {n}", file=sys.stderr if n.startswith("skipped") else sys.stdout)
 
     pc = bench_python_controller()
     print(f"\ncontroller in Python, sampled at 1 ms ({pc['calls']} calls): {pc['per_call_us']:.1f} us per call "
           f"({pc['loop_per_call_us']:.1f} us of it the loop itself, with a law that returns 0); run {pc['own_s'] * 1e3:.0f} ms "
-          f"against {pc['builtin_s'] * 1e3:.1f} ms built in; RMS error differs by {pc['rms_error_own_minus_builtin']:.1e}")
+          f"against {pc['builtin_s'] * 1e3:.1f} ms built in, {_spread(pc['rounds'], 'own', digits=1)} its time; "
+          f"RMS error differs by {pc['rms_error_own_minus_builtin']:.1e} ({_load_text(pc['rounds'])}, CPU time)")
 
     sw = bench_sweep()
-    print(f"\nsweep of {sw['variants']} benchmark variants ({sw['cpus']} cpus):")
-    print(f"  flexarm.sweep, all cores       {sw['sweep_s']:8.3f} s   ({sw['speedup']:.2f}x faster than the loop; "
+    sr = sw["rounds"]
+    print(f"\nsweep of {sw['variants']} benchmark variants ({sw['cpus']} cpus; wall time, median; {_load_text(sr)}):")
+    print(f"  flexarm.sweep, all cores       {sw['sweep_s']:8.3f} s   ({_spread(sr, 'sweep', invert=True)} faster than the loop; "
           f"CPU {sw['sweep_cpu_s']:.2f} s, {sw['cpu_ratio']:.2f}x less than the loop's)")
-    print(f"  flexarm.sweep, to Parquet      {sw['sweep_parquet_s']:8.3f} s")
-    print(f"  flexarm.sweep, one thread      {sw['sweep_one_thread_s']:8.3f} s")
+    print(f"  flexarm.sweep, to Parquet      {sw['sweep_parquet_s']:8.3f} s   ({_spread(sr, 'parquet', invert=True)} faster)")
+    print(f"  flexarm.sweep, one thread      {sw['sweep_one_thread_s']:8.3f} s   ({_spread(sr, 'one thread', invert=True)} faster)")
     print(f"  flexarm.simulate in a loop     {sw['loop_s']:8.3f} s   (Scenario objects built beforehand; CPU {sw['loop_cpu_s']:.2f} s)")
     print(f"  the loop with keyword overrides{sw['loop_with_overrides_s']:8.3f} s   (estimated from 1/8 of it)")
     print(f"  largest |RMS sweep - RMS loop| {sw['max_rms_difference']:.1e} rad")
@@ -749,7 +842,9 @@ def main() -> int:
     (out / "latest.json").write_text(json.dumps(
         {"machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0], "load_average": load},
          "rows": [{"implementation": l, "median_s": s, "speedup_vs_scipy": base / s, **i} for l, s, i in rows],
-         "single_run_vs_lab": [{"implementation": l, "median_s": s, "ratio_to_lab_loop": r} for l, s, r in single],
+         "implementations": res,
+         "single_run_vs_lab": [{"implementation": l, "median_s": s, "ratio_to_lab_loop": r, "ratio_min": lo, "ratio_max": hi}
+                               for l, s, r, lo, hi in single],
          "notes": notes, "python_controller": pc, "sweep": sw, "cli_run": cli, "work_precision": wp, "arm": am}, indent=2) + "\n")
     return 0
 
