@@ -52,22 +52,10 @@ struct Composite {
 /// (model, q_d(t), measurement, a_hat[2]) => (signals, u, projected a_hat'); desired_torque is u_s.
 inline void composite_control(const Composite& c, const ReferenceSample& r, const Measurement& m, const Composite::State& a_hat,
                               ControlOutput& out) {
-    out.error = m.q - r.q;
-    const double e_dot = m.q_dot - r.q_dot;
-    out.q_dot_r = r.q_dot - c.lambda * out.error;
-    out.q_ddot_r = r.q_ddot - c.lambda * e_dot;
-    out.filtered_error = m.q_dot - out.q_dot_r;
-    out.desired_torque = a_hat[0] * out.q_ddot_r + a_hat[1] * out.q_dot_r - c.k_s * out.filtered_error;
+    outer_loop(c, r, m, a_hat, out);
     out.theta_d = m.theta;  // no virtual motor command
     out.motor_torque = out.desired_torque - c.k_v * (m.theta_dot - m.q_dot);
-    const double s = out.filtered_error;
-    out.rate[0] = -c.gamma_J * out.q_ddot_r * s;
-    out.rate[1] = -c.gamma_b * out.q_dot_r * s;
-    if (c.sigma != 0.0) {
-        out.rate[0] -= c.sigma * c.gamma_J * (a_hat[0] - c.J_0);
-        out.rate[1] -= c.sigma * c.gamma_b * (a_hat[1] - c.b_0);
-    }
-    project_rate(c.box, a_hat, out.rate);
+    adaptation_rate(c, a_hat, out);
 }
 
 /// k_v,min above at J_hat [N·m·s/rad]: the fast damping the elastic mode needs, as K grows (plant

@@ -53,20 +53,24 @@ struct ControlOutput {
     TwoLoopAdaptive::State rate{TwoLoopAdaptive::State::Zero()};  ///< projected a_hat' (before any freeze)
 };
 
-/// (model, the stiffness the law uses, q_d(t), measurement, a_hat[2]) => (signals, u, projected a_hat').
-/// K is the model's c.K, or an on-line estimate (control/stiffness_estimator.hpp).
-inline void control(const TwoLoopAdaptive& c, double K, const ReferenceSample& r, const Measurement& m,
-                    const TwoLoopAdaptive::State& a_hat, ControlOutput& out) {
+/// The outer loop both one-joint adaptive laws share (the two-loop and the composite law; `Law` has
+/// lambda and k_s): e = q - q_d, q_dot_r = q_d' - lambda e, q_ddot_r = q_d'' - lambda e',
+/// s = q' - q_dot_r, desired torque J_hat q_ddot_r + b_hat q_dot_r - k_s s.
+template <typename Law, typename State>
+inline void outer_loop(const Law& c, const ReferenceSample& r, const Measurement& m, const State& a_hat, ControlOutput& out) {
     out.error = m.q - r.q;
     const double e_dot = m.q_dot - r.q_dot;
     out.q_dot_r = r.q_dot - c.lambda * out.error;
     out.q_ddot_r = r.q_ddot - c.lambda * e_dot;
     out.filtered_error = m.q_dot - out.q_dot_r;
-    const double tau_s = K * (m.theta - m.q);
     out.desired_torque = a_hat[0] * out.q_ddot_r + a_hat[1] * out.q_dot_r - c.k_s * out.filtered_error;
-    out.theta_d = m.q + out.desired_torque / K;
-    out.motor_torque = tau_s - c.k_pm * (m.theta - out.theta_d) - c.k_dm * (m.theta_dot - out.q_dot_r);
-    if (c.feedforward) out.motor_torque += c.J_m * out.q_ddot_r + c.b_m * out.q_dot_r;
+}
+
+/// Their adaptation law with leakage, projected onto the box (`Law` has gamma_J, gamma_b, sigma, J_0,
+/// b_0, box): a_hat' = Proj(-Gamma Y s - sigma Gamma (a_hat - a_0)), Y = [q_ddot_r, q_dot_r], from the
+/// signals outer_loop wrote into out.
+template <typename Law, typename State>
+inline void adaptation_rate(const Law& c, const State& a_hat, ControlOutput& out) {
     const double s = out.filtered_error;
     out.rate[0] = -c.gamma_J * out.q_ddot_r * s;
     out.rate[1] = -c.gamma_b * out.q_dot_r * s;
@@ -75,6 +79,18 @@ inline void control(const TwoLoopAdaptive& c, double K, const ReferenceSample& r
         out.rate[1] -= c.sigma * c.gamma_b * (a_hat[1] - c.b_0);
     }
     project_rate(c.box, a_hat, out.rate);
+}
+
+/// (model, the stiffness the law uses, q_d(t), measurement, a_hat[2]) => (signals, u, projected a_hat').
+/// K is the model's c.K, or an on-line estimate (control/stiffness_estimator.hpp).
+inline void control(const TwoLoopAdaptive& c, double K, const ReferenceSample& r, const Measurement& m,
+                    const TwoLoopAdaptive::State& a_hat, ControlOutput& out) {
+    outer_loop(c, r, m, a_hat, out);
+    const double tau_s = K * (m.theta - m.q);
+    out.theta_d = m.q + out.desired_torque / K;
+    out.motor_torque = tau_s - c.k_pm * (m.theta - out.theta_d) - c.k_dm * (m.theta_dot - out.q_dot_r);
+    if (c.feedforward) out.motor_torque += c.J_m * out.q_ddot_r + c.b_m * out.q_dot_r;
+    adaptation_rate(c, a_hat, out);
 }
 
 /// (model, q_d(t), measurement, a_hat[2]) => (signals, u, projected a_hat') with the model's K.
