@@ -23,7 +23,8 @@ not the absolute times):
   the same closed loop beside flexarm, each row also as a ratio to pin + solve_ivp RK45 rtol 1e-6 of
   the same round (`python bench/bench.py --arm-work-precision` alone).
 Writes bench/results/latest.json. `python bench/bench.py --arm` runs the arm rows alone, `--cli` the
-command-line row alone.
+command-line row alone, `--tables` the one-joint tables (implementations, single run, Python
+controller, sweep) alone.
 """
 
 from __future__ import annotations
@@ -273,7 +274,8 @@ def bench_sweep(n_side: int = 32, rounds: int = 5) -> dict:
         res = _interleaved({
             "loop": wall("loop", lambda: [flexarm.simulate(s).summary.rms_error for s in scenarios]),
             "sweep": wall("sweep", lambda: run_sweep(sw, progress=False)),
-            "parquet": wall("parquet", lambda: run_sweep(sw, pathlib.Path(tmp) / "s", progress=False)),
+            # a new folder each round: a sweep into a folder that holds its results resumes, running nothing
+            "parquet": wall("parquet", lambda: run_sweep(sw, pathlib.Path(tempfile.mkdtemp(dir=tmp)) / "s", progress=False)),
             "one thread": wall("one thread", lambda: run_sweep(sw, threads=1, progress=False))}, rounds)
     out["rounds"] = res
     out["sweep_s"], out["loop_s"] = res["median_s"]["sweep"], res["median_s"]["loop"]
@@ -793,6 +795,7 @@ def main() -> int:
         awp, note = bench_arm_work_precision()
         print(note, file=sys.stderr) if note else print_arm_work_precision(awp)
         return 0
+    tables_only = sys.argv[1:] == ["--tables"]  # the one-joint tables alone (bench/results is left as it is)
     rows, res = bench_implementations()
     print_implementations(rows, res)
     base = rows[0][1]
@@ -822,6 +825,8 @@ def main() -> int:
     print(f"  flexarm.simulate in a loop     {sw['loop_s']:8.3f} s   (Scenario objects built beforehand; CPU {sw['loop_cpu_s']:.2f} s)")
     print(f"  the loop with keyword overrides{sw['loop_with_overrides_s']:8.3f} s   (estimated from 1/8 of it)")
     print(f"  largest |RMS sweep - RMS loop| {sw['max_rms_difference']:.1e} rad")
+    if tables_only:
+        return 0
 
     cli = bench_cli_run()
     print_cli_run(cli)

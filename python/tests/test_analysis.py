@@ -225,3 +225,29 @@ def test_the_bounds_warning_names_what_the_composite_law_estimates():
     wide = dict(fa.analyze(None, overrides={**over, "adaptation.J_bounds": [0.05, 0.5],
                                             "adaptation.b_bounds": [0.0, 0.2]}, t0=0.5, points=2).warnings)
     assert "adaptation.J_bounds" not in wide and "adaptation.b_bounds" not in wide
+
+
+def test_the_composite_laws_checks_are_its_own():
+    """For controller.kind = composite, analyze grades the slow loop with J_l + J_m and b_l + b_m and the fast
+    damping k_v against k_v,min (no motor servo to grade). k_v,min is where the frozen loop's elastic pair
+    crosses the imaginary axis for a stiff joint: its real part is -/+ (k_v - k_v,min)/(2 J_m) on either side."""
+    from flexarm.joint_analysis import composite_kv_min
+
+    stiff = {"controller.kind": "composite", "plant.stiffness": 4e4, "initial.J_hat": 0.3, "sim.dt": 1e-4, "sim.t_final": 1.0}
+    lo = composite_kv_min(flexarm.load_scenario(None, stiff), 0.3)
+    for f in (0.95, 1.05):
+        ev = np.linalg.eigvals(flexarm.linearize(overrides={**stiff, "controller.k_v": f * lo}, what="loop").A)
+        elastic = max(ev, key=lambda z: abs(z.imag))
+        assert elastic.real == pytest.approx(-(f - 1) * lo / (2 * 0.05), rel=0.02)
+    over = {"controller.kind": "composite", "sim.t_final": 3.0}
+    a = fa.analyze(None, overrides=over, t0=1.0, points=5)
+    names = [c.name for c in a.bandwidth]
+    assert "motor servo faster than the outer loop" not in names
+    fast = a.check("fast damping above k_v,min")
+    J_max = float(np.max(a.result.J_hat))
+    assert fast.verdict == "ok" and fast.value == pytest.approx(2.0 / composite_kv_min(a.result.scenario, J_max), rel=1e-12)
+    outer = a.check("outer loop slower than the elastic mode")
+    assert outer.value == pytest.approx(a.elastic_frequency / ((5.0 + 0.08 + 0.03) / (0.35 + 0.05)), rel=1e-12)
+    weak = fa.analyze(None, overrides={**over, "controller.k_v": 0.3}, t0=1.0, points=5)
+    assert weak.check("fast damping above k_v,min").verdict == "fail"
+    assert weak.check("frozen closed loop stable and damped along the run").key == "controller.k_v"

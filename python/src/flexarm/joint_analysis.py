@@ -372,14 +372,14 @@ def _excitation(result: Result, q_ddot_r, q_dot_r, t0: float, window: float | No
         time_constants=tcs, verdict=verdict, t=at, lambda_min=lam_run, lambda_min_reference=lam_cf)
 
 
-def _outer_change(we: float, lam: float, k_s: float, p) -> str:
+def _outer_change(we: float, lam: float, k_s: float, p, J_s: float, b_s: float) -> str:
     parts = []
-    k_max = we / SEPARATION_OK * p.link_inertia - p.link_damping
+    k_max = we / SEPARATION_OK * J_s - b_s
     if k_s > k_max:
         parts.append(f"lower controller.k_s to <= {max(k_max, 0.0):.3g}")
     if lam > we / SEPARATION_OK:
         parts.append(f"lower controller.lambda to <= {we / SEPARATION_OK:.3g}")
-    need = (SEPARATION_OK * (k_s + p.link_damping) / p.link_inertia) ** 2
+    need = (SEPARATION_OK * (k_s + b_s) / J_s) ** 2
     parts.append(f"or raise omega_e (plant.stiffness to >= {need / (1 / p.motor_inertia + 1 / p.link_inertia):.3g} "
                  f"at this motor inertia; omega_e^2 = K (1/J_m + 1/J_l))")
     return ", ".join(parts)
@@ -414,7 +414,13 @@ def _bandwidth(sc: Scenario, result: Result, step: StepStability, q_ddot_r, q_do
         checks.append(Check("controller sample rate resolves omega_e", "controller.sample_period", math.inf,
                             f">= {SAMPLES_PER_ELASTIC_PERIOD} samples per elastic period", "n/a",
                             "continuous control (sample_period = 0)"))
-    w_s = (c.k_s + p.link_damping) / p.link_inertia
+    # The slow loop's inertia and damping: the link's for the two-loop law; link and motor together for
+    # the composite law (its slow subsystem moves them as one body, docs/composite.md).
+    composite = c.kind == "composite"
+    J_s = p.link_inertia + p.motor_inertia if composite else p.link_inertia
+    b_s = p.link_damping + p.motor_damping if composite else p.link_damping
+    c_over_J = "(k_s + b_l + b_m)/(J_l + J_m)" if composite else "(k_s + b_l)/J_l"
+    w_s = (c.k_s + b_s) / J_s
     lam = c.lambda_
     w_o = max(lam, w_s)
     ratio = we / w_o
@@ -424,45 +430,85 @@ def _bandwidth(sc: Scenario, result: Result, step: StepStability, q_ddot_r, q_do
 
     v = grade(ratio)
     checks.append(Check("outer loop slower than the elastic mode", "controller.k_s", ratio,
-                        f"omega_e / max(lambda, (k_s + b_l)/J_l) >= {SEPARATION_OK:g} ({SEPARATION_MARGINAL:g}: marginal)",
-                        v, f"outer-loop rate {w_o:.4g} rad/s (lambda {lam:g}, (k_s + b_l)/J_l {w_s:.4g}) against "
+                        f"omega_e / max(lambda, {c_over_J}) >= {SEPARATION_OK:g} ({SEPARATION_MARGINAL:g}: marginal)",
+                        v, f"outer-loop rate {w_o:.4g} rad/s (lambda {lam:g}, {c_over_J} {w_s:.4g}) against "
                            f"omega_e {we:.4g} rad/s: ratio {ratio:.3g}",
-                        "" if v == "ok" else _outer_change(we, lam, c.k_s, p)))
+                        "" if v == "ok" else _outer_change(we, lam, c.k_s, p, J_s, b_s)))
+    if composite:
+        checks.append(_fast_damping_check(sc, float(np.nanmax(result.J_hat))))
+    else:
+        checks.append(_servo_check(c, p, w_o, grade))
+    checks.append(_frozen_loop_check(sc, step))
+    checks.append(_adaptation_check(g, w_s, J_s, we, c_over_J, q_ddot_r, q_dot_r, grade))
+    return we, tuple(checks)
+
+
+def _servo_check(c, p, w_o: float, grade) -> Check:
     w_m = math.sqrt(c.k_pm / p.motor_inertia)
     zeta_m = (c.k_dm + p.motor_damping) / (2 * math.sqrt(c.k_pm * p.motor_inertia))
     ratio_m = w_m / w_o
     v = grade(ratio_m)
-    checks.append(Check("motor servo faster than the outer loop", "controller.k_pm", ratio_m,
+    return (Check("motor servo faster than the outer loop", "controller.k_pm", ratio_m,
                         f"sqrt(k_pm/J_m) / outer-loop rate >= {SEPARATION_OK:g} ({SEPARATION_MARGINAL:g}: marginal)", v,
                         f"servo {w_m:.4g} rad/s (damping ratio (k_dm + b_m)/(2 sqrt(k_pm J_m)) = {zeta_m:.3g}) against "
                         f"{w_o:.4g} rad/s: ratio {ratio_m:.3g}",
                         "" if v == "ok" else f"raise controller.k_pm towards {(SEPARATION_OK * w_o) ** 2 * p.motor_inertia:.4g} "
                                              f"with controller.k_dm for damping (check the RK4 step again), or slow the outer loop"))
+
+
+def composite_kv_min(sc: Scenario, J_hat: float) -> float:
+    """k_v,min of the composite law at J_hat [N·m·s/rad]: the fast damping the elastic mode needs as K grows
+    (docs/composite.md; the core's composite_kv_min)."""
+    p, c = sc.plant, sc.controller
+    J_l, J_m, b_l, b_m, D = p.link_inertia, p.motor_inertia, p.link_damping, p.motor_damping, p.joint_damping
+    J = J_l + J_m
+    return J_m * (c.k_s + J_hat * c.lambda_) / J - b_m * J_l / J - b_l * J_m * J_m / (J_l * J) - J_m * D * (1 / J_l + 1 / J_m)
+
+
+def _fast_damping_check(sc: Scenario, J_hat_max: float) -> Check:
+    k_v = sc.controller.k_v
+    lo = composite_kv_min(sc, J_hat_max)
+    ok = k_v >= lo
+    return Check("fast damping above k_v,min", "controller.k_v", k_v / lo if lo > 0 else math.inf,
+                 "k_v >= k_v,min = J_m (k_s + J_hat lambda)/J - b_m J_l/J - b_l J_m^2/(J_l J) - J_m D (1/J_l + 1/J_m), "
+                 "J = J_l + J_m, at the run's largest J_hat (the elastic mode damped as K grows)", "ok" if ok else "fail",
+                 f"k_v = {k_v:.4g} N·m·s/rad, k_v,min = {lo:.4g} N·m·s/rad at J_hat = {J_hat_max:.4g} kg·m²",
+                 "" if ok else f"raise controller.k_v above {lo:.4g} (the frozen-loop check shows the margin)")
+
+
+def _frozen_loop_check(sc: Scenario, step: StepStability) -> Check:
+    composite = sc.controller.kind == "composite"
+    key = "controller.k_v" if composite else "controller.k_dm"
+    damping = "controller.k_v (fast damping)" if composite else "controller.k_dm (servo damping)"
     if step.max_real_part >= 0:
-        v, change = "fail", ("the frozen loop is unstable: raise controller.k_dm (servo damping), lower controller.k_pm "
-                             "or the outer-loop gains, or tighten adaptation.J_bounds so J_hat cannot reach it")
+        v, change = "fail", (f"the frozen loop is unstable: raise {damping}, "
+                             + ("lower the outer-loop gains" if composite else "lower controller.k_pm or the outer-loop gains")
+                             + ", or tighten adaptation.J_bounds so J_hat cannot reach it")
     elif step.min_damping < DAMPING_MARGINAL:
-        v, change = "marginal", "raise controller.k_dm for servo damping, or slow the outer loop"
+        v, change = "marginal", f"raise {damping}, or slow the outer loop"
     else:
         v, change = "ok", ""
     if sc.sampled:
         v, change = "n/a", ""
-    checks.append(Check("frozen closed loop stable and damped along the run", "controller.k_dm", step.min_damping,
-                        f"max Re lambda < 0 and least damping ratio >= {DAMPING_MARGINAL:g}", v,
-                        "sampled control (not linearised)" if sc.sampled else
-                        f"max Re lambda {step.max_real_part:.4g} 1/s, least damping ratio {step.min_damping:.3g}", change))
+    return Check("frozen closed loop stable and damped along the run", key, step.min_damping,
+                 f"max Re lambda < 0 and least damping ratio >= {DAMPING_MARGINAL:g}", v,
+                 "sampled control (not linearised)" if sc.sampled else
+                 f"max Re lambda {step.max_real_part:.4g} 1/s, least damping ratio {step.min_damping:.3g}", change)
+
+
+def _adaptation_check(g, w_s: float, J_s: float, we: float, c_over_J: str, q_ddot_r, q_dot_r, grade) -> Check:
     gphi = g.gamma_J * q_ddot_r**2 + g.gamma_b * q_dot_r**2
     finite = np.isfinite(gphi)
-    w_a = math.sqrt(float(gphi[finite].max()) / p.link_inertia) if finite.any() else math.nan
+    w_a = math.sqrt(float(gphi[finite].max()) / J_s) if finite.any() else math.nan
     ratio_a = w_s / w_a if w_a > 0 else math.inf
     v = grade(ratio_a) if math.isfinite(w_a) else "fail"
     scale = (ratio_a / SEPARATION_OK) ** 2 if math.isfinite(ratio_a) else 0.0
-    checks.append(Check("adaptation slower than the outer loop", "adaptation.gamma_J", ratio_a,
-                        f"(k_s + b_l)/J_l / sqrt(max phi' Gamma phi / J_l) >= {SEPARATION_OK:g} ({SEPARATION_MARGINAL:g}: marginal)",
-                        v, f"adaptation rate {w_a:.4g} rad/s (peak over the run) against (k_s + b_l)/J_l = {w_s:.4g} rad/s "
-                           f"and omega_e = {we:.4g} rad/s: ratio {ratio_a:.3g}",
-                        "" if v == "ok" else f"scale adaptation.gamma_J and gamma_b by <= {scale:.3g}"))
-    return we, tuple(checks)
+    J_name = "(J_l + J_m)" if "J_m" in c_over_J else "J_l"
+    return Check("adaptation slower than the outer loop", "adaptation.gamma_J", ratio_a,
+                 f"{c_over_J} / sqrt(max phi' Gamma phi / {J_name}) >= {SEPARATION_OK:g} ({SEPARATION_MARGINAL:g}: marginal)",
+                 v, f"adaptation rate {w_a:.4g} rad/s (peak over the run) against {c_over_J} = {w_s:.4g} rad/s "
+                    f"and omega_e = {we:.4g} rad/s: ratio {ratio_a:.3g}",
+                 "" if v == "ok" else f"scale adaptation.gamma_J and gamma_b by <= {scale:.3g}")
 
 
 def _warnings(sc: Scenario, step: StepStability, result: Result) -> list[tuple[str, str]]:
@@ -474,9 +520,9 @@ def _warnings(sc: Scenario, step: StepStability, result: Result) -> list[tuple[s
         out.append(("controller.inner_loop", "backstepping: the estimates are not projected, so the bounds of "
                     "Problem 3 that use the projection box do not apply"))
     if sc.controller.kind == "composite":
-        out.append(("controller.kind", "composite: the servo and separation checks describe the lesson's two-loop law; "
-                    "the step-size and frozen-loop checks read the composite loop (docs/composite.md), whose J_hat, b_hat "
-                    "estimate J_l + J_m and b_l + b_m"))
+        out.append(("controller.kind", "composite: the separation checks use the slow subsystem's J_l + J_m and b_l + b_m "
+                    "(what J_hat, b_hat estimate) and k_v against k_v,min; the Lyapunov function and the ultimate bounds "
+                    "below are the lesson's two-loop ones, not this law's (docs/composite.md)"))
     # The estimates' true values: J_l, b_l for the two-loop law; J_l + J_m, b_l + b_m for the composite law.
     composite = sc.controller.kind == "composite"
     J_true = p.link_inertia + p.motor_inertia if composite else p.link_inertia
