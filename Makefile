@@ -28,6 +28,7 @@ fuzz:
 bench:
 	@scripts/setup.sh python
 	cmake -S cpp -B cpp/build -G Ninja -DCMAKE_BUILD_TYPE=Release -Wno-dev >/dev/null && cmake --build cpp/build --target flexarm-bench
+	-cmake --build cpp/build --target flexarm-arm-pd-loop  # the arm rows' plain-PD baseline (only where Pinocchio is found)
 	$(PYTHON) bench/bench.py
 
 # The FMI 2.0 FMUs laid out as the FMI Cross-Check rules ask, checked and imported by FMPy and fmusim

@@ -151,7 +151,7 @@ def _interleaved(fns: dict, rounds: int) -> dict:
             per[n].append(fns[n]())
     first = names[0]
     ratios = {n: [a / b for a, b in zip(per[n], per[first])] for n in names}
-    return {"rounds": rounds, "median_s": {n: statistics.median(v) for n, v in per.items()},
+    return {"rounds": rounds, "seconds": per, "median_s": {n: statistics.median(v) for n, v in per.items()},
             "min_s": {n: min(v) for n, v in per.items()}, "max_s": {n: max(v) for n, v in per.items()},
             "ratio_to_first": {n: statistics.median(v) for n, v in ratios.items()},
             "ratio_min": {n: min(v) for n, v in ratios.items()}, "ratio_max": {n: max(v) for n, v in ratios.items()},
@@ -699,8 +699,15 @@ def bench_arm() -> tuple[dict | None, str]:
         note = f"skipped: the solve_ivp baseline ({e})"
     timers["continuous"] = cpu("continuous", continuous)
     timers["sampled"] = cpu("sampled", sampled)
+    pd = _arm_pd_loop(sc)
+    timers.update(pd or {})
     continuous()  # warm-up
     rounds = _interleaved(timers, 5)
+    out["vs_plain_pd"] = {}
+    for name in pd or {}:
+        kind = name.rsplit(", ", 1)[1]
+        r = [a / b for a, b in zip(rounds["seconds"][kind], rounds["seconds"][name])]
+        out["vs_plain_pd"][name] = {"median": statistics.median(r), "min": min(r), "max": max(r)}
     out["rounds"] = rounds
     out["continuous_s"], out["sampled_1khz_s"] = rounds["median_s"]["continuous"], rounds["median_s"]["sampled"]
     out["continuous_wall_s"] = statistics.median(walls["continuous"])
@@ -720,6 +727,48 @@ def bench_arm() -> tuple[dict | None, str]:
     return out, ""
 
 
+def _arm_pd_loop(sc):
+    """Timers of the plain-PD loop on Pinocchio (cpp/bench/arm_pd_loop.cpp, built by make bench) on the
+    scenario's plant, continuous and sampled at 1 kHz: each returns the CPU seconds of one run of its
+    loop (the program's own clock, so neither its start nor the URDF's parsing counts). None when it is
+    not built."""
+    import numpy as np
+
+    from flexarm import _pinocchio
+
+    exe = ROOT / "cpp" / "build" / "flexarm-arm-pd-loop"
+    if not exe.exists():
+        print("skipped: the plain-PD Pinocchio loop (make bench builds cpp/build/flexarm-arm-pd-loop)", file=sys.stderr)
+        return None
+    a, c, ref = sc.arm, sc.controller, sc.reference
+    n = len(a.stiffness)
+
+    def per_joint(v, default):
+        return list(v) if v else [default] * n
+
+    args = {"urdf": _pinocchio.locate_urdf(a.urdf), "locked": [j.strip() for j in a.locked_joints.split(",") if j.strip()],
+            "gravity": a.gravity, "K": list(a.stiffness), "D": per_joint(a.joint_damping, 0.0), "J_m": list(a.motor_inertia),
+            "b_m": per_joint(a.motor_damping, 0.0), "b_l": list(a.link_damping or []),
+            "k_pm": per_joint(a.k_pm, c.k_pm), "k_dm": per_joint(a.k_dm, c.k_dm), "q0": per_joint(a.initial_q, 0.0),
+            "offset": per_joint(a.reference_offset, 0.0), "scale": per_joint(a.reference_scale, 1.0),
+            "amplitudes": list(ref.amplitudes), "frequencies": list(ref.frequencies),
+            "phases": list(ref.phases or [0.0] * len(ref.amplitudes)), "ref_offset": ref.offset,
+            "dt": sc.sim.dt, "steps": sc.sim.steps, "repeats": 1}
+
+    def timer(sample_steps, gravity):
+        def once():
+            p = subprocess.run([str(exe), json.dumps({**args, "sample_steps": sample_steps, "gravity_feedforward": gravity})],
+                               capture_output=True, text=True, check=True)
+            res = json.loads(p.stdout)
+            assert res["finite"] and np.all(np.isfinite(res["q_final"])), "the plain-PD loop diverged"
+            return res["cpu_s"][0]
+        return once
+
+    m = round(1e-3 / sc.sim.dt)
+    return {"plain PD + gravity, continuous": timer(0, True), "plain PD + gravity, sampled": timer(m, True),
+            "plain PD, continuous": timer(0, False), "plain PD, sampled": timer(m, False)}
+
+
 def run_arm_rows() -> dict | None:
     """The 7-joint arm rows: measured and printed."""
     am, note = bench_arm()
@@ -737,6 +786,12 @@ def run_arm_rows() -> dict | None:
                   f"{_spread(am['rounds'], 'sampled', invert=True)} sampled; "
                   f"final q differs by {am['scipy_max_q_difference']:.1e} rad")
         print(f"  ({_load_text(am['rounds'])})")
+        if am.get("vs_plain_pd"):
+            print("  a plain motor PD loop on Pinocchio in C++ (cpp/bench/arm_pd_loop.cpp: pinocchio::aba, RK4, no regressor; "
+                  "+ gravity: g(q_d) feed-forward, one RNEA per evaluation):")
+            r = am["rounds"]["median_s"]
+            for name, v in am["vs_plain_pd"].items():
+                print(f"    {name:<32} {r[name]:8.3f} s: flexarm's time / its {v['median']:.2f}x ({v['min']:.2f}-{v['max']:.2f})")
         print(f"  one controller update (regressor + law + adaptation rate), 7 joints, in C++: {am['control_update_us']:.2f} us")
     return am
 

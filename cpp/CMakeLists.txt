@@ -112,6 +112,14 @@ endif()
 
 if(FLEXARM_PINOCCHIO_FOUND)
   add_subdirectory(pinocchio)
+  # make bench's baseline for the fixed-step arm rows (a plain-PD loop on Pinocchio, bench/bench.py):
+  # one Pinocchio translation unit, so outside the default build (make bench builds it).
+  if(FLEXARM_BUILD_BENCH)
+    find_package(nlohmann_json 3 REQUIRED)
+    add_executable(flexarm-arm-pd-loop EXCLUDE_FROM_ALL bench/arm_pd_loop.cpp)
+    target_link_libraries(flexarm-arm-pd-loop PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers nlohmann_json::nlohmann_json)
+    target_compile_features(flexarm-arm-pd-loop PRIVATE cxx_std_17)
+  endif()
   if(FLEXARM_BUILD_TESTS)
     add_executable(flexarm-arm-tests tests/test_arm_regressor.cpp tests/test_arm_loop.cpp tests/test_arm_no_alloc.cpp)
     target_link_libraries(flexarm-arm-tests PRIVATE flexarm_pinocchio nlohmann_json::nlohmann_json GTest::gtest_main)
