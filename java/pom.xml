@@ -6,7 +6,7 @@
 
   <groupId>org.flexarm</groupId>
   <artifactId>flexarm</artifactId>
-  <version>0.1.0-SNAPSHOT</version>
+  <version>0.2.0</version>
   <packaging>jar</packaging>
   <name>flexarm</name>
   <description>Adaptive control of a one-joint elastic robot: the canonical flexarm benchmark in Java.</description>
@@ -56,7 +56,9 @@
 
     <resources>
       <resource>
+        <!-- version.properties takes the project's version (provenance.version of a run folder). -->
         <directory>${project.basedir}/src/main/resources</directory>
+        <filtering>true</filtering>
       </resource>
       <!-- Bundled from the shared specification at build time (no copy is kept in java/). -->
       <resource>

@@ -8,6 +8,7 @@ import com.fasterxml.jackson.databind.json.JsonMapper;
 import com.fasterxml.jackson.databind.node.ObjectNode;
 
 import java.io.IOException;
+import java.io.InputStream;
 import java.io.PrintStream;
 import java.io.UncheckedIOException;
 import java.nio.charset.StandardCharsets;
@@ -18,8 +19,11 @@ import java.security.MessageDigest;
 import java.security.NoSuchAlgorithmException;
 import java.util.ArrayList;
 import java.util.HexFormat;
+import java.util.LinkedHashMap;
 import java.util.List;
 import java.util.Locale;
+import java.util.Map;
+import java.util.Properties;
 
 /**
  * The command line, as spec/CLI.md states it for every flexarm tool.
@@ -57,7 +61,8 @@ public final class Main {
             "                 exit 2 if any is invalid",
             "--set KEY=VALUE  set one key before validation: SECTION.KEY or name/description; VALUE is",
             "                 a TOML value (10, 1e-3, [0.5, 0.2], \"text\", true) or else a bare string",
-            "--out DIR        output folder for trace.csv and summary.json (default: out/<scenario name>,",
+            "--out DIR        output folder for trace.csv, summary.json, scenario.toml and scenario.json",
+            "                 (default: out/<scenario name>,",
             "                 with --set out/<scenario name>-<first 8 hex digits of the SHA-256 of the",
             "                 --set texts joined by line feeds>); flexarm replaces it whole and refuses",
             "                 one that holds files other than flexarm's outputs",
@@ -73,6 +78,25 @@ public final class Main {
                     .withObjectEmptySeparator(""))
                     .withArrayIndenter(new DefaultIndenter("  ", "\n"))
                     .withObjectIndenter(new DefaultIndenter("  ", "\n")));
+
+    /** The name this tool gives itself in a run folder's provenance (spec/CLI.md). */
+    static final String TOOL = "flexarm-java";
+
+    /** flexarm's version, as the build wrote it into version.properties (the project's version). */
+    static final String VERSION = readVersion();
+
+    private static String readVersion() {
+        Properties p = new Properties();
+        try (InputStream in = Main.class.getResourceAsStream("version.properties")) {
+            if (in == null) {
+                throw new IllegalStateException("resource missing from the build: org/flexarm/version.properties");
+            }
+            p.load(in);
+        } catch (IOException e) {
+            throw new UncheckedIOException("cannot read resource version.properties", e);
+        }
+        return p.getProperty("version");
+    }
 
     private final Path workingDir;
     private final PrintStream out;
@@ -129,7 +153,7 @@ public final class Main {
                     return EXIT_OK;
                 }
                 case "run" -> {
-                    return runCommand(parse(rest, Kind.RUN));
+                    return runCommand(parse(rest, Kind.RUN), List.of(args));
                 }
                 case "scenario" -> {
                     if (rest.isEmpty()) {
@@ -278,7 +302,26 @@ public final class Main {
         return "out/" + name + "-" + HexFormat.of().formatHex(digest, 0, 4);
     }
 
-    private int runCommand(Options options) throws IOException {
+    /**
+     * What ran (spec/CLI.md, "Publishing output"): the scenario and the overrides as given, the
+     * tool, its version, no commit (a jar does not know it), the command line, the tool's name first.
+     */
+    static Map<String, Object> provenance(Options options, List<String> argv) {
+        List<String> command = new ArrayList<>();
+        command.add(TOOL);
+        command.addAll(argv);
+        Map<String, Object> m = new LinkedHashMap<>();
+        m.put("scenario", options.scenario() != null ? options.scenario() : "benchmark");
+        m.put("overrides", List.copyOf(options.sets()));
+        m.put("tool", TOOL);
+        m.put("implementation", "java");
+        m.put("version", VERSION);
+        m.put("commit", null);
+        m.put("command", command);
+        return m;
+    }
+
+    private int runCommand(Options options, List<String> argv) throws IOException {
         Scenario scenario = load(options);
         String shown = options.outDir() != null ? options.outDir() : defaultOutDir(scenario.name(), options.sets());
         Path dir = workingDir.resolve(shown).toAbsolutePath().normalize();
@@ -289,10 +332,19 @@ public final class Main {
 
         Trace trace = Simulator.simulate(scenario);
         Summary summary = trace.summary();
+        Map<String, Object> summaryMap = summary.toMap();
+        summaryMap.put("provenance", provenance(options, argv));
+        // The resolved scenario, every key of this tool's profile; each file reads back as this scenario.
+        ObjectNode resolved = ScenarioLoader.toTree(scenario);
         try (OutputFolder folder = OutputFolder.create(dir)) {
             folder.write("trace.csv", w -> TraceCsv.write(trace, w));
             folder.write("summary.json", w -> {
-                w.write(JSON_OUT.writeValueAsString(summary.toMap()));
+                w.write(JSON_OUT.writeValueAsString(summaryMap));
+                w.write('\n');
+            });
+            folder.write("scenario.toml", w -> w.write(ScenarioLoader.toToml(resolved)));
+            folder.write("scenario.json", w -> {
+                w.write(JSON_OUT.writeValueAsString(resolved));
                 w.write('\n');
             });
             folder.publish();
@@ -312,7 +364,8 @@ public final class Main {
         out.println(String.format(Locale.ROOT, "max |e|    %.6f", summary.maxAbsError()));
         out.println(String.format(Locale.ROOT, "J_hat      %.6f", summary.jHatFinal()));
         out.println(String.format(Locale.ROOT, "b_hat      %.6f", summary.bHatFinal()));
-        out.println("wrote      " + shown + "/trace.csv, " + shown + "/summary.json");
+        out.println("wrote      " + shown + "/trace.csv, " + shown + "/summary.json, " + shown + "/scenario.toml, "
+                + shown + "/scenario.json");
         return summary.status().stopped() ? EXIT_STOPPED : EXIT_OK;
     }
 

@@ -91,7 +91,7 @@ class CliContractTest {
         assertEquals(Main.EXIT_OK, r.code(), r.err());
         assertTrue(r.out().contains("scenario   soft_joint"), r.out());
         Path dir = tmp.resolve("out").resolve("soft_joint-9704c236"); // SHA-256 of "sim.t_final=0.05"
-        assertEquals(List.of("summary.json", "trace.csv"), OutputFolderTest.listing(dir));
+        assertEquals(List.of("scenario.json", "scenario.toml", "summary.json", "trace.csv"), OutputFolderTest.listing(dir));
         assertEquals(List.of("out"), OutputFolderTest.listing(tmp));
 
         r = cli(tmp, "scenario", "validate", "heavy_motor");
@@ -134,7 +134,7 @@ class CliContractTest {
         Files.writeString(mine.resolve("summary.json"), "{}");
         r = cli(tmp, "run", "--set", "sim.t_final=0.01", "--out", "mine");
         assertEquals(Main.EXIT_OK, r.code(), r.err());
-        assertEquals(List.of("summary.json", "trace.csv"), OutputFolderTest.listing(mine));
+        assertEquals(List.of("scenario.json", "scenario.toml", "summary.json", "trace.csv"), OutputFolderTest.listing(mine));
         JsonNode summary = Spec.json(mine.resolve("summary.json"));
         assertEquals(20, summary.get("steps").asInt());
     }

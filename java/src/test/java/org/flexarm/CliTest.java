@@ -43,7 +43,7 @@ class CliTest {
         assertEquals(Main.EXIT_OK, r.code(), r.err());
         // With --set the default DIR is out/<name>-<SHA-256 of "sim.t_final=0.1", first 8 hex digits>.
         Path dir = tmp.resolve("out").resolve("benchmark-f900840f");
-        assertEquals(List.of("summary.json", "trace.csv"), listing(dir), "no temporary files left");
+        assertEquals(List.of("scenario.json", "scenario.toml", "summary.json", "trace.csv"), listing(dir), "no temporary files left");
         assertTrue(r.out().contains("RMS error"), r.out());
         assertTrue(r.out().contains("J_hat"), r.out());
         assertTrue(r.out().contains("status     ok"), r.out());
@@ -60,12 +60,39 @@ class CliTest {
         }
         JsonNode summary = Spec.json(dir.resolve("summary.json"));
         assertEquals(List.of("status", "reason", "stop_time", "steps", "rms_error", "max_abs_error", "J_hat_final",
-                "b_hat_final", "q_final", "q_dot_final", "theta_final", "theta_dot_final"),
+                "b_hat_final", "q_final", "q_dot_final", "theta_final", "theta_dot_final", "provenance"),
                 Spec.JSON.convertValue(summary, java.util.Map.class).keySet().stream().toList());
         assertEquals("ok", summary.get("status").asText());
         assertEquals(200, summary.get("steps").asInt());
         assertEquals(0.1, summary.get("stop_time").asDouble(), 1e-15);
         assertEquals(row200.get(5).asDouble(), summary.get("J_hat_final").asDouble(), 1e-9);
+    }
+
+    @Test
+    void aRunFolderSaysWhatRan(@TempDir Path tmp) throws IOException {
+        // spec/CLI.md "Publishing output": the resolved scenario as TOML and JSON, each reading back
+        // as the scenario that ran, and summary.json's provenance with the overrides as given.
+        String[] args = {"run", "--set", "sim.t_final=0.01", "--set", "plant.stiffness = 10", "--out", "k10"};
+        Result r = cli(tmp, args);
+        assertEquals(Main.EXIT_OK, r.code(), r.err());
+        Path dir = tmp.resolve("k10");
+        JsonNode want = ScenarioLoader.toTree(ScenarioLoader.benchmark(List.of("sim.t_final=0.01", "plant.stiffness = 10")));
+        for (String name : List.of("scenario.toml", "scenario.json")) {
+            assertEquals(want, ScenarioLoader.toTree(ScenarioLoader.load(dir.resolve(name))), name);
+        }
+        assertEquals(10.0, want.get("plant").get("stiffness").asDouble());
+        JsonNode prov = Spec.json(dir.resolve("summary.json")).get("provenance");
+        assertEquals(List.of("scenario", "overrides", "tool", "implementation", "version", "commit", "command"),
+                Spec.JSON.convertValue(prov, java.util.Map.class).keySet().stream().toList());
+        assertEquals("benchmark", prov.get("scenario").asText());
+        assertEquals(List.of("sim.t_final=0.01", "plant.stiffness = 10"), Spec.JSON.convertValue(prov.get("overrides"), List.class));
+        assertEquals("flexarm-java", prov.get("tool").asText());
+        assertEquals("java", prov.get("implementation").asText());
+        assertTrue(prov.get("version").asText().matches("[0-9]+\\.[0-9]+\\.[0-9]+"), prov.toString());
+        assertTrue(prov.get("commit").isNull());
+        List<String> command = new java.util.ArrayList<>(List.of("flexarm-java"));
+        command.addAll(List.of(args));
+        assertEquals(command, Spec.JSON.convertValue(prov.get("command"), List.class));
     }
 
     @Test
@@ -107,7 +134,7 @@ class CliTest {
         assertEquals(Main.EXIT_STOPPED, r.code(), r.err());
         assertTrue(r.out().contains("deflection_limit"), r.out());
         Path dir = tmp.resolve("res");
-        assertEquals(List.of("summary.json", "trace.csv"), listing(dir));
+        assertEquals(List.of("scenario.json", "scenario.toml", "summary.json", "trace.csv"), listing(dir));
         JsonNode summary = Spec.json(dir.resolve("summary.json"));
         assertEquals("deflection_limit", summary.get("status").asText());
         assertEquals("|theta - q| exceeds limits.max_deflection", summary.get("reason").asText());
@@ -131,7 +158,7 @@ class CliTest {
         assertEquals(Main.EXIT_OK, cli(tmp, "run", "--set", "sim.t_final=0.01", "--out", "res").code());
         assertEquals(Main.EXIT_OK, cli(tmp, "run", "--set", "sim.t_final=0.02", "--out", "res").code());
         assertEquals(42, Files.readAllLines(tmp.resolve("res").resolve("trace.csv")).size());
-        assertEquals(List.of("summary.json", "trace.csv"), listing(tmp.resolve("res")));
+        assertEquals(List.of("scenario.json", "scenario.toml", "summary.json", "trace.csv"), listing(tmp.resolve("res")));
     }
 
     @Test
