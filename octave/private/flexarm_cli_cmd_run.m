@@ -80,7 +80,9 @@ end
 t0 = tic;
 res = flexarm_simulate(sc, 'backend', backend);
 elapsed = toc(t0);
-flexarm_publish(target, @(tmp) flexarm_cli_write(tmp, res, do_plot), wrapper_pid);
+% What ran (spec/CLI.md): the resolved scenario and summary.json's provenance, beside the trace.
+provenance = flexarm_provenance_json(strjoin(scenario, ''), set_texts, [{'run'}, args(:)']);
+flexarm_publish(target, @(tmp) flexarm_cli_write(tmp, res, do_plot, sc, provenance), wrapper_pid);
 
 s = res.summary;
 if strcmp(s.status, 'ok')
@@ -94,8 +96,8 @@ fprintf('  rms error %.6g rad, max |error| %.6g rad\n', s.rms_error, s.max_abs_e
 fprintf('  J_hat %.6g (true %.6g), b_hat %.6g (true %.6g)\n', s.J_hat_final, sc.plant.link_inertia, ...
     s.b_hat_final, sc.plant.link_damping);
 if do_plot
-    fprintf('  wrote %s: trace.csv, summary.json and the plots\n', outdir);
+    fprintf('  wrote %s: trace.csv, summary.json, scenario.toml, scenario.json and the plots\n', outdir);
 else
-    fprintf('  wrote %s: trace.csv and summary.json\n', outdir);
+    fprintf('  wrote %s: trace.csv, summary.json, scenario.toml and scenario.json\n', outdir);
 end
 end

@@ -146,6 +146,33 @@ lines = strsplit(strtrim(fileread(fullfile('o4', 'trace.csv'))), sprintf('\n'));
 fxt_true(strcmp(lines{1}, ['t,q,q_ref,theta,J_hat,b_hat,error,q_dot,theta_dot,filtered_error,' ...
     'elastic_torque,desired_torque,motor_torque']), 'trace header %s', lines{1});
 fxt_true(numel(lines) == 22 && numel(strsplit(lines{end}, ',')) == 13, 'trace shape: %d lines', numel(lines));
+% The run folder says what ran (spec/CLI.md): the resolved scenario beside the trace (its JSON form
+% reads back here as the scenario that ran; the TOML form is read by tests/cross_language) and
+% summary.json's provenance, the overrides and the command line as given.
+names = {dir('o4').name};
+fxt_true(isequal(sort(names(~strncmp(names, '.', 1))), {'scenario.json', 'scenario.toml', 'summary.json', 'trace.csv'}), ...
+    'run folder: %s', strjoin(names, ' '));
+want = flexarm_load_scenario('benchmark');
+for kv = {{'plant.stiffness', '30'}, {'name', 'my_run'}, {'sim.t_final', '1e-2'}}
+    want = flexarm_set(want, kv{1}{1}, kv{1}{2});
+end
+want = flexarm_validate(want);
+fxt_true(isequal(flexarm_load_scenario(fullfile('o4', 'scenario.json')), want), 'scenario.json does not read back as the run');
+toml = fileread(fullfile('o4', 'scenario.toml'));
+fxt_true(~isempty(strfind(toml, sprintf('name = "my_run"\n'))) && ~isempty(strfind(toml, sprintf('[plant]\n'))) ...
+    && ~isempty(strfind(toml, sprintf('stiffness = 30.0\n'))) && ~isempty(strfind(toml, sprintf('t_final = 0.01\n'))), ...
+    'scenario.toml:\n%s', toml);
+prov = jsondecode(fileread(fullfile('o4', 'summary.json'))).provenance;
+fxt_true(isequal(fieldnames(prov)', {'scenario', 'overrides', 'tool', 'implementation', 'version', 'commit', 'command'}), ...
+    'provenance keys: %s', strjoin(fieldnames(prov)', ' '));
+fxt_true(strcmp(prov.scenario, 'benchmark') && strcmp(prov.tool, 'flexarm-octave') && strcmp(prov.implementation, 'octave') ...
+    && strcmp(prov.version, flexarm_version()) && isempty(prov.commit), 'provenance: %s', jsonencode(prov));
+fxt_true(isequal(prov.overrides', {' plant.stiffness = 12 ', 'plant.stiffness=30', 'name=my_run', 'actuator.max_torque=0', ...
+    'sim.t_final=1e-2'}), 'provenance.overrides: %s', jsonencode(prov.overrides));
+fxt_true(isequal(prov.command', {'flexarm-octave', 'run', '--set', ' plant.stiffness = 12 ', '--set', 'plant.stiffness=30', ...
+    '--set=name=my_run', '--set', 'actuator.max_torque=0', '--set', 'sim.t_final=1e-2', '--out', 'o4'}), ...
+    'provenance.command: %s', jsonencode(prov.command));
+
 res = struct('columns', {{'t', 'q', 'q_ref', 'theta', 'J_hat', 'b_hat', 'error'}});
 res.trace = struct('t', [0; 1], 'q', [NaN; 1], 'q_ref', [Inf; 2], 'theta', [-Inf; 3], 'J_hat', [1; -NaN], ...
     'b_hat', [0; 0], 'error', [1e300; -2.5]);
