@@ -97,6 +97,21 @@ the value read as a TOML value, or $Failed with the reason in $FlexArmLastError.
 FlexArmScenarioJSON::usage =
   "FlexArmScenarioJSON[scenario] gives the resolved scenario as JSON text.";
 
+FlexArmScenarioFileJSON::usage =
+  "FlexArmScenarioFileJSON[scenario] gives the resolved scenario as JSON text in ASCII (a run \
+folder's scenario.json): every character outside printable ASCII as a \\u escape.";
+
+FlexArmScenarioTOML::usage =
+  "FlexArmScenarioTOML[scenario] gives the resolved scenario as TOML text in ASCII (a run folder's \
+scenario.toml): the top-level keys, then one table per section; it reads back as the same scenario.";
+
+FlexArmQuotedString::usage =
+  "FlexArmQuotedString[s] gives s as a string literal that JSON and TOML both read as s, in ASCII: \
+quote, backslash and every character outside printable ASCII escaped (\\uXXXX; above U+FFFF a \
+surrogate pair, or \\UXXXXXXXX with toml -> True).";
+
+$FlexArmVersion::usage = "$FlexArmVersion is flexarm's version (the project's).";
+
 FlexArmSignals::usage =
   "FlexArmSignals[scenario, t, x] gives {filtered_error, elastic_torque, desired_torque, \
 motor_torque} at time t and state x.";
@@ -717,6 +732,50 @@ setFail[key_String, rule_String] := ($FlexArmLastError = key <> ": " <> rule; $F
 exampleKey[sec_String] :=
   With[{d = getKey[FlexArmDefaultScenario[], sec], c = Select[$coreKeys, #[[1]] === sec &]},
     Which[sec === "plant", "stiffness", objectQ[d] && d =!= {}, d[[1, 1]], c =!= {}, c[[1, 2]], True, "KEY"]];
+
+$FlexArmVersion = "0.2.0";
+
+(* a JSON and TOML string literal in ASCII; the toml option spells a character above U+FFFF
+   \UXXXXXXXX (TOML takes no surrogates), JSON as a surrogate pair *)
+Options[FlexArmQuotedString] = {"toml" -> False};
+FlexArmQuotedString[s_String, OptionsPattern[]] :=
+  With[{toml = TrueQ[OptionValue["toml"]]},
+    "\"" <> StringJoin[Map[quotedChar[#, toml] &, ToCharacterCode[s]]] <> "\""];
+(* one definition: Mathics3 keeps only one of several that differ by a condition alone *)
+quotedChar[c_Integer, toml_] :=
+  Which[
+    c == 34, "\\\"", c == 92, "\\\\", c == 10, "\\n", c == 9, "\\t", c == 13, "\\r",
+    32 <= c && c < 127, FromCharacterCode[c],
+    c < 65536, "\\u" <> IntegerString[c, 16, 4],
+    toml, "\\U" <> IntegerString[c, 16, 8],
+    True, With[{v = c - 65536}, "\\u" <> IntegerString[55296 + Floor[v/1024], 16, 4] <> "\\u" <>
+      IntegerString[56320 + Mod[v, 1024], 16, 4]]];
+
+(* a run folder's scenario.json: the layout of FlexArmScenarioJSON, its strings in ASCII *)
+FlexArmScenarioFileJSON[sc_List] := Block[{$IterationLimit = Infinity}, fileObject[sc, ""] <> "\n"];
+fileObject[rules_List, indent_String] :=
+  If[rules === {}, "{}",
+    "{\n" <> StringRiffle[
+      Map[indent <> "  " <> FlexArmQuotedString[#[[1]]] <> ": " <> fileValue[#[[2]], indent <> "  "] &, rules],
+      ",\n"] <> "\n" <> indent <> "}"];
+fileValue[v_String, _] := FlexArmQuotedString[v];
+fileValue[v_List, indent_String] :=
+  If[objectQ[v] && v =!= {}, fileObject[v, indent], "[" <> StringRiffle[Map[fileValue[#, indent] &, v], ", "] <> "]"];
+fileValue[v_, indent_String] := jsonScenarioValue[v, indent];
+
+(* the resolved scenario as TOML: the keys of a table, then its sub-tables as [a.b] *)
+FlexArmScenarioTOML[sc_List] := Block[{$IterationLimit = Infinity}, tomlOutTable[sc, ""]];
+tomlOutTableQ[v_] := ListQ[v] && objectQ[v] && v =!= {};
+tomlOutTable[rules_List, prefix_String] :=
+  StringJoin[
+    Map[tomlOutKey[#[[1]]] <> " = " <> tomlOutValue[#[[2]]] <> "\n" &, Select[rules, !tomlOutTableQ[#[[2]]] &]],
+    Map["\n[" <> prefix <> tomlOutKey[#[[1]]] <> "]\n" <> tomlOutTable[#[[2]], prefix <> tomlOutKey[#[[1]]] <> "."] &,
+      Select[rules, tomlOutTableQ[#[[2]]] &]]];
+tomlOutKey[k_String] := If[k =!= "" && StringMatchQ[k, RegularExpression["[A-Za-z0-9_-]+"]], k,
+  FlexArmQuotedString[k, "toml" -> True]];
+tomlOutValue[v_String] := FlexArmQuotedString[v, "toml" -> True];
+tomlOutValue[v_List] := "[" <> StringRiffle[Map[tomlOutValue, v], ", "] <> "]";
+tomlOutValue[v_] := jsonScenarioValue[v, ""];
 
 (* the resolved scenario as JSON, numbers in their shortest round-trip form *)
 FlexArmScenarioJSON[sc_List] := Block[{$IterationLimit = Infinity}, jsonObject[sc, ""] <> "\n"];

@@ -11,13 +11,14 @@
                            FLEXARM_PRECHECK_i (the wrapper's message for a file that failed its
                            checks, else ""); one line each goes to stdout
      FLEXARM_NSET, FLEXARM_SET_1, ...   the --set arguments, KEY=VALUE
+     FLEXARM_NARG, FLEXARM_ARG_1, ...   the command line as given (provenance.command)
      FLEXARM_OUT           --out DIR ("" for the default: out/<scenario name>, with --set
                            out/<scenario name>-<hash of the --set texts>)
      FLEXARM_TMP_SUFFIX    the random part of the temporary folder's name
      FLEXARM_TMP_FILE      where this driver notes the temporary folder before it creates it
      FLEXARM_STATUS_FILE   where this driver leaves "CODE", or "CODE\nDIR\nTMP" for a run whose
                            files are complete in TMP, just before it quits
-   A run writes trace.csv and summary.json into TMP = .DIRNAME.tmp-SUFFIX beside DIR; the
+   A run writes trace.csv, summary.json, scenario.toml and scenario.json into TMP = .DIRNAME.tmp-SUFFIX beside DIR; the
    wrapper then swaps TMP in for DIR.  Mathics3 exits 0 even when an evaluation fails, so a
    missing status means failure.  Exit status: 0 ok; 2 invalid input (nothing written); 3 run
    stopped; 1 anything else. *)
@@ -70,6 +71,18 @@ checkOutDir[dir_String] :=
         invalid[dir <> ": holds files that are not flexarm outputs (" <>
           StringRiffle[Map[FileNameTake, Take[others, Min[3, Length[others]]]], ", "] <>
           If[Length[others] > 3, ", ...", ""] <> "); give another --out DIR"]]]];
+
+(* what ran (spec/CLI.md, "Publishing output"): summary.json's provenance object, as JSON text
+   indented for a member of the summary *)
+provenanceJSON[label_String, setTexts_List, argv_List] :=
+  "{\n    \"scenario\": " <> FlexArmQuotedString[label] <> ",\n    \"overrides\": " <> provList[setTexts] <>
+  ",\n    \"tool\": \"flexarm-wolfram\",\n    \"implementation\": \"wolfram\",\n    \"version\": " <>
+  FlexArmQuotedString[$FlexArmVersion] <> ",\n    \"commit\": null,\n    \"command\": " <>
+  provList[Prepend[argv, "flexarm-wolfram"]] <> "\n  }";
+provList[{}] := "[]";
+provList[items_List] := "[\n" <> StringRiffle[Map["      " <> FlexArmQuotedString[#] &, items], ",\n"] <> "\n    ]";
+
+countOf[name_String] := With[{n = ToExpression[env[name]]}, If[IntegerQ[n], n, 0]];
 
 (* the --set arguments, each read once: {{key, value} or $Failed, its error or ""} *)
 readSets[n_] :=
@@ -141,10 +154,17 @@ cliMain[] := Catch[
     res = FlexArmSimulate[sc];
     If[!ListQ[res], cliErr["error: the simulation failed"]; exit[1]];
     trace = FlexArmWriteTrace[FileNameJoin[{tmp, "trace.csv"}], res];
-    summary = FlexArmWriteSummary[FileNameJoin[{tmp, "summary.json"}], res];
+    summary = FlexArm`Private`atomicWrite[FileNameJoin[{tmp, "summary.json"}],
+      StringDrop[FlexArmSummaryJSON[res], -3] <> ",\n  \"provenance\": " <>
+      provenanceJSON[label, Table[env["FLEXARM_SET_" <> ToString[i]], {i, countOf["FLEXARM_NSET"]}],
+        Table[env["FLEXARM_ARG_" <> ToString[i]], {i, countOf["FLEXARM_NARG"]}]] <> "\n}\n"];
     If[!StringQ[trace] || !StringQ[summary],
       cliErr["error: cannot write " <> If[StringQ[trace], "summary.json", "trace.csv"] <> " in " <> tmp];
       exit[1]];
+    (* the resolved scenario beside the trace; each reads back as the scenario that ran *)
+    Do[If[!StringQ[FlexArm`Private`atomicWrite[FileNameJoin[{tmp, f[[1]]}], f[[2]][sc]]],
+        cliErr["error: cannot write " <> f[[1]] <> " in " <> tmp]; exit[1]],
+      {f, {{"scenario.toml", FlexArmScenarioTOML}, {"scenario.json", FlexArmScenarioFileJSON}}}];
 
     sm = FlexArmGet[res, "summary"];
     status = FlexArmGet[sm, "status"];

@@ -102,6 +102,14 @@ rm -rf out
 expect 0 run0.log run soft_joint --set sim.t_final=0.002 --no-plots
 check "out/soft_joint-69e13df6/ holds trace.csv and summary.json" \
     test -f out/soft_joint-69e13df6/trace.csv -a -f out/soft_joint-69e13df6/summary.json
+# the run folder says what ran (spec/CLI.md): the resolved scenario beside the trace (read back by
+# the Python reader in tests/cross_language) and summary.json's provenance
+check "the run folder holds exactly its four files" test "$(ls -A out/soft_joint-69e13df6 | tr '\n' ' ')" = \
+    "scenario.json scenario.toml summary.json trace.csv "
+check "scenario.toml: the resolved scenario, sim.t_final as set" grep -qx 't_final = 0.002' out/soft_joint-69e13df6/scenario.toml
+check "scenario.json: the resolved scenario" grep -q '"name": "soft_joint",' out/soft_joint-69e13df6/scenario.json
+check "provenance: tool, implementation, overrides as given" test "$(tr -d ' \n' < out/soft_joint-69e13df6/summary.json | \
+    grep -o '"provenance":{.*')" = '"provenance":{"scenario":"soft_joint","overrides":["sim.t_final=0.002"],"tool":"flexarm-wolfram","implementation":"wolfram","version":"0.2.0","commit":null,"command":["flexarm-wolfram","run","soft_joint","--set","sim.t_final=0.002","--no-plots"]}}'
 mv out/soft_joint-69e13df6 out/soft_joint 2>/dev/null   # the cases below run into out/soft_joint
 check "trace header: the 13 columns of spec/CLI.md" test "$(head -1 out/soft_joint/trace.csv)" = \
     "t,q,q_ref,theta,J_hat,b_hat,error,q_dot,theta_dot,filtered_error,elastic_torque,desired_torque,motor_torque"
