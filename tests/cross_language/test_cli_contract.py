@@ -261,29 +261,49 @@ def test_a_folder_holding_other_files_is_refused(tmp_path, impl):
 
 # The files of a run folder that flexarm's other tools and commands may add (spec/CLI.md).
 OTHER_OUTPUTS = ["report.html", "scenario.toml", "scenario.json", "trace.parquet", "analysis.json", "analysis.txt"]
+# The name each tool gives itself in summary.json's provenance (spec/CLI.md, "Publishing output").
+TOOL_NAMES = {"python": "flexarm", "cpp": "flexarm-cpp", "java": "flexarm-java", "octave": "flexarm-octave",
+              "wolfram": "flexarm-wolfram"}
 
 
 @pytest.mark.parametrize("impl", CONTRACT)
 def test_a_run_with_set_writes_the_folder_named_after_its_overrides_and_replaces_flexarms_outputs(tmp_path, impl):
-    """spec/CLI.md "Publishing output", two rules in one run (a run costs Mathics3 about 25 s of CPU):
+    """spec/CLI.md "Publishing output", three rules in one run (a run costs Mathics3 about 25 s of CPU):
     with --set and no --out the default DIR is out/<name>-<hash>, the hash the first 8 hex digits of
     the SHA-256 of the --set texts exactly as given (a space kept, the --set= form's text after the
     '='), joined by a line feed; and every tool treats all of flexarm's outputs as its own, so that
     folder holding what `flexarm report` (report.html) or a Python run (scenario.toml, trace.parquet,
-    ...) wrote is replaced whole."""
-    texts = ["sim.t_final=0.01", "plant.stiffness = 40"]
+    ...) wrote is replaced whole; and the run folder says what ran: scenario.toml and scenario.json
+    read back (with the Python reader) as the scenario that ran, and summary.json's provenance holds
+    the scenario and the overrides as given, the tool and the command line."""
+    import re
+
+    import flexarm
+
+    texts = ["sim.t_final=0.01", "plant.stiffness = 10"]
     want = "benchmark-" + hashlib.sha256("\n".join(texts).encode("utf-8")).hexdigest()[:8]
     out = tmp_path / "out" / want
     out.mkdir(parents=True)
     for name in OTHER_OUTPUTS:
         (out / name).write_text("an earlier run's\n")
-    p = _run(impl, ["run", "--set", texts[0], f"--set={texts[1]}", "--no-plots"], tmp_path)
+    args = ["run", "--set", texts[0], f"--set={texts[1]}", "--no-plots"]
+    p = _run(impl, args, tmp_path)
     assert p.returncode == 0, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
     assert [x.name for x in tmp_path.iterdir()] == ["out"], f"{impl}: {sorted(x.name for x in tmp_path.iterdir())}"
     assert [x.name for x in (tmp_path / "out").iterdir()] == [want], f"{impl}: {list((tmp_path / 'out').iterdir())}"
     assert (out / "trace.csv").is_file() and (out / "summary.json").is_file()
     kept = [f.name for f in out.iterdir() if f.read_text(errors="replace") == "an earlier run's\n"]
     assert kept == [], f"{impl}: the earlier folder's {kept} survived the run"
+    assert sorted(f.name for f in out.iterdir()) == ["scenario.json", "scenario.toml", "summary.json", "trace.csv"]
+    want_sc = flexarm.load_scenario("benchmark", {"sim.t_final": 0.01, "plant.stiffness": 10}).to_dict()
+    for name in ("scenario.toml", "scenario.json"):
+        assert flexarm.load_scenario(out / name).to_dict() == want_sc, f"{impl}: {name}"
+    prov = json.loads((out / "summary.json").read_text(encoding="utf-8"))["provenance"]
+    assert set(prov) == {"scenario", "overrides", "tool", "implementation", "version", "commit", "command"}, prov
+    assert (prov["scenario"], prov["overrides"], prov["tool"], prov["implementation"]) == \
+        ("benchmark", texts, TOOL_NAMES[impl], impl), prov
+    assert prov["version"] == flexarm.__version__ and prov["command"] == [prov["tool"], *args], prov
+    assert prov["commit"] is None or re.fullmatch("[0-9a-f]{40}", prov["commit"]), prov
 
 
 def _session(sid: int) -> list[int]:
