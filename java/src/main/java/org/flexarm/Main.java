@@ -166,10 +166,12 @@ public final class Main {
                         case "show" -> showCommand(parse(subArgs, Kind.SHOW));
                         case "validate" -> validateCommand(parse(subArgs, Kind.VALIDATE));
                         case "-h", "--help" -> throw new HelpRequested();
-                        default -> throw new UsageException("scenario: unknown sub-command '" + sub + "'");
+                        default -> throw new UsageException("scenario: unknown sub-command '" + sub + "'"
+                                + Suggest.didYouMean(sub, List.of("list", "show", "validate")));
                     };
                 }
-                default -> throw new UsageException("unknown command '" + command + "'");
+                default -> throw new UsageException("unknown command '" + command + "'"
+                        + Suggest.didYouMean(command, List.of("run", "scenario")));
             }
         } catch (HelpRequested e) {
             out.println(USAGE);
@@ -272,7 +274,8 @@ public final class Main {
         if (lower.endsWith(".toml") || lower.endsWith(".json")) {
             return ScenarioLoader.readTree(path, arg); // names the missing file
         }
-        throw new ScenarioException(arg, "is neither a scenario file (.toml or .json) nor a built-in scenario",
+        throw new ScenarioException(arg, "is neither a scenario file (.toml or .json) nor a built-in scenario"
+                + Suggest.didYouMean(arg, ScenarioLoader.builtinNames()),
                 "built-in: " + String.join(", ", ScenarioLoader.builtinNames()));
     }
 

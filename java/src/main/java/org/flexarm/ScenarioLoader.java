@@ -360,6 +360,9 @@ public final class ScenarioLoader {
         if (SCHEMA.isTopLevelValue(parts[0])) {
             throw new ScenarioException(parts[0], "is not a table", "cannot set " + key);
         }
+        if (!SCHEMA.isSection(parts[0])) { // named as given, with the closest key, as the Python tool does
+            throw new ScenarioException(key, SCHEMA.unknownKeyRule(key));
+        }
         JsonNode section = partial.get(parts[0]);
         ObjectNode node;
         if (section == null) {

@@ -43,6 +43,37 @@ final class ScenarioSchema {
     }
 
     /** Whether {@code name} is a section (a table of keys) of the schema. */
+    /**
+     * The rule of an unknown key, with the closest known key as the Python tool words it: for a
+     * key of a known section the closest of that section's keys, else the closest of every dotted
+     * key and top-level key (and, for a key without a dot, the section names).
+     */
+    String unknownKeyRule(String key) {
+        JsonNode properties = schema.get("properties");
+        int dot = key.indexOf('.');
+        if (dot >= 0 && isSection(key.substring(0, dot))) {
+            String section = key.substring(0, dot);
+            List<String> keys = new ArrayList<>();
+            properties.get(section).get("properties").fieldNames().forEachRemaining(keys::add);
+            return "unknown key" + Suggest.closest(key.substring(dot + 1), keys)
+                    .map(c -> " (did you mean " + section + "." + c + "?)").orElse("");
+        }
+        List<String> names = new ArrayList<>();
+        List<String> sections = new ArrayList<>();
+        properties.fieldNames().forEachRemaining(name -> {
+            if (isSection(name)) {
+                sections.add(name);
+                properties.get(name).get("properties").fieldNames().forEachRemaining(k -> names.add(name + "." + k));
+            } else {
+                names.add(name);
+            }
+        });
+        if (dot < 0) {
+            names.addAll(sections);
+        }
+        return "unknown key" + Suggest.didYouMean(key, names);
+    }
+
     boolean isSection(String name) {
         return "object".equals(schema.get("properties").path(name).path("type").asText());
     }
@@ -150,7 +181,7 @@ final class ScenarioSchema {
         JsonNode properties = schema.get("properties");
         for (Map.Entry<String, JsonNode> e : tree.properties()) {
             if (!properties.has(e.getKey())) {
-                throw new ScenarioException(e.getKey(), "unknown key");
+                throw new ScenarioException(e.getKey(), unknownKeyRule(e.getKey()));
             }
         }
         for (Map.Entry<String, JsonNode> e : tree.properties()) {
@@ -170,7 +201,7 @@ final class ScenarioSchema {
         JsonNode properties = prop.get("properties");
         for (Map.Entry<String, JsonNode> e : value.properties()) {
             if (!properties.has(e.getKey())) {
-                throw new ScenarioException(key + "." + e.getKey(), "unknown key");
+                throw new ScenarioException(key + "." + e.getKey(), unknownKeyRule(key + "." + e.getKey()));
             }
         }
         boolean coreSection = isCore(prop);

@@ -96,6 +96,27 @@ class CliTest {
     }
 
     @Test
+    void aMisspeltWordGetsTheClosestOneAsThePythonToolSuggestsIt(@TempDir Path tmp) throws IOException {
+        String[][] cases = {
+            {"plant.stifness: unknown key (did you mean plant.stiffness?)", "run", "--set", "plant.stifness=10"},
+            {"plnt.stiffness: unknown key (did you mean plant.stiffness?)", "run", "--set", "plnt.stiffness=10"},
+            {"(did you mean benchmark?)", "run", "benchmrk"},
+            {"unknown command 'runn' (did you mean run?)", "runn"},
+            {"unknown sub-command 'shw' (did you mean show?)", "scenario", "shw"},
+            {"flexarm: solver.dt: unknown key", "run", "--set", "solver.dt=1"},
+        };
+        for (String[] c : cases) {
+            Result r = cli(tmp, java.util.Arrays.copyOfRange(c, 1, c.length));
+            assertEquals(Main.EXIT_INVALID, r.code(), r.err());
+            assertTrue(r.err().contains(c[0]), r.err());
+        }
+        assertEquals(List.of(), listing(tmp));
+        // difflib's ratio 2M/T: "abcd" and "bcde" share the block "bcd"
+        assertEquals(0.75, Suggest.similarity("abcd", "bcde"));
+        assertEquals(java.util.Optional.empty(), Suggest.closest("xyz", List.of("run", "scenario")));
+    }
+
+    @Test
     void fullBenchmarkFromToml(@TempDir Path tmp) {
         Result r = cli(tmp, "run", Spec.path("scenarios", "benchmark.toml").toString(), "--out", "res");
         assertEquals(Main.EXIT_OK, r.code(), r.err());

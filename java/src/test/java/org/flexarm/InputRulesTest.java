@@ -197,9 +197,9 @@ class InputRulesTest {
     @Test
     void whitespaceInKeys(@TempDir Path tmp) throws IOException {
         ScenarioException e = rejected(write(tmp, "w.json", "{\"plant\": {\" stiffness\": 30}}"));
-        assertEquals("plant. stiffness: unknown key", e.getMessage());
+        assertEquals("plant. stiffness: unknown key (did you mean plant.stiffness?)", e.getMessage());
         e = rejected(write(tmp, "w2.json", "{\"plant \": {}}"));
-        assertEquals("plant : unknown key", e.getMessage());
+        assertEquals("plant : unknown key (did you mean plant?)", e.getMessage());
         Scenario sc = ScenarioLoader.benchmark(List.of("  plant.stiffness  =  30  ", "sim.t_final= 1", " name =my_run"));
         assertEquals(30.0, sc.plant().stiffness());
         assertEquals(2000, sc.sim().steps());
@@ -252,7 +252,7 @@ class InputRulesTest {
         }
         assertEquals("sim", rejectedSet("sim={dt=1e-3}").key());
         assertEquals("name", rejectedSet("name.first=x").key());
-        assertEquals("solver: unknown key", rejectedSet("solver.dt=1").getMessage());
+        assertEquals("solver.dt: unknown key", rejectedSet("solver.dt=1").getMessage()); // as the Python tool names it
         // A section is never reset by --set: the file's other keys stay.
         Path f = write(tmp, "s.toml", "[plant]\nlink_inertia = 0.5\n");
         Scenario sc = ScenarioLoader.load(f, List.of("plant.stiffness=30"));

@@ -241,7 +241,8 @@ class ScenarioLoaderTest {
         Files.writeString(json, "{\"actuator\": {\"max_torque\": 2}}");
         assertEquals("actuator.max_torque", assertThrows(ScenarioException.class, () -> ScenarioLoader.load(json)).key());
         Files.writeString(json, "{\"actuator\": {\"max_torqe\": 0}}");
-        assertEquals("unknown key", assertThrows(ScenarioException.class, () -> ScenarioLoader.load(json)).rule());
+        assertEquals("unknown key (did you mean actuator.max_torque?)",
+                assertThrows(ScenarioException.class, () -> ScenarioLoader.load(json)).rule());
         // Integer keys: 2.0 is a whole number (at the default it is accepted), 2.5 is not.
         assertDoesNotThrow(() -> set("sensing.seed=1.0"));
         assertRejected("sensing.seed", "2.5", "must be a whole number");
@@ -334,9 +335,9 @@ class ScenarioLoaderTest {
         assertEquals("name", e.key());
         e = assertThrows(ScenarioException.class, () -> set("plant.stifness=3"));
         assertEquals("plant.stifness", e.key());
-        assertEquals("unknown key", e.rule());
+        assertEquals("unknown key (did you mean plant.stiffness?)", e.rule());
         e = assertThrows(ScenarioException.class, () -> set("solver.dt=3"));
-        assertEquals("solver", e.key());
+        assertEquals("solver.dt", e.key()); // the key as given, as the Python tool names it
     }
 
     @Test
