@@ -42,7 +42,7 @@ for i = 1:numel(keys)
     key = keys{i};
     value = partial.(key);
     if ~isfield(sc, key)
-        flexarm_invalid(key, 'unknown key');
+        flexarm_unknown_key(key);
     end
     if isstruct(sc.(key))
         if ~(isstruct(value) && isscalar(value))
@@ -51,7 +51,7 @@ for i = 1:numel(keys)
         sub = fieldnames(value);
         for j = 1:numel(sub)
             if ~isfield(sc.(key), sub{j})
-                flexarm_invalid([key '.' sub{j}], 'unknown key');
+                flexarm_unknown_key([key '.' sub{j}]);
             end
             sc.(key).(sub{j}) = flexarm_normalize(value.(sub{j}));
         end

@@ -43,7 +43,7 @@ elseif numel(parts) == 2 && ~isempty(parts{1}) && ~isempty(parts{2})
     if ~(isfield(defaults, parts{1}) && isstruct(defaults.(parts{1})) && isfield(defaults.(parts{1}), parts{2}))
         entry = flexarm_schema_key(schema, key);
         if isempty(entry) || ~entry.core
-            flexarm_invalid(key, 'unknown key');
+            flexarm_unknown_key(key);
         end
     end
 else

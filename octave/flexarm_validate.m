@@ -20,7 +20,7 @@ sc = flexarm_strip_core(sc, defaults);
 keys = fieldnames(sc);
 for i = 1:numel(keys)
     if ~isfield(defaults, keys{i})
-        flexarm_invalid(keys{i}, 'unknown key');
+        flexarm_unknown_key(keys{i});
     end
 end
 dkeys = fieldnames(defaults);
@@ -36,7 +36,7 @@ for i = 1:numel(dkeys)
         sub = fieldnames(sc.(key));
         for j = 1:numel(sub)
             if ~isfield(defaults.(key), sub{j})
-                flexarm_invalid([key '.' sub{j}], 'unknown key');
+                flexarm_unknown_key([key '.' sub{j}]);
             end
         end
         dsub = fieldnames(defaults.(key));

@@ -20,7 +20,7 @@ for i = 1:numel(obj.json_keys)
     else
         e = flexarm_schema_key(schema, k);
         if isempty(e) || ~e.core
-            flexarm_invalid(k, 'unknown key');
+            flexarm_unknown_key(k);
         end
         flexarm_core_check(e, v);
     end

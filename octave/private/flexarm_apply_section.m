@@ -11,7 +11,7 @@ for j = 1:numel(v.json_keys)
     else
         e = flexarm_schema_key(schema, dotted);
         if isempty(e) || ~e.core
-            flexarm_invalid(dotted, 'unknown key');
+            flexarm_unknown_key(dotted);
         end
         flexarm_core_check(e, v.json_values{j});
     end

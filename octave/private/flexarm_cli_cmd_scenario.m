@@ -77,6 +77,7 @@ switch args{1}
             fprintf('%s\n', line);
         end
     otherwise
-        error('flexarm:usage', 'unknown scenario command ''%s'' (list, show or validate)', args{1});
+        error('flexarm:usage', 'unknown scenario command ''%s''%s (list, show or validate)', args{1}, ...
+            flexarm_did_you_mean(args{1}, {'list', 'show', 'validate'}));
 end
 end

@@ -20,6 +20,7 @@ switch args{1}
         if ~isempty(args{1}) && args{1}(1) == '-'
             error('flexarm:usage', 'unknown option ''%s'' before the command (run or scenario)', args{1});
         end
-        error('flexarm:usage', 'unknown command ''%s'' (run, scenario or --help)', args{1});
+        error('flexarm:usage', 'unknown command ''%s''%s (run, scenario or --help)', args{1}, ...
+            flexarm_did_you_mean(args{1}, {'run', 'scenario'}));
 end
 end

@@ -14,5 +14,5 @@ end
 if isempty(names) || any(arg == '/') || any(arg == '\') || ~isempty(regexp(arg, '\.[A-Za-z]+$', 'once'))
     flexarm_invalid(arg, 'no such file');
 end
-flexarm_invalid(arg, ['no such file or built-in scenario (built-in: ' strjoin(names, ', ') ')']);
+flexarm_invalid(arg, ['no such file or built-in scenario' flexarm_did_you_mean(arg, names) ' (built-in: ' strjoin(names, ', ') ')']);
 end

@@ -36,7 +36,7 @@ for i = 1:numel(top)
             for j = 1:numel(sub)
                 e = flexarm_schema_key(schema, [k '.' sub{j}]);
                 if isempty(e)
-                    flexarm_invalid([k '.' sub{j}], 'unknown key');
+                    flexarm_unknown_key([k '.' sub{j}]);
                 end
                 flexarm_core_check(e, flexarm_to_raw(v.(sub{j})));
             end

@@ -119,6 +119,9 @@ sets = {
     'name', '"\ud800"', ['name: ' port]
     'name', '''''''x''''''', ['name: ' port]
     'actuator.max_torque', '5', 'actuator.max_torque: supported by the C++ and Python implementations only'
+    'plant.stifness', '10', 'plant.stifness: unknown key (did you mean plant.stiffness?)'
+    'plnt.stiffness', '10', 'plnt.stiffness: unknown key (did you mean plant.stiffness?)'
+    'solver.dt', '1', 'solver.dt: unknown key'
     'sim.t_final', '5001', 'sim.t_final: the trace would hold 10002001 samples'
     'sim.t_final', '30000', 'sim.t_final: t_final/dt must be at most 50000000 steps'
     };
