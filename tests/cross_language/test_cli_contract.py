@@ -306,6 +306,24 @@ def test_a_run_with_set_writes_the_folder_named_after_its_overrides_and_replaces
     assert prov["commit"] is None or re.fullmatch("[0-9a-f]{40}", prov["commit"]), prov
 
 
+
+# The tools that suggest the closest word for a misspelt key, scenario name or command as the Python
+# tool does (difflib's choice; python/tests/test_cli_habits.py holds its own cases, these among them).
+SUGGESTING = {"python", "cpp", "java", "octave"}
+
+
+@pytest.mark.parametrize("args, hint", [(["run", "--set", "plant.stifness=10"], "plant.stifness: unknown key (did you mean plant.stiffness?)"),
+                                        (["run", "--set", "plnt.stiffness=10"], "(did you mean plant.stiffness?)"),
+                                        (["run", "benchmrk"], "(did you mean benchmark?)"),
+                                        (["runn"], "unknown command 'runn' (did you mean run?)")],
+                         ids=["key", "section", "scenario", "command"])
+@pytest.mark.parametrize("impl", [i for i in CONTRACT if i in SUGGESTING])
+def test_a_misspelt_word_gets_the_closest_one_as_a_suggestion(tmp_path, impl, args, hint):
+    p = _run(impl, args, tmp_path)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, f"{impl}: exit {p.returncode}\n{p.stderr[-800:]}"
+    assert hint in p.stderr, f"{impl}: {p.stderr}"
+    assert list(tmp_path.iterdir()) == []
+
 def _session(sid: int) -> list[int]:
     """The processes of session ``sid`` (a run started with start_new_session: the tool, its
     interpreter in its own process group, helpers)."""
