@@ -94,6 +94,10 @@ printf '{"name": "a"} {"name": "b"}' > trail.json
 invalid "trail.json: not valid JSON (trailing content" run trail.json
 printf '[1, 2]' > arr.json
 invalid "arr.json: must be a JSON object" scenario validate arr.json
+# a misspelt command or built-in name gets the Python tool's suggestion (keys do not, yet)
+invalid "unknown command 'runn' (did you mean run?)" runn
+invalid "unknown scenario command 'shw' (did you mean show?)" scenario shw
+invalid "benchmrk: no such file, and no built-in scenario of that name (did you mean benchmark?)" run benchmrk
 
 # ---- runs (the interpreter) ----
 # 0: a built-in by name, the default DIR out/<name>-<hash of the --set texts>, 13 columns,
