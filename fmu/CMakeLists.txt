@@ -94,6 +94,8 @@ endfunction()
 flexarm_fmu(flexarm_closed_loop closed_loop)
 flexarm_fmu(flexarm_plant plant)
 flexarm_fmu(flexarm_controller controller)
+flexarm_fmu(flexarm_link_closed_loop link_closed_loop)
+flexarm_fmu(flexarm_link_plant link_plant)
 
 # The core's own runs, for the tests to compare the FMUs against.
 add_executable(flexarm_fmu_reference tests/reference_run.cpp)

@@ -4,7 +4,8 @@ two tools (FMPy and the Modelica Association's fmusim) whose results are checked
 
     python fmu/crosscheck.py [--build fmu/build] [--out out/fmu-crosscheck] [--stop-time 1]  (at most 2 s: a CSV file of the rules is at most 1 MB)
 
-Writes, for each model (ClosedLoop, Plant and Controller in co-simulation, Plant in model exchange):
+Writes, for each model (ClosedLoop, Plant, Controller, LinkClosedLoop and LinkPlant in co-simulation,
+Plant in model exchange):
     OUT/fmus/2.0/TYPE/linux64/flexarm/VERSION/MODEL/
         MODEL.fmu  MODEL_ref.csv  MODEL_ref.opt  [MODEL_in.csv]  README.md
     OUT/results/2.0/TYPE/linux64/IMPORTER/IMPORTER_VERSION/flexarm/VERSION/MODEL/
@@ -12,7 +13,7 @@ Writes, for each model (ClosedLoop, Plant and Controller in co-simulation, Plant
 Each FMU runs with its own default parameters (the rules allow only the input file). A result passes
 when FMPy's validate_cross_check_result finds no problem (the rules' epsilon band) and, in
 co-simulation, the reference columns agree with the core to 1e-12 at every communication point: all
-of them for ClosedLoop and Plant; for Controller its estimates J_hat and b_hat (the signals it
+of them for ClosedLoop, Plant, LinkClosedLoop and LinkPlant; for Controller its estimates J_hat and b_hat (the signals it
 computes from the inputs, motor_torque say, are recorded by an importer after a step, before the
 next inputs are set, so they mix the estimates of one point with the inputs of the one before: the
 band checks them).
@@ -34,6 +35,7 @@ PLATFORM = "linux64"
 TOOL = "flexarm"
 STEP = 0.0005  # every FMU's default sim.dt and communication step
 PLANT_TORQUE = 0.5  # [N.m] the Plant's input: a constant motor torque (the core's --plant-torque run)
+LINK_TORQUE = 0.2  # [N.m] the LinkPlant's input: a constant hub torque
 STRICT = 1e-12  # co-simulation: the FMU's values against the core's at every communication point
 
 
@@ -89,7 +91,14 @@ def models(build, stop_time):
     controller_in = {"time": st["t"], "q": st["q"], "q_dot": st["q_dot"], "theta": st["theta"], "theta_dot": st["theta_dot"],
                      "q_ref": [r[0] for r in refs], "q_ref_dot": [r[1] for r in refs], "q_ref_ddot": [r[2] for r in refs]}
     controller = {"time": st["t"], **{c: st[c] for c in ("J_hat", "b_hat", "filtered_error", "desired_torque", "motor_torque")}}
-    assert all(len(c) == n + 1 for c in (*closed.values(), *plant.values(), *controller.values()))
+    # The flexible link (plant.kind = flexible_link): its closed loop, and its plant under a constant hub torque.
+    lt = core(build, "plant.kind=flexible_link", f"sim.t_final={stop_time}")
+    link_closed = {"time": lt["t"], **{c: lt[c] for c in ("q", "tip_deflection", "eta_1", "error", "J_hat", "b_hat", "motor_torque")}}
+    lp = core(build, "plant.kind=flexible_link", "--plant-torque", repr(LINK_TORQUE), f"sim.t_final={stop_time}")
+    link_plant = {"time": lp["t"], **{c: lp[c] for c in ("q", "q_dot", "tip_deflection", "eta_1", "eta_dot_1")}}
+    link_in = {"time": [0.0, stop_time], "applied_torque": [LINK_TORQUE] * 2, "d_link": [0.0] * 2, "d_motor": [0.0] * 2}
+    assert all(len(c) == n + 1 for c in (*closed.values(), *plant.values(), *controller.values(), *link_closed.values(),
+                                         *link_plant.values()))
     return [
         ("cs", "ClosedLoop", "flexarm_closed_loop.fmu", closed, None,
          "the core's run of the default scenario (the lesson's benchmark)", list(closed)[1:]),
@@ -100,6 +109,10 @@ def models(build, stop_time):
         ("cs", "Controller", "flexarm_controller.fmu", controller, controller_in,
          "the controller's signals in the core's run with a controller sample at every step, fed that run's plant signals",
          ["J_hat", "b_hat"]),
+        ("cs", "LinkClosedLoop", "flexarm_link_closed_loop.fmu", link_closed, None,
+         "the core's run of the default scenario with plant.kind = flexible_link", list(link_closed)[1:]),
+        ("cs", "LinkPlant", "flexarm_link_plant.fmu", link_plant, link_in,
+         f"the core's flexible link alone under a constant hub torque of {LINK_TORQUE} N.m (RK4 at sim.dt)", list(link_plant)[1:]),
     ]
 
 

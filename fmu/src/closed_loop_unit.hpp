@@ -1,11 +1,15 @@
-// flexarm_closed_loop: the whole benchmark loop (plant, sensing, controller, actuator) under
-// continuous control, stepped exactly as flexarm::simulate_continuous steps it: RK4 at sim.dt on
-// [q, q', theta, theta', J_hat, b_hat] with the controller in every stage, then the clamp of the
-// estimates and the stop rules. A communication step is a whole number of such steps, and the
-// outputs at a communication point t_k are the trace's row k.
+// flexarm_closed_loop: the whole benchmark loop (plant, sensing, controller, actuator), stepped by
+// the core's runner (flexarm/sim/runner.hpp: HostContinuous, HostSampled) on the core's own loops:
+//   controller.sample_period = 0: continuous control, JointContinuousLoop (the golden semantics);
+//   controller.sample_period > 0: sampled control, JointSampledLoop (measure, law, delay, saturation,
+//                                 the command held while the plant integrates), as simulate_sampled.
+// The grid is t_k = t_start + k sim.dt; with t_start = 0 the outputs at a grid point t_k are the core
+// trace's row k, bit for bit. A communication point between two grid points splits that grid step.
 #pragma once
 
+#include <algorithm>
 #include <deque>
+#include <limits>
 #include <optional>
 
 #include "table.hpp"
@@ -47,119 +51,125 @@ public:
 
     const char* model_name() const override { return "flexarm_closed_loop"; }
     const char* description() const override {
-        return "flexarm: the one-joint elastic-joint plant under the two-loop adaptive controller, continuous control (spec/SEMANTICS.md)";
+        return "flexarm: the one-joint elastic-joint plant under the two-loop adaptive controller, continuous or sampled control (spec/SEMANTICS.md)";
     }
 
     void initialize(double t0) override {
         for (const auto& o : or_plant_) *o.field = *o.from_plant ? std::nullopt : std::optional<double>(*o.value);
         Scenario run = sc_;
-        if (run.controller.sample_period != 0.0)
-            throw ValidationError("controller.sample_period",
-                                  "this FMU runs continuous control (0); for sampled control connect flexarm_controller to flexarm_plant (got " +
-                                      number_text(run.controller.sample_period) + ")");
-        run.sim.t_final = run.sim.dt;  // the host sets the horizon; one step keeps the grid rules checkable
+        run.sim.t_final = std::max(run.sim.dt, run.controller.sample_period);  // the host sets the horizon
         run.validate();
         require_kind("plant.kind", run.plant.kind, "flexible_joint_1");
         require_kind("controller.kind", run.controller.kind, "two_loop_adaptive");
         require_servo(run.controller.inner_loop);
         trim_reference(run.reference);
+        chost_.reset();
+        cloop_.reset();
+        shost_.reset();
+        sloop_.reset();
         L_.emplace(run);
-        rules_ = active_stop_rules(L_->limits);
-        t0_ = t0;
-        k_ = 0;
-        x_ = L_->initial;
-        r0_ = reference(L_->reference, t0_);
-        t_end_ = std::nan("");
-        time = t0_;
+        L_->steps = std::numeric_limits<long long>::max();  // no horizon of the core's own: the host's
+        if (L_->sampled()) {
+            sloop_.emplace(*L_, S_);
+            shost_.emplace(*sloop_, t0);
+        } else {
+            cloop_.emplace(*L_, S_);
+            chost_.emplace(*cloop_, t0);
+        }
+        time = t0;
         stopped_ = false;
-        write_outputs();
+        copy_outputs();
         initialized = true;
     }
 
     void do_step(double t, double h) override {
         const double dt = L_->dt;
         if (stopped_) throw StepError("the run has stopped; no further steps");
-        if (std::fabs(t - now()) > 1e-6 * dt)
-            throw StepError("communication point " + number_text(t) + " s is not the FMU's time " + number_text(now()) + " s");
-        const StepPlan plan = plan_step(h, dt, "sim.dt");
-        for (long long i = 0; i < plan.whole; ++i) step(dt, false, 0.0);
-        if (plan.rest > 0.0) step(t + h - now(), true, t + h);
-        time = now();
-        write_outputs();
+        if (std::fabs(t - time) > 1e-6 * dt)
+            throw StepError("communication point " + number_text(t) + " s is not the FMU's time " + number_text(time) + " s");
+        plan_step(h, dt, "sim.dt");  // refuses a step that is not positive or too long, before any work
+        const char* reason = nullptr;
+        const char* status = shost_ ? shost_->advance(h, &reason) : chost_->advance(h, &reason);
+        time = shost_ ? shost_->time() : chost_->time();
+        copy_outputs();
+        if (status) {
+            stopped_ = true;
+            const double at = shost_ ? shost_->stop_time() : chost_->stop_time();
+            throw Stopped(std::string(status) + ": " + reason + " at t = " + number_text(at) + " s", time);
+        }
     }
 
     void save(StateWriter& w) const override {
-        for (int i = 0; i < X::RowsAtCompileTime; ++i) w.put(x_[i]);
-        for (const ReferenceSample* r : {&r0_, &r1_}) w.put(*r);
-        w.put(t0_);
-        w.put(t_end_);
-        w.put(k_);
-        w.put(time);
         w.put(stopped_);
+        w.put(time);
+        if (chost_) {
+            w.put(chost_->grid_index());
+            w.put(chost_->offset());
+            for (int i = 0; i < ContinuousHost::X::RowsAtCompileTime; ++i) w.put(chost_->state()[i]);
+            return;
+        }
+        w.put(shost_->grid_index());
+        w.put(shost_->offset());
+        for (int i = 0; i < 4; ++i) w.put(shost_->state()[i]);
+        for (double v : sig_) w.put(v);
+        const JointSampledLoop& l = *sloop_;
+        put_sensor(w, l.sensor_data);
+        for (double v : l.queue) w.put(v);
+        w.put(static_cast<std::uint64_t>(l.head));
+        w.put(l.applied);
+        w.put(l.meas);
+        w.put(l.ref);
+        w.put(l.a_hat[0]);
+        w.put(l.a_hat[1]);
     }
     void load(StateReader& r) override {
-        for (int i = 0; i < X::RowsAtCompileTime; ++i) r.get(x_[i]);
-        for (ReferenceSample* s : {&r0_, &r1_}) r.get(*s);
-        r.get(t0_);
-        r.get(t_end_);
-        r.get(k_);
-        r.get(time);
         r.get(stopped_);
-        write_outputs();
+        r.get(time);
+        long long k = 0;
+        double s = 0.0;
+        r.get(k);
+        r.get(s);
+        if (chost_) {
+            ContinuousHost::X x;
+            for (int i = 0; i < x.size(); ++i) r.get(x[i]);
+            chost_->restore(k, s, x);
+            copy_outputs();
+            return;
+        }
+        FlexibleJoint1::State x;
+        for (int i = 0; i < 4; ++i) r.get(x[i]);
+        std::vector<double> sig(sig_.size());
+        for (double& v : sig) r.get(v);
+        shost_->restore(k, s, x, sig.data());
+        JointSampledLoop& l = *sloop_;
+        get_sensor(r, l.sensor_data);
+        for (double& v : l.queue) r.get(v);
+        std::uint64_t head = 0;
+        r.get(head);
+        l.head = static_cast<std::size_t>(head) % l.queue.size();
+        r.get(l.applied);
+        r.get(l.meas);
+        r.get(l.ref);
+        r.get(l.a_hat[0]);
+        r.get(l.a_hat[1]);
+        copy_outputs();
     }
 
 private:
+    using ContinuousLoop = JointContinuousLoop<TwoLoopLaw>;
+    using ContinuousHost = HostContinuous<ContinuousLoop>;
+    using SampledHost = HostSampled<JointSampledLoop>;
+
     struct OrPlant {
         std::optional<double>* field;
         double* value;
         bool* from_plant;
     };
 
-    double now() const { return t0_ + static_cast<double>(k_) * L_->dt; }
-
-    /// One RK4 step of length dt from now(); a step off the grid (`off_grid`) ends at `end` and
-    /// starts the grid there.
-    void step(double dt, bool off_grid, double end) {
-        const LoopModel& L = *L_;
-        const double t = now();
-        r0_ = (t_end_ == t) ? r1_ : reference(L.reference, t);  // reuse only when bit-identical
-        rh_ = reference(L.reference, t + 0.5 * dt);
-        r1_ = reference(L.reference, t + dt);
-        auto f = [&](int stage, double ts, const X& xs, X& xdot) {
-            const ReferenceSample& r = stage == 0 ? r0_ : (stage == 3 ? r1_ : rh_);
-            loop_derivative(L, S_, ts, r, xs, xdot);
-        };
-        rk4_step(f, t, x_, dt, w_, next_);
-        auto a_hat = next_.template tail<2>();
-        clamp_into(L.controller.box, a_hat);
-        t_end_ = t + dt;
-        const char* reason = nullptr;
-        if (const char* status = detail::check_stop(rules_, L.limits, L, next_, next_.template head<4>(), &reason)) {
-            stopped_ = true;
-            time = t;
-            write_outputs();
-            throw Stopped(std::string(status) + ": " + reason + " at t = " + number_text(t + dt) + " s", t);
-        }
-        x_ = next_;
-        if (off_grid) {
-            t0_ = end;
-            k_ = 0;
-        } else {
-            ++k_;
-        }
-    }
-
-    /// The signals at (t_k, x_k): the trace's row k.
-    void write_outputs() {
-        const LoopModel& L = *L_;
-        const double t = now();
-        const ReferenceSample r = reference(L.reference, t);
-        sig_[S_.t] = t;
-        sig_[S_.q_ref] = r.q;
-        sig_[S_.error] = x_[0] - r.q;
-        S_.plant.write(plant_outputs(L.plant, x_.template head<4>()), sig_.data());
-        X xd;
-        loop_derivative(L, S_, t, r, x_, xd, sig_.data());
+    /// The outputs: the runner's signals at the FMU's time.
+    void copy_outputs() {
+        const double* sig = shost_ ? shost_->signals() : chost_->signals();
+        std::copy(sig, sig + sig_.size(), sig_.begin());
     }
 
     Scenario sc_;
@@ -170,12 +180,10 @@ private:
     LoopSignals S_;
     std::vector<double> sig_;
     std::optional<LoopModel> L_;
-    std::vector<const StopRule*> rules_;
-    Rk4Data<X> w_;
-    X x_, next_;
-    ReferenceSample r0_, rh_, r1_;
-    double t0_{0.0}, t_end_{0.0};
-    long long k_{0};
+    std::optional<ContinuousLoop> cloop_;
+    std::optional<ContinuousHost> chost_;
+    std::optional<JointSampledLoop> sloop_;
+    std::optional<SampledHost> shost_;
     bool stopped_{false};
 };
 

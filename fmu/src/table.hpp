@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -52,15 +53,20 @@ inline const char* signal_doc(const std::string& name) {
     return "";
 }
 
-/// The sections the one-joint loop reads (plant.kind = flexible_joint_1, the kind every flexarm
-/// FMU runs); other sections of the table (the n-joint arm, say) are not FMU parameters.
-inline bool one_joint_section(const Field& f) {
+/// The plant kind an FMU runs; it decides which rows of the table are its parameters.
+enum class PlantKind { joint, link };
+
+/// The sections a loop reads: the one-joint loop's (plant.kind = flexible_joint_1), and for the
+/// flexible link also [link]; other sections of the table (the n-joint arm, say) are not FMU parameters.
+inline bool kind_section(const Field& f, PlantKind kind = PlantKind::joint) {
     static const char* const names[] = {"plant", "controller", "adaptation", "initial", "reference",
                                         "actuator", "disturbance", "sensing", "sim", "limits"};
+    if (kind == PlantKind::link && std::string(f.section) == "link") return true;
     for (const char* n : names)
         if (std::string(f.section) == n) return true;
     return false;
 }
+inline bool one_joint_section(const Field& f) { return kind_section(f, PlantKind::joint); }
 
 /// Refuses a kind this FMU does not run, naming the key (the table may list more kinds).
 inline void require_kind(const std::string& key, const std::string& value, const char* supported) {
@@ -77,20 +83,36 @@ inline void require_servo(const std::string& inner_loop) {
 /// The dotted key of a table row.
 inline std::string key_of(const Field& f) { return *f.section ? std::string(f.section) + "." + f.key : std::string(f.key); }
 
-/// Whether a row is an FMU parameter. Not: sim.record_every (an FMU records nothing; the master
-/// samples it), sim.integrator, rtol, atol (an FMU steps at the master's communication step), the stiffness estimate (adaptation.stiffness, gamma_K, stiffness_filter) and the
-/// backstepping gains (controller.k_z1, k_z2, adaptation.gamma_rho, gamma_beta): both add states
+/// Whether a row is an FMU parameter of a loop of `kind`. Not: sim.record_every (an FMU records
+/// nothing; the master samples it), sim.integrator, rtol, atol (an FMU steps at the master's
+/// communication step), the stiffness estimate (adaptation.stiffness, gamma_K, stiffness_filter) and
+/// the backstepping gains (controller.k_z1, k_z2, adaptation.gamma_rho, gamma_beta): both add states
 /// that only simulate()'s continuous loop integrates; plant.kind and controller.kind (the FMUs run
-/// one kind each); and the rows the table marks as the flexible link's ("flexible_link: ..."),
-/// which the one-joint plant does not read.
-inline bool fmu_parameter(const Field& f) {
+/// one kind each: two_loop_adaptive), the keys other controller kinds add (control/registry.hpp).
+/// The one joint: not the rows the table marks as the flexible link's ("flexible_link: ..."). The
+/// flexible link: those rows, and not the one-joint plant's rigid link and friction (link_inertia,
+/// link_damping, the Coulomb terms: FlexibleLink does not read them) nor link.cost_* (weights of the
+/// run's summary index J_c; an FMU has no summary).
+inline bool fmu_parameter(const Field& f, PlantKind kind = PlantKind::joint) {
     static const char* const skipped[] = {"sim.record_every", "sim.integrator", "sim.rtol", "sim.atol", "adaptation.stiffness", "adaptation.gamma_K",
                                           "adaptation.stiffness_filter", "controller.k_z1", "controller.k_z2",
                                           "adaptation.gamma_rho", "adaptation.gamma_beta", "plant.kind", "controller.kind"};
-    if (std::string(f.doc).rfind("flexible_link:", 0) == 0) return false;
+    static const char* const link_skipped[] = {"plant.link_inertia", "plant.link_damping", "plant.link_coulomb", "plant.motor_coulomb",
+                                               "plant.coulomb_velocity", "link.cost_error", "link.cost_modal", "link.cost_modal_rate",
+                                               "link.cost_effort"};
+    const bool link_row = std::string(f.doc).rfind("flexible_link:", 0) == 0;
+    if (link_row && kind != PlantKind::link) return false;
     const std::string key = key_of(f);
     for (const char* k : skipped)
         if (key == k) return false;
+    if (kind == PlantKind::link)
+        for (const char* k : link_skipped)
+            if (key == k) return false;
+    if (std::string(f.section) == "controller")
+        for (const auto& other : controller_kinds())
+            if (other.name != TwoLoopAdaptiveKind::name)
+                for (const auto& row : other.keys)
+                    if (std::string(row.field.key) == f.key) return false;
     return true;
 }
 
@@ -114,13 +136,13 @@ class ParameterBuilder {
 public:
     using OrPlant = std::function<void(const Field&, std::optional<double>&)>;
 
-    ParameterBuilder(std::vector<Variable>& vars, Scenario& sc) : vars_(vars), sc_(sc) {}
+    ParameterBuilder(std::vector<Variable>& vars, Scenario& sc, PlantKind kind = PlantKind::joint) : vars_(vars), sc_(sc), kind_(kind) {}
 
     template <typename Uses>
     void add_table(Uses&& uses, const OrPlant& or_plant) {
         describe(sc_, [&](const Field& f, auto&& field) {
             using T = std::decay_t<decltype(field)>;
-            if (f.kind == Kind::text || !one_joint_section(f) || !fmu_parameter(f) || !uses(f)) return;
+            if (f.kind == Kind::text || !kind_section(f, kind_) || !fmu_parameter(f, kind_) || !uses(f)) return;
             const std::string key = key_of(f);
             if constexpr (std::is_same_v<T, double>) {
                 add_real(key, f.unit, f.doc, &field);
@@ -180,6 +202,7 @@ public:
 private:
     std::vector<Variable>& vars_;
     Scenario& sc_;
+    PlantKind kind_;
 };
 
 /// The value of plant.<key> in `sc` (the number "plant" stands for in a number_or_plant row).
@@ -204,6 +227,39 @@ inline void trim_reference(ReferenceParameters& r) {
     bool all_zero = true;
     for (double p : r.phases) all_zero = all_zero && p == 0.0;
     if (all_zero) r.phases.clear();
+}
+
+/// Pieces of a run's state in an FMU state (StateWriter): a state vector with its size, a sensor's
+/// noise generator and filters.
+template <typename X>
+void put_vector(StateWriter& w, const X& x) {
+    w.put(static_cast<std::uint64_t>(x.size()));
+    for (Eigen::Index i = 0; i < x.size(); ++i) w.put(x[i]);
+}
+inline Eigen::VectorXd get_vector(StateReader& r, Eigen::Index expected) {
+    std::uint64_t n = 0;
+    r.get(n);
+    if (static_cast<Eigen::Index>(n) != expected) throw std::runtime_error("FMU state: the state's size does not match plant.modes and the filters");
+    Eigen::VectorXd x(expected);
+    for (Eigen::Index i = 0; i < expected; ++i) r.get(x[i]);
+    return x;
+}
+inline void put_sensor(StateWriter& w, const SensorData& d) {
+    std::ostringstream rng, normal;
+    rng << d.rng;
+    normal << d.normal;
+    w.put_text(rng.str());
+    w.put_text(normal.str());
+    w.put(d.started);
+    for (double v : {d.q_prev, d.theta_prev, d.q_dot, d.theta_dot}) w.put(v);
+}
+inline void get_sensor(StateReader& r, SensorData& d) {
+    std::istringstream rng(r.get_text()), normal(r.get_text());
+    rng >> d.rng;
+    normal >> d.normal;
+    if (!rng || !normal) throw std::runtime_error("FMU state: the sensor's noise generator does not read back");
+    r.get(d.started);
+    for (double* v : {&d.q_prev, &d.theta_prev, &d.q_dot, &d.theta_dot}) r.get(*v);
 }
 
 }  // namespace flexarm::fmu

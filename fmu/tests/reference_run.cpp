@@ -2,7 +2,8 @@
 // overrides (number, integer and choice keys of the description table), trace CSV on stdout.
 //   flexarm_fmu_reference [KEY=VALUE ...] > trace.csv
 // With --plant-torque U: the plant alone under the constant motor torque U (and the scenario's
-// disturbances), RK4 at sim.dt on [q, q', theta, theta']; columns t,q,q_dot,theta,theta_dot.
+// disturbances), RK4 at sim.dt on [q, q', theta, theta']; columns t,q,q_dot,theta,theta_dot. With
+// plant.kind=flexible_link: the link alone under U (LinkPlantLoop on the runner), its trace's columns.
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -49,6 +50,23 @@ int main(int argc, char** argv) {
     } catch (const ValidationError& e) {
         std::cerr << e.what() << "\n";
         return 2;
+    }
+    if (plant_only && sc.plant.kind == "flexible_link") {  // the link alone on the runner (LinkPlantLoop)
+        try {
+            validate_link_modes(sc);
+            validate_flexible_link(sc);
+        } catch (const ValidationError& e) {
+            std::cerr << e.what() << "\n";
+            return 2;
+        }
+        const LinkLoop L(sc);
+        const LinkLoopSignals S(L);
+        LinkPlantLoop loop(L, S);
+        loop.torque = torque;
+        const Result r = run_sampled(loop);
+        write_trace_csv(std::cout, r.trace);
+        std::cerr << r.summary.status << "\n";
+        return r.summary.ok() ? 0 : 3;
     }
     if (plant_only) {
         const FlexibleJoint1 plant(sc.plant);

@@ -19,21 +19,25 @@ ONE_JOINT_SECTIONS = {"plant", "controller", "adaptation", "initial", "reference
 # integrates, the FMU runs one plant and one controller kind; and the flexible link's rows.
 NOT_PARAMETERS = {"sim.t_final", "sim.record_every", "sim.integrator", "sim.rtol", "sim.atol", "adaptation.stiffness", "adaptation.gamma_K",
                   "adaptation.stiffness_filter", "controller.k_z1", "controller.k_z2", "adaptation.gamma_rho",
-                  "adaptation.gamma_beta", "plant.kind", "controller.kind"}
+                  "adaptation.gamma_beta", "plant.kind", "controller.kind",
+                  "controller.k_v"}  # the composite controller's key: the FMUs run two_loop_adaptive
+DT = 5e-4
 COLUMNS = ["q", "theta", "J_hat", "b_hat", "q_dot", "theta_dot", "q_ref", "error", "filtered_error", "elastic_torque",
            "desired_torque", "motor_torque"]
 
 
-def expected_parameters(uses, max_sines=8):
+def expected_parameters(uses, max_sines=8, link=False):
     """The FMI parameters the schema (generated from the core's description table) implies:
-    {name: (type, start, unit)}. Checked against the XML, so the two lists cannot drift apart."""
+    {name: (type, start, unit)}. Checked against the XML, so the two lists cannot drift apart.
+    link: the flexible link's ([link] too, and the rows marked flexible_link)."""
     out = {}
+    sections = ONE_JOINT_SECTIONS | ({"link"} if link else set())
     for section, body in schema()["properties"].items():
-        if body.get("type") != "object" or section not in ONE_JOINT_SECTIONS:
+        if body.get("type") != "object" or section not in sections:
             continue
         for key, p in body["properties"].items():
             name = f"{section}.{key}"
-            if not uses(name) or flexible_link_row(p):
+            if not uses(name) or (flexible_link_row(p) and not link):
                 continue
             unit = modelica_unit(p.get("x-unit", ""))
             d = p["default"]
@@ -95,11 +99,11 @@ def test_parameters_are_the_description_table(fmu):
     assert {v.unit for v in md.modelVariables if v.unit} <= declared
 
 
-def compare(result, trace, stride=1, tol=1e-9):
+def compare(result, trace, stride=1, tol=1e-9, columns=COLUMNS):
     """Largest |FMU - core| over the columns, at matching communication points."""
     n = len(result)
     worst = 0.0
-    for c in COLUMNS:
+    for c in columns:
         ref = trace[c][::stride][:n]
         assert len(ref) == n
         worst = max(worst, float(np.max(np.abs(result[c] - ref))))
@@ -198,10 +202,83 @@ def test_enough_invalid_cases_apply():
     assert len(applicable_cases()) >= 12
 
 
-def test_sampled_control_is_refused_naming_the_key(fmu, capsys):
-    with pytest.raises(Exception):
-        simulate_fmu(fmu_path(fmu), stop_time=0.01, start_values={"controller.sample_period": 0.001})
-    assert "[ERROR] controller.sample_period: " in capsys.readouterr().out
+# ---- sampled control (controller.sample_period > 0): the core's sampled loop on its runner
+
+SAMPLED_OPTIONS = {"controller.delay_samples": 2, "actuator.max_torque": 6.0, "sensing.link_counts": 4096,
+                   "sensing.motor_noise": 1e-4, "sensing.seed": 7, "sensing.velocity": "filtered_difference",
+                   "sensing.velocity_cutoff": 300.0, "disturbance.link_step": 0.3, "disturbance.link_step_time": 0.5,
+                   "plant.link_coulomb": 0.02, "adaptation.on_saturation": "freeze"}
+SAMPLED_COLUMNS = COLUMNS + ["applied_torque"]
+
+
+@pytest.mark.parametrize("stride", [1, 4])
+def test_sampled_benchmark_is_the_cores_bit_for_bit(fmu, stride):
+    """Sampled control at T = 2 ms = 4 dt, 12 s, outputs every dt and every T: every communication
+    point is the core's row (asserted 1e-12, the same operations in the same order: equal)."""
+    T = 0.002
+    trace = core_run(f"controller.sample_period={T}")
+    result = simulate_fmu(fmu_path(fmu), stop_time=12.0, output_interval=stride * 5e-4, start_values={"controller.sample_period": T},
+                          output=COLUMNS)
+    assert len(result) == 24000 // stride + 1
+    assert compare(result, trace, stride, tol=1e-12) == 0.0
+
+
+def test_sampled_options_are_the_cores(fmu):
+    """Delay of 2 samples, saturation with the estimates frozen, encoder counts, noise, filtered
+    velocities, a disturbance step and Coulomb friction, T = 1 ms, 3 s."""
+    T = 0.001
+    trace = core_run(f"controller.sample_period={T}", "sim.t_final=3", *(f"{k}={v}" for k, v in SAMPLED_OPTIONS.items()))
+    result = simulate_fmu(fmu_path(fmu), stop_time=3.0, output_interval=5e-4,
+                          start_values={"controller.sample_period": T, **SAMPLED_OPTIONS}, output=SAMPLED_COLUMNS + ["saturated"])
+    assert compare(result, trace, tol=1e-12, columns=SAMPLED_COLUMNS) == 0.0
+    assert result["saturated"].max() == 1.0  # saturation is exercised
+
+
+def test_sampled_changed_parameters_are_the_cores(fmu):
+    values = {"plant.stiffness": 60.0, "controller.k_s": 4.0, "controller.sample_period": 0.0015}
+    trace = core_run(*(f"{k}={v}" for k, v in values.items()), "sim.t_final=2")
+    result = simulate_fmu(fmu_path(fmu), stop_time=2.0, output_interval=5e-4, start_values=values, output=COLUMNS)
+    assert compare(result, trace, tol=1e-12) == 0.0
+    assert np.max(np.abs(result["q"] - core_run("controller.sample_period=0.0015", "sim.t_final=2")["q"])) > 1e-3
+
+
+def test_sampled_stop_rule_ends_the_run_like_the_core(fmu, capsys):
+    values = {"controller.sample_period": 0.002, "limits.max_deflection": 0.02}
+    trace = core_run(*(f"{k}={v}" for k, v in values.items()))
+    result = simulate_fmu(fmu_path(fmu), stop_time=12.0, output_interval=5e-4, start_values=values, output=COLUMNS)
+    assert "deflection_limit: |theta - q| exceeds limits.max_deflection at t = " in capsys.readouterr().out
+    n = len(trace["t"])
+    assert n < 24001 and len(result) == n + 1  # and once more after the step that stopped, the same values
+    assert all(result[c][-1] == result[c][-2] for c in COLUMNS)
+    assert compare(result[:-1], trace, tol=1e-12) == 0.0
+
+
+def test_a_sampled_step_off_the_grid_splits_one_plant_step():
+    """Communication steps of 0.3 dt, 0.7 dt, then dt: the samples stay on t_k = k dt (the law at
+    every 4th), so from 1 dt on the trace is the core's to the split step's RK4 error (measured
+    8.2e-11 in motor_torque, 6.5e-13 in theta), and the controller's outputs hold between samples."""
+    from test_conformance import Instance
+
+    T = 0.002
+    trace = core_run(f"controller.sample_period={T}", "sim.t_final=0.02")
+    f = Instance(FMU)
+    try:
+        f.set(controller__sample_period=T)
+        f.fmu.exitInitializationMode()
+        t, rows = 0.0, []
+        for h in [0.3 * DT, 0.7 * DT] + [DT] * 39:
+            f.step(t, h)
+            t += h
+            rows.append([t] + f.get("q", "theta", "motor_torque", "J_hat"))
+        rows = np.array(rows)
+        assert rows[0, 3] == rows[1, 3] == trace["motor_torque"][0]  # held between samples
+        on_grid = rows[1:]
+        np.testing.assert_allclose(on_grid[:, 0], trace["t"][1:], rtol=0, atol=1e-15)
+        for j, c in enumerate(("q", "theta", "motor_torque", "J_hat"), start=1):
+            assert np.max(np.abs(on_grid[:, j] - trace[c][1:])) <= 1e-9, c
+        assert np.max(np.abs(on_grid[:, 1] - trace["q"][1:])) > 0.0  # a split step is not the whole step
+    finally:
+        f.close()
 
 
 def test_stop_rule_ends_the_run_like_the_core(capsys):

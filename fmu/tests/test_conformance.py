@@ -15,7 +15,7 @@ from fmpy.fmi3 import FMU3Slave
 
 from conftest import ROOT, core_run, fmu_path
 
-NAMES = ["flexarm_closed_loop", "flexarm_plant", "flexarm_controller"]
+NAMES = ["flexarm_closed_loop", "flexarm_plant", "flexarm_controller", "flexarm_link_closed_loop", "flexarm_link_plant"]
 ALL_FMUS = [n + s for n in NAMES for s in (".fmu", "-fmi3.fmu")]
 DT = 5e-4
 DERS = ["der(q)", "der(q_dot)", "der(theta)", "der(theta_dot)"]
@@ -230,19 +230,21 @@ def test_a_step_needing_too_many_rk4_steps_is_refused(name, capsys):
 
 # ---- FMU state: roll back and repeat
 
-STATE_CASES = [("flexarm_closed_loop.fmu", {}), ("flexarm_closed_loop-fmi3.fmu", {}),
-               ("flexarm_plant.fmu", {"applied_torque": 0.5}),
-               ("flexarm_controller-fmi3.fmu", {"q": 0.01, "q_ref": 0.1})]
+# (FMU, inputs, controller.sample_period: None continuous; with a period, sensor noise and a
+# filtered difference too, so the sensor's state is part of the FMU state)
+STATE_CASES = [("flexarm_closed_loop.fmu", {}, None), ("flexarm_closed_loop-fmi3.fmu", {}, 2 * DT),
+               ("flexarm_link_closed_loop.fmu", {}, None), ("flexarm_link_closed_loop-fmi3.fmu", {}, 2 * DT),
+               ("flexarm_plant.fmu", {"applied_torque": 0.5}, None), ("flexarm_link_plant-fmi3.fmu", {"applied_torque": 0.2}, None),
+               ("flexarm_controller-fmi3.fmu", {"q": 0.01, "q_ref": 0.1}, DT)]
 
 
-@pytest.mark.parametrize("name,inputs", STATE_CASES)
-def test_a_rolled_back_step_repeats_bit_for_bit(name, inputs):
+@pytest.mark.parametrize("name,inputs,period", STATE_CASES)
+def test_a_rolled_back_step_repeats_bit_for_bit(name, inputs, period):
     f = Instance(name)
-    sampled = "controller" in name
     try:
-        if sampled:  # noise and a filtered difference: the sensor's state is part of the FMU state
+        if period:
             f.fmu.setString([f.vr["sensing.velocity"]], ["filtered_difference"])
-            f.set(sensing__link_noise=1e-3, controller__sample_period=DT)
+            f.set(sensing__link_noise=1e-3, controller__sample_period=period)
         f.fmu.exitInitializationMode()
         if inputs:
             f.set(**inputs)
@@ -311,7 +313,7 @@ def test_units_use_the_modelica_syntax(name):
     md = read_model_description(fmu_path(name))
     units = {u.name for u in md.unitDefinitions} | {v.unit for v in md.modelVariables if v.unit}
     assert [u for u in units if not MODELICA_UNIT.match(u)] == []
-    if "plant" in name:
+    if name.startswith("flexarm_plant"):
         assert {"N.m", "kg.m2", "rad/s2", "N.m.s/rad"} <= units
 
 
@@ -326,7 +328,7 @@ def test_start_values_are_the_shortest_that_read_back(name):
         if v.type in ("Real", "Float64") and v.start is not None:
             assert significant_digits(v.start) == significant_digits(repr(float(v.start))), (v.name, v.start)
     starts = {v.name: v.start for v in md.modelVariables}
-    if "plant" in name:
+    if name.startswith("flexarm_plant"):
         assert starts["plant.link_inertia"] == "0.35"
 
 

@@ -27,12 +27,13 @@ def tree(tmp_path_factory):
 
 def test_every_model_is_laid_out_and_passes_both_importers(tree):
     models = sorted(p.relative_to(tree / "fmus" / "2.0") for p in (tree / "fmus" / "2.0").glob("*/linux64/flexarm/*/*"))
-    assert [str(m.parts[0]) + "/" + m.parts[-1] for m in models] == ["cs/ClosedLoop", "cs/Controller", "cs/Plant", "me/Plant"]
+    assert [str(m.parts[0]) + "/" + m.parts[-1] for m in models] == ["cs/ClosedLoop", "cs/Controller", "cs/LinkClosedLoop", "cs/LinkPlant", "cs/Plant",
+                                                                       "me/Plant"]
     for m in models:
         d = tree / "fmus" / "2.0" / m
         name = m.parts[-1]
         assert {p.name for p in d.iterdir()} >= {f"{name}.fmu", f"{name}_ref.csv", f"{name}_ref.opt", "README.md"}
-        assert (d / f"{name}_in.csv").exists() == (name != "ClosedLoop")  # the closed loop has no inputs
+        assert (d / f"{name}_in.csv").exists() == ("ClosedLoop" not in name)  # a closed loop has no inputs
         assert validate_test_fmu(str(d)) == []
         for importer in ("FMPy", "fmusim"):
             (r,) = (tree / "results" / "2.0" / m.parts[0] / "linux64" / importer).glob(f"*/flexarm/*/{name}")

@@ -81,3 +81,27 @@ def test_fmusim_ends_a_sampled_controller_between_two_samples():
     for c in ("motor_torque", "b_hat", "applied_torque"):
         assert r[c][-1] == r[c][-2], c
     assert r["b_hat"][-1] != r["b_hat"][0]  # the estimates did move (J_hat stays: q_ref is constant)
+
+
+@pytest.mark.parametrize("name,values", [
+    ("flexarm_closed_loop.fmu", {"controller.sample_period": "0.002", "controller.delay_samples": "1", "actuator.max_torque": "3"}),
+    ("flexarm_closed_loop-fmi3.fmu", {"controller.sample_period": "0.002"}),
+    ("flexarm_link_closed_loop.fmu", {"plant.kind": None}),
+    # the link's sampled loop is stable at T = dt (at 1 ms, or with a sample's delay, it diverges: the
+    # core's run too; under saturation at 2 ms it holds, test_flexible_link.py)
+    ("flexarm_link_closed_loop-fmi3.fmu", {"plant.kind": None, "controller.sample_period": "0.0005"}),
+])
+def test_fmusim_runs_the_sampled_and_the_link_loops_like_the_core(name, values):
+    """Sampled control (delay, saturation) and the flexible link, 0.3003 s (fmusim splits the last
+    step): every grid point is the core's row in every column the trace has (1e-12)."""
+    core_args = [f"{k}=flexible_link" if v is None else f"{k}={v}" for k, v in values.items()]
+    args = [a for k, v in values.items() if v is not None for a in ("--start-value", k, v)]
+    trace = core_run(*core_args, "sim.t_final=0.3")
+    proc, r = fmusim(name, 0.3003, *args)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert len(r["time"]) == 602 and r["time"][-1] == 0.3003
+    np.testing.assert_allclose(r["time"][:-1], trace["t"], rtol=0, atol=1e-12)
+    shared = [c for c in r if c != "time" and c in trace]
+    assert len(shared) >= 12 and np.max(np.abs(trace["q"])) < 1.0  # a run that holds
+    for c in shared:
+        assert np.max(np.abs(r[c][:-1] - trace[c])) <= 1e-12, c

@@ -320,6 +320,8 @@ struct JointContinuousLoop : JointLoopBase {
     }
     void post_step(State& x) const { law.post_step(x.template tail<Law::nx>()); }
     void write_sample(double t, const State& x, double* sig) const { write_plant_sample(t, r0.q, x, sig); }
+    /// A host's state off the grid (HostContinuous): the reference at t itself.
+    void write_sample_any(double t, const State& x, double* sig) const { write_plant_sample(t, reference(L.reference, t).q, x, sig); }
 };
 
 /// The one joint under sampled control: at each controller sample the sensors measure, a law (the

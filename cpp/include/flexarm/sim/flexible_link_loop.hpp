@@ -466,6 +466,7 @@ struct LinkContinuousLoop : detail::LinkLoopBase {
         clamp_into(L.controller.box, a_hat);
     }
     void write_sample(double, const State&, double*) const {}  // derivative() wrote the sample's signals
+    void write_sample_any(double, const State&, double*) const {}  // a host's state off the grid (HostContinuous): likewise
 };
 
 /// The link under sampled control: the controller runs every sample_period on the measured angle, its
@@ -538,6 +539,36 @@ struct LinkSampledLoop : detail::LinkLoopBase {
         S.put(S.q_command, r.q, sig);
         S.write_plant(L, x, sig);
         S.write_disturbance(L, t, sig);
+    }
+};
+
+/// The link alone under a torque the caller holds over each step (`torque`: on the hub with a rigid
+/// drive, on the motor with an elastic one) and the scenario's disturbances plus the caller's
+/// `d_link`, `d_motor`: a sampled loop without a controller, every step a sample (the plant FMU, fmu/,
+/// steps it with HostSampled; run_sampled gives its trace under a constant torque).
+struct LinkPlantLoop : detail::LinkLoopBase {
+    using PlantState = Eigen::VectorXd;
+    double torque{0.0}, d_link{0.0}, d_motor{0.0};
+
+    LinkPlantLoop(const LinkLoop& L, const LinkLoopSignals& S) : LinkLoopBase(L, S, L.plant.nx()) {}
+    Timing timing() const { return {L.dt, L.steps, L.record_every, 1, L.limits, IntegratorSettings{}}; }
+    PlantState plant_initial() const { return L.initial.head(nx); }
+    void measure(double, const PlantState&, double*) const {}
+    void control(double, const PlantState&, double* sig) const { S.put(S.applied_torque, torque, sig); }
+    PlantInput input(double t) const {
+        PlantInput in = L.input(torque, t);
+        in.d_link += d_link;
+        in.d_motor += d_motor;
+        return in;
+    }
+    void plant_derivative(int, double t, const PlantState& x, PlantState& xd) const { link_derivative(L.plant, x, input(t), xd); }
+    void write_sample(double t, const PlantState& x, double* sig) const {
+        sig[S.t] = t;
+        S.write_plant(L, x, sig);
+        if (S.d_hub == kNoSlot) return;
+        const PlantInput in = input(t);
+        S.put(S.d_hub, L.plant.elastic ? in.d_link : in.d_link + in.d_motor, sig);
+        S.put(S.d_motor, in.d_motor, sig);
     }
 };
 

@@ -18,6 +18,10 @@
 // derivative() and plant_derivative() are called with stage = kAnyStage at any t (stage 0 at t_k for the
 // signals of sample k, after begin_sample(k)), post_step() after every accepted step and on every grid
 // state, the grid states t_k = k dt come from the dense output, and a controller sample ends a step.
+//
+// A host that owns the clock (an FMU) steps the same loops with HostContinuous and HostSampled (at the
+// end of this file); HostContinuous also asks a continuous loop for write_sample_any(t, x, sig), the
+// signals of a state off the grid.
 #pragma once
 
 #include <algorithm>
@@ -186,6 +190,28 @@ struct has_finite_check : std::false_type {};
 template <typename Loop>
 struct has_finite_check<Loop, std::void_t<decltype(bool(std::declval<const Loop&>().finite()))>> : std::true_type {};
 
+/// The stop rules of a loop, in the runner's order: the loop's own finiteness check, a non-finite
+/// state entry, then each active rule over the joints.
+template <typename Loop>
+struct StopCheck {
+    Limits limits;
+    std::vector<const StopRule*> rules;
+    std::vector<PlantOutputs> outputs;
+
+    StopCheck(const Loop& l, const Limits& lim) : limits(lim), rules(active_stop_rules(lim)), outputs(static_cast<std::size_t>(l.joints())) {}
+    /// (loop, new state) => the status of the first rule it breaks (its reason in *reason), or nullptr.
+    template <typename X>
+    const char* operator()(Loop& loop, const X& next, const char** reason) {
+        if (!rules.empty()) loop.stop_outputs(next, outputs.data());
+        if constexpr (has_finite_check<Loop>::value)
+            if (!loop.finite()) {
+                *reason = "non-finite state";
+                return "diverged";
+            }
+        return first_stop(rules, limits, next, outputs.data(), loop.joints(), reason);
+    }
+};
+
 /// What both runners share: the recorder, the signal buffer, the stop rules and the result.
 template <typename Loop>
 struct RunBase {
@@ -194,15 +220,14 @@ struct RunBase {
     Recorder rec;
     CommonTracks tracks;
     std::vector<double> sig;
-    std::vector<const StopRule*> rules;
-    std::vector<PlantOutputs> outputs;
+    StopCheck<Loop> check;
     Result res;
     long long last;
 
     explicit RunBase(Loop& l)
         : loop(l), timing(l.timing()), rec(l.layout(), static_cast<std::size_t>(timing.steps + 1), timing.record_every),
-          tracks(track_common(rec, l.layout(), l.summary_columns())), sig(l.layout().size(), 0.0), rules(active_stop_rules(timing.limits)),
-          outputs(static_cast<std::size_t>(l.joints())), last(timing.steps) {
+          tracks(track_common(rec, l.layout(), l.summary_columns())), sig(l.layout().size(), 0.0), check(l, timing.limits),
+          last(timing.steps) {
         loop.track(rec);
         res.summary.stop_time = static_cast<double>(timing.steps) * timing.dt;
     }
@@ -210,12 +235,8 @@ struct RunBase {
     /// (k, state after step k) => true, with the status set, when it breaks a rule: the run ends at sample k.
     template <typename X>
     bool stops(long long k, const X& next) {
-        if (!rules.empty()) loop.stop_outputs(next, outputs.data());
         const char* reason = nullptr;
-        const char* status = nullptr;
-        if constexpr (has_finite_check<Loop>::value)
-            if (!loop.finite()) status = "diverged", reason = "non-finite state";
-        if (!status) status = first_stop(rules, timing.limits, next, outputs.data(), loop.joints(), &reason);
+        const char* status = check(loop, next, &reason);
         if (!status) return false;
         res.summary.status = status;
         res.summary.reason = reason;
@@ -431,5 +452,187 @@ Result run_sampled(Loop& loop) {
     }
     return run.finish();
 }
+
+}  // namespace flexarm
+
+namespace flexarm {
+
+/// A host that owns the clock and the step sizes (an FMU: fmu/src/closed_loop_unit.hpp) steps the
+/// runner's loops with HostContinuous and HostSampled: the same grid, steps, law and stop rules as
+/// run_continuous and run_sampled, without the recorder and the horizon (the loop's Timing::steps
+/// must lie beyond every step taken). The grid is t_k = t0 + k dt. A step to an instant between two
+/// grid points splits that grid step: one RK4 step to the instant, then one to the grid point, so
+/// the grid (and the controller's samples at every m-th point) stays where it was. With t0 = 0 and
+/// steps that land on the grid the states and signals are those of the runner's trace, bit for bit.
+template <typename Derived>
+class HostSteps {
+public:
+    double time() const { return grid_time(k_) + s_; }
+    double grid_time(long long k) const { return t0_ + static_cast<double>(k) * dt_; }
+    long long grid_index() const { return k_; }
+    double offset() const { return s_; }  ///< time() - t_k
+    /// After advance() returned a stop: the time of the state that broke the rule.
+    double stop_time() const { return stop_time_; }
+
+    /// Advances by h > 0 (an end within 1e-9 dt of a grid point lands on it). Returns nullptr, or the
+    /// status of the stop rule the next state breaks (its reason in *reason): the state, the time and
+    /// the signals then stay those of the last state that passed.
+    const char* advance(double h, const char** reason) {
+        Derived& d = static_cast<Derived&>(*this);
+        const double end = time() + h;
+        while (true) {
+            const double next = grid_time(k_ + 1);
+            if (end >= next - 1e-9 * dt_) {
+                stop_time_ = next;
+                if (const char* st = d.integrate(time(), s_ == 0.0 ? dt_ : dt_ - s_, s_ == 0.0, reason)) return st;
+                ++k_;
+                s_ = 0.0;
+                d.arrive(true);
+                if (std::fabs(end - next) <= 1e-9 * dt_) return nullptr;
+            } else {
+                const double hs = end - time();
+                stop_time_ = end;
+                if (const char* st = d.integrate(time(), hs, false, reason)) return st;
+                s_ += hs;
+                d.arrive(false);
+                return nullptr;
+            }
+        }
+    }
+
+protected:
+    HostSteps(double t0, double dt) : t0_(t0), dt_(dt) {}
+    void set_clock(long long k, double s) {
+        k_ = k;
+        s_ = s;
+    }
+    double t0_, dt_;
+    long long k_{0};
+    double s_{0.0};
+    double stop_time_{0.0};
+};
+
+/// Continuous control stepped by a host: on the grid (t0 = 0) the loop's own RK4 stages
+/// (begin_sample, the reference grid); a split step, or any step when t0 != 0, evaluates the loop at
+/// any t (kAnyStage) and writes its signals with write_sample_any(t, x, sig).
+template <typename Loop>
+class HostContinuous : public HostSteps<HostContinuous<Loop>> {
+    using Base = HostSteps<HostContinuous<Loop>>;
+    friend Base;
+
+public:
+    using X = typename Loop::State;
+
+    HostContinuous(Loop& loop, double t0)
+        : Base(t0, loop.timing().dt), loop_(loop), check_(loop, loop.timing().limits), x_(loop.initial()), next_(x_), xdot_(x_),
+          sig_(loop.layout().size(), 0.0), on_grid_(t0 == 0.0) {
+        detail::size_like(w_, x_);
+        if (on_grid_) loop_.begin_sample(0);
+        signals_now(true);
+    }
+    const X& state() const { return x_; }
+    const double* signals() const { return sig_.data(); }
+    /// Back to a state that advance() reached (an FMU state read back): grid index, offset, state.
+    void restore(long long k, double s, const X& x) {
+        this->set_clock(k, s);
+        x_ = x;
+        if (on_grid_) {
+            if (k > 0) loop_.begin_sample(k - 1);  // begin_sample(k) takes t_k's reference from the step before
+            loop_.begin_sample(k);
+        }
+        signals_now(s == 0.0);
+    }
+
+private:
+    const char* integrate(double t, double h, bool whole, const char** reason) {
+        if (on_grid_ && whole) {
+            auto f = [&](int stage, double ts, const X& xs, X& xd) { loop_.derivative(stage, ts, xs, xd, nullptr); };
+            rk4_step(f, t, x_, h, w_, next_);
+        } else {
+            auto f = [&](int, double ts, const X& xs, X& xd) { loop_.derivative(kAnyStage, ts, xs, xd, nullptr); };
+            rk4_step(f, t, x_, h, w_, next_);
+        }
+        loop_.post_step(next_);
+        if (const char* st = check_(loop_, next_, reason)) return st;
+        x_.swap(next_);
+        return nullptr;
+    }
+    void arrive(bool at_grid) {
+        if (at_grid && on_grid_) loop_.begin_sample(this->k_);
+        signals_now(at_grid);
+    }
+    void signals_now(bool at_grid) {
+        const double t = this->time();
+        if (on_grid_ && at_grid) {
+            loop_.derivative(0, t, x_, xdot_, sig_.data());
+            loop_.write_sample(t, x_, sig_.data());
+        } else {
+            loop_.derivative(kAnyStage, t, x_, xdot_, sig_.data());
+            loop_.write_sample_any(t, x_, sig_.data());
+        }
+    }
+
+    Loop& loop_;
+    detail::StopCheck<Loop> check_;
+    X x_, next_, xdot_;
+    Rk4Data<X> w_;
+    std::vector<double> sig_;
+    bool on_grid_;
+};
+
+/// Sampled control stepped by a host: the law at t0 and at every m-th grid point after (measure,
+/// then control), the plant under the held command by RK4 between, as run_sampled.
+template <typename Loop>
+class HostSampled : public HostSteps<HostSampled<Loop>> {
+    using Base = HostSteps<HostSampled<Loop>>;
+    friend Base;
+
+public:
+    using X = typename Loop::PlantState;
+
+    HostSampled(Loop& loop, double t0)
+        : Base(t0, loop.timing().dt), loop_(loop), check_(loop, loop.timing().limits), m_(loop.timing().steps_per_sample),
+          x_(loop.plant_initial()), next_(x_), sig_(loop.layout().size(), 0.0) {
+        detail::size_like(w_, x_);
+        sample();
+    }
+    const X& state() const { return x_; }
+    const double* signals() const { return sig_.data(); }
+    /// Back to a state that advance() reached: grid index, offset, plant state and the signals then
+    /// (the loop's own state, the law's estimates, delay line and sensors, is the caller's to restore).
+    void restore(long long k, double s, const X& x, const double* sig) {
+        this->set_clock(k, s);
+        x_ = x;
+        std::copy(sig, sig + sig_.size(), sig_.begin());
+    }
+
+private:
+    const char* integrate(double t, double h, bool, const char** reason) {
+        auto f = [&](int stage, double ts, const X& xs, X& xd) { loop_.plant_derivative(stage, ts, xs, xd); };
+        rk4_step(f, t, x_, h, w_, next_);
+        if (const char* st = check_(loop_, next_, reason)) return st;
+        x_.swap(next_);
+        return nullptr;
+    }
+    void arrive(bool at_grid) {
+        if (at_grid && this->k_ % m_ == 0)
+            sample();
+        else
+            loop_.write_sample(this->time(), x_, sig_.data());
+    }
+    void sample() {
+        const double t = this->time();
+        loop_.measure(t, x_, sig_.data());
+        loop_.control(t, x_, sig_.data());
+        loop_.write_sample(t, x_, sig_.data());
+    }
+
+    Loop& loop_;
+    detail::StopCheck<Loop> check_;
+    long long m_;
+    X x_, next_;
+    Rk4Data<X> w_;
+    std::vector<double> sig_;
+};
 
 }  // namespace flexarm
