@@ -206,7 +206,7 @@ public:
         if (stopped_) throw StepError("the run has stopped; no further steps");
         if (std::fabs(t - time) > 1e-6 * dt)
             throw StepError("communication point " + number_text(t) + " s is not the FMU's time " + number_text(time) + " s");
-        plan_step(h, dt, "sim.dt");  // refuses a step that is not positive or too long, before any work
+        check_step(h, dt, "sim.dt");  // refuses a step that is not positive or too long, before any work
         const char* reason = nullptr;
         const char* status = shost_ ? shost_->advance(h, &reason) : chost_->advance(h, &reason);
         time = shost_ ? shost_->time() : chost_->time();
@@ -366,7 +366,7 @@ public:
         if (stopped_) throw StepError("the run has stopped; no further steps");
         if (std::fabs(t - time) > 1e-6 * dt)
             throw StepError("communication point " + number_text(t) + " s is not the FMU's time " + number_text(time) + " s");
-        plan_step(h, dt, "sim.dt");
+        check_step(h, dt, "sim.dt");
         set_inputs();
         const char* reason = nullptr;
         const char* status = host_->advance(h, &reason);

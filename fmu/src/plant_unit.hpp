@@ -2,12 +2,14 @@
 //   inputs   applied_torque u [N·m] (held over a communication step), d_link, d_motor [N·m]
 //            (added to the disturbance.* torques of the parameters)
 //   outputs  q, q_dot, theta, theta_dot, elastic_torque (the plant's signal registry)
-// Co-simulation: classical RK4 at sim.dt with the inputs held, exactly as the core's sampled loop
-// integrates the plant between controller samples, then the stop rules of limits.*.
+// Co-simulation: the core's runner (HostSampled) on JointPlantLoop: classical RK4 at sim.dt with the
+// inputs held, as the core's sampled loop integrates the plant between controller samples, then the
+// stop rules of limits.*; a communication point between grid points splits that grid step.
 // Model exchange: the states [q, q_dot, theta, theta_dot] and plant_derivative().
 #pragma once
 
 #include <array>
+#include <limits>
 #include <optional>
 
 #include "table.hpp"
@@ -59,51 +61,66 @@ public:
 
     void initialize(double t0) override {
         Scenario run = sc_;
-        run.sim.t_final = run.sim.dt;
+        run.sim.t_final = run.sim.dt;  // the host sets the horizon
         run.validate();
         require_kind("plant.kind", run.plant.kind, "flexible_joint_1");
-        model_.emplace(run.plant);
-        disturbance_ = run.disturbance;
-        limits_ = run.limits;
-        rules_ = active_stop_rules(limits_);
-        dt_ = run.sim.dt;
-        t0_ = t0;
-        k_ = 0;
-        for (int i = 0; i < 4; ++i) x_[i] = run.initial.state[static_cast<std::size_t>(i)];
+        host_.reset();
+        loop_.reset();
+        S_.reset();
+        L_.emplace(run);
+        L_->steps = std::numeric_limits<long long>::max();  // no horizon of the core's own: the host's
+        S_.emplace(*L_);
+        loop_.emplace(*L_, *S_);
+        set_inputs();
+        host_.emplace(*loop_, t0);
+        x_ = host_->state();
         time = t0;
         stopped_ = false;
         write_outputs();
         initialized = true;
     }
 
+    /// Co-simulation: the core's runner (HostSampled) steps the plant under the held inputs.
     void do_step(double t, double h) override {
+        const double dt = L_->dt;
         if (stopped_) throw StepError("the run has stopped; no further steps");
-        if (std::fabs(t - now()) > 1e-6 * dt_)
-            throw StepError("communication point " + number_text(t) + " s is not the FMU's time " + number_text(now()) + " s");
-        const StepPlan plan = plan_step(h, dt_, "sim.dt");
-        for (long long i = 0; i < plan.whole; ++i) advance(dt_, false, 0.0);
-        if (plan.rest > 0.0) advance(t + h - now(), true, t + h);
-        time = now();
+        if (std::fabs(t - host_->time()) > 1e-6 * dt)
+            throw StepError("communication point " + number_text(t) + " s is not the FMU's time " + number_text(host_->time()) + " s");
+        check_step(h, dt, "sim.dt");  // refuses a step that is not positive or too long, before any work
+        set_inputs();
+        const char* reason = nullptr;
+        const char* status = host_->advance(h, &reason);
+        x_ = host_->state();
+        time = host_->time();
         write_outputs();
+        if (status) {
+            stopped_ = true;
+            throw Stopped(std::string(status) + ": " + reason + " at t = " + number_text(host_->stop_time()) + " s", time);
+        }
     }
 
     void update_outputs() override {
-        if (model_) write_outputs();
+        if (loop_) write_outputs();
     }
 
     void save(StateWriter& w) const override {
         for (int i = 0; i < 4; ++i) w.put(x_[i]);
-        w.put(t0_);
-        w.put(k_);
+        w.put(host_->grid_index());
+        w.put(host_->offset());
         w.put(time);
         w.put(stopped_);
     }
     void load(StateReader& r) override {
         for (int i = 0; i < 4; ++i) r.get(x_[i]);
-        r.get(t0_);
-        r.get(k_);
+        long long k = 0;
+        double s = 0.0;
+        r.get(k);
+        r.get(s);
         r.get(time);
         r.get(stopped_);
+        std::vector<double> sig(S_->layout.size(), 0.0);
+        loop_->write_sample(host_->grid_time(k) + s, x_, sig.data());
+        host_->restore(k, s, x_, sig.data());
         write_outputs();
     }
 
@@ -116,17 +133,18 @@ public:
     }
     void set_time(double t) override {
         time = t;
-        if (model_) write_outputs();
+        if (loop_) write_outputs();
     }
     void get_derivatives(double* xd) override {
-        if (!model_) throw StepError("derivatives are available after initialization");
+        if (!loop_) throw StepError("derivatives are available after initialization");
         write_outputs();
         for (int i = 0; i < 4; ++i) xd[i] = xdot_[i];
     }
     bool next_time_event(double t, double& next) const override {
         // The disturbance steps switch on at their step times: a host's solver should stop there.
         bool any = false;
-        for (const DisturbanceSide* d : {&disturbance_.link, &disturbance_.motor})
+        if (!L_) return false;
+        for (const DisturbanceSide* d : {&L_->disturbance.link, &L_->disturbance.motor})
             if (d->step != 0.0 && d->step_time > t && (!any || d->step_time < next)) {
                 next = d->step_time;
                 any = true;
@@ -135,72 +153,37 @@ public:
     }
 
 private:
-    double now() const { return t0_ + static_cast<double>(k_) * dt_; }
-
-    /// One RK4 step of length hs from now(), the inputs held, then the stop rules. A step off the
-    /// grid (`off_grid`) ends at `end` and starts the grid there.
-    void advance(double hs, bool off_grid, double end) {
-        auto f = [&](int, double ts, const XP& xs, XP& xd) { plant_derivative(*model_, xs, input(ts), xd); };
-        const double ts = now();
-        rk4_step(f, ts, x_, hs, w_, next_);
-        if (const char* why = stop_reason(next_)) {
-            stopped_ = true;
-            time = ts;
-            write_outputs();
-            throw Stopped(std::string(why) + " at t = " + number_text(ts + hs) + " s", ts);
-        }
-        x_ = next_;
-        if (off_grid) {
-            t0_ = end;
-            k_ = 0;
-        } else {
-            ++k_;
-        }
+    void set_inputs() {
+        loop_->torque = u_;
+        loop_->d_link = d_link_;
+        loop_->d_motor = d_motor_;
     }
 
-    PlantInput input(double t) const {
-        return {u_, disturbance(disturbance_.link, t) + d_link_, disturbance(disturbance_.motor, t) + d_motor_};
-    }
-
-    const char* stop_reason(const XP& x) {
-        for (int i = 0; i < 4; ++i)
-            if (!std::isfinite(x[i])) return "diverged: non-finite state";
-        const PlantOutputs y = plant_outputs(*model_, x);
-        for (const StopRule* r : rules_)
-            if (r->violated(limits_, y)) {
-                reason_ = std::string(r->status) + ": " + r->reason;
-                return reason_.c_str();
-            }
-        return nullptr;
-    }
-
+    /// The outputs and derivatives at (time, x_) under the inputs set (model exchange: the state set).
     void write_outputs() {
-        const PlantOutputs y = plant_outputs(*model_, x_);
+        set_inputs();
+        const PlantOutputs y = plant_outputs(L_->plant, x_);
         out_[slots_[0]] = y.q;
         out_[slots_[1]] = y.q_dot;
         out_[slots_[2]] = y.theta;
         out_[slots_[3]] = y.theta_dot;
         out_[slots_[4]] = y.elastic_torque;
         XP d;
-        plant_derivative(*model_, x_, input(time), d);
+        loop_->plant_derivative(0, time, x_, d);
         for (int i = 0; i < 4; ++i) xdot_[i] = d[i];
     }
 
     Scenario sc_;
-    std::optional<FlexibleJoint1> model_;
-    DisturbanceParameters disturbance_;
-    Limits limits_;
-    std::vector<const StopRule*> rules_;
-    std::string reason_;
     std::array<double, 5> out_{};
     std::array<std::size_t, 5> slots_{};
     std::array<double, 4> xdot_{};
     int state_vr_[4]{-1, -1, -1, -1};
     double u_{0.0}, d_link_{0.0}, d_motor_{0.0};
-    XP x_{XP::Zero()}, next_;
-    Rk4Data<XP> w_;
-    double dt_{0.0}, t0_{0.0};
-    long long k_{0};
+    XP x_{XP::Zero()};  ///< the state: the runner's after each step (co-simulation), the importer's (model exchange)
+    std::optional<LoopModel> L_;
+    std::optional<LoopSignals> S_;
+    std::optional<JointPlantLoop> loop_;
+    std::optional<HostSampled<JointPlantLoop>> host_;
     bool stopped_{false};
 };
 

@@ -237,35 +237,16 @@ inline void load_unit(Unit& u, StateReader& r, double t0) {
 /// refused with an error before any work is done.
 constexpr long long kMaxStepsPerCommunicationStep = 1000000;
 
-/// How a communication step h is integrated at the step dt: `whole` steps of dt, then, when h is
-/// not a whole multiple of dt (relative 1e-9), one final shorter step of `rest`.
-struct StepPlan {
-    long long whole{0};
-    double rest{0.0};
-};
-
-/// The plan of a communication step `h` at `dt`; throws StepError for h <= 0, non-finite, or
-/// needing more than kMaxStepsPerCommunicationStep steps.
-inline StepPlan plan_step(double h, double dt, const char* what) {
+/// Refuses a communication step `h` that is not a finite number > 0 or that needs more than
+/// kMaxStepsPerCommunicationStep steps of `dt` (StepError), before any work is done. The runner
+/// (flexarm/sim/runner.hpp, HostSteps) takes the step itself.
+inline void check_step(double h, double dt, const char* what) {
     if (!(h > 0.0) || !std::isfinite(h))
         throw StepError(std::string("communication step must be a finite number > 0 (got ") + number_text(h) + ")");
     const double steps = std::ceil(h / dt - 1e-9);
     if (!(steps <= static_cast<double>(kMaxStepsPerCommunicationStep)))
         throw StepError(std::string("communication step ") + number_text(h) + " s needs " + number_text(steps) + " RK4 steps of " + what + " = " +
                         number_text(dt) + " s; at most " + std::to_string(kMaxStepsPerCommunicationStep) + " are taken in one step");
-    StepPlan p;
-    const long long n = std::llround(h / dt);
-    if (n >= 1 && std::fabs(static_cast<double>(n) * dt - h) <= 1e-9 * h) {
-        p.whole = n;
-        return p;
-    }
-    p.whole = static_cast<long long>(std::floor(h / dt));
-    p.rest = h - static_cast<double>(p.whole) * dt;
-    if (!(p.rest > 0.0)) {  // h just below a multiple of dt, beyond the tolerance: shorten the last whole step
-        --p.whole;
-        p.rest += dt;
-    }
-    return p;
 }
 
 }  // namespace flexarm::fmu

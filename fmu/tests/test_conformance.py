@@ -169,7 +169,8 @@ def rk4(f, t, x, h):
 
 def test_a_step_off_the_grid_is_whole_steps_then_one_shorter_step():
     """The co-simulation plant against RK4 written out here over the plant's own derivative (its
-    model-exchange interface): 2.5 dt = dt, dt, 0.5 dt; the next step, dt, starts from 2.5 dt."""
+    model-exchange interface): 2.5 dt = dt, dt, 0.5 dt; the next step, dt, finishes the grid step it
+    split (0.5 dt to 3 dt) and goes on 0.5 dt to 3.5 dt: the grid stays t_k = k dt."""
     u = 0.5
     me = Instance("flexarm_plant.fmu", kind="me")
     cs = Instance("flexarm_plant.fmu")
@@ -193,7 +194,11 @@ def test_a_step_off_the_grid_is_whole_steps_then_one_shorter_step():
             x = rk4(f, t, x, step)
         cs.step(0.0, h)
         np.testing.assert_array_equal(cs.get(*STATES), x)
-        x = rk4(f, h, x, DT)
+        s = h - 2.0 * DT  # where the step ended in grid step 2
+        t = 2.0 * DT + s
+        end = t + DT
+        x = rk4(f, t, x, DT - s)
+        x = rk4(f, 3.0 * DT, x, end - 3.0 * DT)
         cs.step(h, DT)
         np.testing.assert_array_equal(cs.get(*STATES), x)
     finally:

@@ -390,4 +390,26 @@ struct JointSampledLoopWith : JointLoopBase {
 /// The one joint under sampled control with the lesson's law (and a caller's law through hold()).
 using JointSampledLoop = JointSampledLoopWith<TwoLoopLaw>;
 
+/// The one-joint plant alone under a torque the caller holds over each step (`torque`, on the rotor)
+/// and the scenario's disturbances plus the caller's `d_link`, `d_motor`: a sampled loop without a
+/// controller, every step a sample (the plant FMU, fmu/, steps it with HostSampled).
+struct JointPlantLoop : JointLoopBase {
+    using PlantState = FlexibleJoint1::State;
+    double torque{0.0}, d_link{0.0}, d_motor{0.0};
+
+    JointPlantLoop(const LoopModel& L, const LoopSignals& S) : JointLoopBase{L, S} {}
+    Timing timing() const { return {L.dt, L.steps, L.record_every, 1, L.limits, IntegratorSettings{}}; }
+    PlantState plant_initial() const { return L.initial.template head<4>(); }
+    void measure(double, const PlantState&, double*) const {}
+    void control(double, const PlantState&, double*) const {}
+    PlantInput input(double t) const {
+        PlantInput in = disturbance_input(L, t, torque);
+        in.d_link += d_link;
+        in.d_motor += d_motor;
+        return in;
+    }
+    void plant_derivative(int, double t, const PlantState& x, PlantState& xd) const { flexarm::plant_derivative(L.plant, x, input(t), xd); }
+    void write_sample(double t, const PlantState& x, double* sig) const { write_plant_sample(t, 0.0, x, sig); }
+};
+
 }  // namespace flexarm
