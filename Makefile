@@ -1,15 +1,20 @@
 # flexarm: the two commands of the README, and a few more.
-#   make run     set up the Python package and run the lesson's benchmark (plots + summary in out/benchmark/)
-#   make test    set up everything and run every language's tests
+#   make run     set up the Python package (the core only) and run the lesson's benchmark (plots + summary in out/benchmark/)
+#   make arm     add the n-joint arm (plant.kind = "flexible_joint", on Pinocchio) to the package make run set up
+#   make test    set up everything (the arm included) and run every language's tests
 # Python packages live in a virtual environment inside the project (.venv/, made by scripts/setup.sh).
 PYTHON ?= $(CURDIR)/.venv/bin/python
 export PYTHON
 
-.PHONY: run setup test test-% fuzz bench golden fmu-crosscheck clean
+.PHONY: run arm setup test test-% fuzz bench golden fmu-crosscheck clean
 
 run:
-	@scripts/setup.sh python
+	@scripts/setup.sh run
 	$(PYTHON) -m flexarm run $(ARGS)
+	@$(PYTHON) -c "import flexarm.arm as a; a.available or print('make run: the n-joint arm (plant.kind = flexible_joint) is not built; make arm adds it (usually 2-3 min)')"
+
+arm:
+	@scripts/setup.sh arm
 
 setup:
 	scripts/setup.sh all

@@ -24,8 +24,14 @@ else()
 endif()
 
 # NOMINSIZE: nanobind builds for size (-Os) by default; the step loop wants -O3.
-nanobind_add_module(_core NB_STATIC NOMINSIZE src/_core.cpp)
+# Several translation units, so that a build on several cores compiles them side by side:
+# FLEXARM_COMPILED_CORE makes the core's heavy parts (simulate's loops, Eigen's decompositions)
+# declared only, compiled once in core_simulate.cpp (the one joint), core_link_loop.cpp (the
+# flexible link) and core_linalg.cpp; core_batch.cpp is simulate_batch, _core.cpp the rest of the
+# bindings. The longest, core_simulate.cpp, starts first.
+nanobind_add_module(_core NB_STATIC NOMINSIZE src/core_simulate.cpp src/_core.cpp src/core_batch.cpp src/core_link_loop.cpp src/core_linalg.cpp)
 target_include_directories(_core PRIVATE ${FLEXARM_ROOT}/cpp/include)
+target_compile_definitions(_core PRIVATE FLEXARM_COMPILED_CORE=1)
 target_compile_features(_core PRIVATE cxx_std_17)
 target_link_libraries(_core PRIVATE Eigen3::Eigen)
 install(TARGETS _core LIBRARY DESTINATION flexarm)
@@ -35,13 +41,15 @@ file(GLOB FLEXARM_SCENARIOS ${FLEXARM_ROOT}/spec/scenarios/*.toml ${FLEXARM_ROOT
 install(FILES ${FLEXARM_ROOT}/spec/schema/scenario.schema.json DESTINATION flexarm/data)
 install(FILES ${FLEXARM_SCENARIOS} DESTINATION flexarm/data/scenarios)
 
+# The arm is a module of its own: _core does not link it (nor see Pinocchio's flags), so a build that
+# adds the arm later (make arm) compiles the arm only; importing _pinocchio hands _core the arm's
+# simulate (src/arm_handle.hpp).
 if(FLEXARM_PINOCCHIO_FOUND)
   add_subdirectory(${FLEXARM_PINOCCHIO_DIR} ${CMAKE_CURRENT_BINARY_DIR}/flexarm_pinocchio)
-  target_link_libraries(_core PRIVATE flexarm_pinocchio)  # simulate() then runs plant.kind = "flexible_joint"
   nanobind_add_module(_pinocchio NB_STATIC NOMINSIZE src/_pinocchio.cpp)
   target_link_libraries(_pinocchio PRIVATE flexarm_pinocchio)
   # Pinocchio's shared libraries stay in the prefix of its wheels.
-  set_target_properties(_core _pinocchio PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)
+  set_target_properties(_pinocchio PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)
   install(TARGETS _pinocchio LIBRARY DESTINATION flexarm)
   install(DIRECTORY ${FLEXARM_ROOT}/spec/urdf/ DESTINATION flexarm/data/urdf)
 endif()

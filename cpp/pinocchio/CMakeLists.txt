@@ -3,21 +3,26 @@
 # find_package(pinocchio); defines FLEXARM_WITH_PINOCCHIO for everything that links it.
 #
 # arm_dynamics.cpp is the only translation unit including Pinocchio (1.5 to 3 minutes and 2.5 GB
-# to compile with g++ 12 -O3); the job pool keeps it to one compiler at a time under Ninja.
+# to compile with g++ 12 -O3); it is a target of its own, whose job pool keeps it to one compiler
+# at a time under Ninja, while the arm's other files compile beside it.
 set_property(GLOBAL APPEND PROPERTY JOB_POOLS flexarm_pinocchio=1)
+add_library(flexarm_pinocchio_dynamics OBJECT ${CMAKE_CURRENT_LIST_DIR}/src/arm_dynamics.cpp)
 add_library(flexarm_pinocchio STATIC
-  ${CMAKE_CURRENT_LIST_DIR}/src/arm_dynamics.cpp
+  $<TARGET_OBJECTS:flexarm_pinocchio_dynamics>
   ${CMAKE_CURRENT_LIST_DIR}/src/arm_linear.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/arm_loop.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/urdf_transmissions.cpp)
-set_target_properties(flexarm_pinocchio PROPERTIES POSITION_INDEPENDENT_CODE ON JOB_POOL_COMPILE flexarm_pinocchio)
-target_compile_features(flexarm_pinocchio PUBLIC cxx_std_17)
-target_include_directories(flexarm_pinocchio PUBLIC
-  ${CMAKE_CURRENT_LIST_DIR}/include ${CMAKE_CURRENT_LIST_DIR}/../include)
-target_compile_definitions(flexarm_pinocchio PUBLIC FLEXARM_WITH_PINOCCHIO=1)
+set_target_properties(flexarm_pinocchio_dynamics PROPERTIES JOB_POOL_COMPILE flexarm_pinocchio)
+foreach(t flexarm_pinocchio_dynamics flexarm_pinocchio)
+  set_target_properties(${t} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_features(${t} PUBLIC cxx_std_17)
+  target_include_directories(${t} PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include ${CMAKE_CURRENT_LIST_DIR}/../include)
+  target_compile_definitions(${t} PUBLIC FLEXARM_WITH_PINOCCHIO=1)
+endforeach()
 # <transmission> elements are read with tinyxml2, which Pinocchio's URDF parser already needs (its
 # wheels' prefix has it).
 find_package(tinyxml2 CONFIG REQUIRED)
+target_link_libraries(flexarm_pinocchio_dynamics PRIVATE Eigen3::Eigen pinocchio::pinocchio_default pinocchio::pinocchio_parsers tinyxml2::tinyxml2)
 target_link_libraries(flexarm_pinocchio PUBLIC Eigen3::Eigen ${CMAKE_DL_LIBS}
   PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers tinyxml2::tinyxml2)
 # Where a relative arm.urdf is looked up (after $FLEXARM_URDF_PATH and data/urdf beside the binary).

@@ -2,6 +2,7 @@
 // (the CMake target flexarm_compiled): flexarm::simulate with every loop, and the decompositions of
 // core/linalg.hpp. Programs of several translation units (the test suite) then compile them once.
 #define FLEXARM_COMPILING_CORE 1
+#define FLEXARM_COMPILING_LINK_LOOP 1
 #include "flexarm/flexarm.hpp"
 
 namespace flexarm {

@@ -12,9 +12,13 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "arm_handle.hpp"
+#include "core_numpy.hpp"
 #include "flexarm/flexarm.hpp"
 #include "scenario_dict.hpp"
 
@@ -86,13 +90,7 @@ std::vector<std::string> cross_field_rules() { return flexarm::cross_field_rules
 
 using flexarm_python::to_scenario;
 
-using Array = nb::ndarray<nb::numpy, double, nb::ndim<1>>;
-
-Array to_numpy(std::vector<double>&& v) {
-    auto* owner = new std::vector<double>(std::move(v));
-    nb::capsule del(owner, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
-    return Array(owner->data(), {owner->size()}, del);
-}
+using flexarm_python::to_numpy;
 
 /// (key, rule) of the first key whose own rule (not a cross-field rule) is broken, or None.
 std::optional<std::pair<std::string, std::string>> check_fields(const nb::dict& d) {
@@ -269,7 +267,7 @@ private:
 
 }  // namespace
 
-void bind_batch(nb::module_& m);  // defined at the end of this file
+void bind_batch(nb::module_& m);  // core_batch.cpp
 
 NB_MODULE(_core, m) {
     m.doc() = "C++ core of flexarm (header-only, see cpp/include/flexarm)";
@@ -305,91 +303,15 @@ NB_MODULE(_core, m) {
         .def("advance", &PySampledRun::advance, "u"_a, "J_hat"_a, "b_hat"_a, "filtered_error"_a, "desired_torque"_a,
              "Apply the command u (held, delayed, saturated) and integrate to the next sample; the other values are recorded.")
         .def("finish", &PySampledRun::finish, "(column names, columns dict, summary dict, warnings) after done().");
+    m.def("_set_arm", [](nb::capsule c) {
+        const char* name = c.name();
+        if (name == nullptr || std::string(name) != flexarm_python::kArmCapsule) throw nb::type_error("_set_arm takes the capsule flexarm._pinocchio passes");
+        const auto* h = static_cast<const flexarm_python::ArmHandle*>(c.data());
+        if (h->scenario_size != sizeof(flexarm::Scenario) || h->result_size != sizeof(flexarm::Result))
+            throw std::runtime_error("flexarm._pinocchio was built from other sources than flexarm._core: reinstall the package");
+        flexarm::arm_simulator() = h->simulate;
+    }, "Hands the core the n-joint arm (called by flexarm._pinocchio when it is imported).");
+    m.def("_has_arm", []() { return flexarm::arm_simulator() != nullptr; }, "Whether the core runs plant.kind = flexible_joint.");
     m.attr("version") = "0.2.0";
     bind_batch(m);
-}
-
-// ---- simulate_batch: many scenarios on threads with the GIL released (cpp/include/flexarm/sim/batch.hpp).
-#include "flexarm/sim/batch.hpp"
-
-namespace {
-
-/// The summary figures of a batch, one numpy column per figure, one entry per scenario.
-nb::dict batch_to_python(std::vector<flexarm::Result>&& results, bool keep_traces) {
-    const std::size_t n = results.size();
-    nb::dict out;
-    nb::list status, reason, warns, traces;
-    std::vector<double> stop_time(n), rms(n), max_abs(n), J(n), b(n), q(n), qd(n), th(n), thd(n), defl(n), tau(n), sat(n);
-    std::vector<double> steps(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const auto& s = results[i].summary;
-        status.append(s.status);
-        reason.append(s.reason);
-        nb::list w;
-        for (const auto& [key, msg] : results[i].warnings) w.append(nb::make_tuple(key, msg));
-        warns.append(w);
-        stop_time[i] = s.stop_time;
-        steps[i] = static_cast<double>(s.steps);
-        rms[i] = s.rms_error;
-        max_abs[i] = s.max_abs_error;
-        J[i] = s.J_hat_final;
-        b[i] = s.b_hat_final;
-        q[i] = s.q_final;
-        qd[i] = s.q_dot_final;
-        th[i] = s.theta_final;
-        thd[i] = s.theta_dot_final;
-        defl[i] = s.peak_deflection;
-        tau[i] = s.peak_elastic_torque;
-        sat[i] = s.saturation_fraction;
-        if (keep_traces) {
-            nb::dict cols;
-            nb::list names;
-            auto& tr = results[i].trace;
-            for (std::size_t j = 0; j < tr.names.size(); ++j) {
-                names.append(tr.names[j]);
-                cols[tr.names[j].c_str()] = to_numpy(std::move(tr.data[j]));
-            }
-            traces.append(nb::make_tuple(names, cols));
-        }
-    }
-    out["status"] = status;
-    out["reason"] = reason;
-    out["stop_time"] = to_numpy(std::move(stop_time));
-    out["steps"] = to_numpy(std::move(steps));
-    out["rms_error"] = to_numpy(std::move(rms));
-    out["max_abs_error"] = to_numpy(std::move(max_abs));
-    out["J_hat_final"] = to_numpy(std::move(J));
-    out["b_hat_final"] = to_numpy(std::move(b));
-    out["q_final"] = to_numpy(std::move(q));
-    out["q_dot_final"] = to_numpy(std::move(qd));
-    out["theta_final"] = to_numpy(std::move(th));
-    out["theta_dot_final"] = to_numpy(std::move(thd));
-    out["peak_deflection"] = to_numpy(std::move(defl));
-    out["peak_elastic_torque"] = to_numpy(std::move(tau));
-    out["saturation_fraction"] = to_numpy(std::move(sat));
-    out["warnings"] = warns;
-    if (keep_traces) out["traces"] = traces;
-    return out;
-}
-
-nb::dict simulate_batch(const nb::list& scenarios, unsigned threads, bool keep_traces) {
-    std::vector<flexarm::Scenario> scs;
-    scs.reserve(nb::len(scenarios));
-    for (nb::handle d : scenarios) scs.push_back(to_scenario(nb::cast<nb::dict>(d)));
-    std::vector<flexarm::Result> results;
-    {
-        nb::gil_scoped_release release;
-        results = flexarm::simulate_batch(scs, flexarm::BatchOptions{threads, keep_traces});
-    }
-    return batch_to_python(std::move(results), keep_traces);
-}
-
-}  // namespace
-
-void bind_batch(nb::module_& m) {
-    m.def("simulate_batch", &simulate_batch, "scenarios"_a, "threads"_a = 0, "keep_traces"_a = false,
-          "Run resolved scenario dicts on `threads` threads (0 = all cores) with the GIL released. Returns a dict of "
-          "columns, one entry per scenario: status, reason, warnings (lists) and the summary figures (numpy arrays); "
-          "a scenario breaking a rule has status 'invalid' and reason 'key: rule'. With keep_traces, also 'traces': "
-          "(column names, columns dict) per scenario.");
 }

@@ -1,6 +1,7 @@
-// flexarm._pinocchio: the n-joint arm's own functions (built when Pinocchio is found). Running an
-// arm scenario needs nothing from here: flexarm.simulate() reaches it through the core's
-// simulate(), which _core links when this module is built (cpp/pinocchio).
+// flexarm._pinocchio: the n-joint arm (built when Pinocchio is found, cpp/pinocchio). Importing it
+// hands _core, which is compiled without Pinocchio, the arm's simulate (arm_handle.hpp), so that
+// flexarm.simulate() and simulate_batch run plant.kind = "flexible_joint"; the rest are the arm's
+// own functions.
 #include <nanobind/nanobind.h>
 #include <nanobind/eigen/dense.h>
 #include <nanobind/stl/string.h>
@@ -21,6 +22,7 @@
 #include "flexarm/arm/transmissions.hpp"
 #include "flexarm/core/describe.hpp"
 #include "flexarm/reference.hpp"
+#include "arm_handle.hpp"
 #include "scenario_dict.hpp"
 
 namespace nb = nanobind;
@@ -43,6 +45,9 @@ flexarm::Scenario to_scenario(const nb::dict& d) {
 
 NB_MODULE(_pinocchio, m) {
     m.doc() = "The n-joint elastic-joint arm on Pinocchio (plant.kind = \"flexible_joint\").";
+    static const flexarm_python::ArmHandle arm{sizeof(flexarm::Scenario), sizeof(flexarm::Result),
+                                               static_cast<flexarm::Result (*)(const flexarm::Scenario&)>(&flexarm::simulate_arm)};
+    nb::module_::import_("flexarm._core").attr("_set_arm")(nb::capsule(&arm, flexarm_python::kArmCapsule));
     nb::register_exception_translator([](const std::exception_ptr& p, void*) {
         try {
             std::rethrow_exception(p);

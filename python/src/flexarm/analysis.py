@@ -59,11 +59,9 @@ MAX_POINTS = 10_000
 def _supported(sc: Scenario) -> Scenario:
     """Every plant kind is analysed: the one joint, the flexible link and the n-joint arm (which needs Pinocchio)."""
     if sc.plant.kind == "flexible_joint":
-        from .arm import available
+        from .arm import require
 
-        if not available:
-            raise ScenarioError("plant.kind", "flexible_joint: this flexarm is built without Pinocchio, which the arm's "
-                                              "analyses need (scripts/setup.sh pinocchio, then reinstall the package)")
+        require()
     return sc
 
 

@@ -3,7 +3,9 @@
 Run an arm scenario with :func:`flexarm.simulate` like any other; its trace has one column per
 joint and signal (``q_1`` … ``q_n``, ``theta_1`` …) and one per estimate (``Izz_hat_1``,
 ``b_hat_1``, …). :func:`joint_array` gathers a signal's columns into a (samples × n) array.
-The arm needs flexarm built with Pinocchio (``scripts/setup.sh pinocchio``): see :data:`available`.
+The arm needs flexarm built with Pinocchio: ``make run`` builds the core only, ``make arm`` adds the
+arm (``make test`` and ``scripts/setup.sh python`` build both); see :data:`available`. Importing
+this module imports the extension ``_pinocchio``, which hands the core the arm's simulator.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from typing import Any
 import numpy as np
 
 try:
-    from . import _pinocchio
+    from . import _pinocchio  # hands _core the arm (python/src/arm_handle.hpp)
 except ImportError:  # built without Pinocchio
     _pinocchio = None
 
@@ -24,10 +26,22 @@ __all__ = ["available", "joint_array", "joint_count", "joint_names", "estimate_n
 available: bool = _pinocchio is not None
 
 
-def _need() -> Any:
+#: The command that adds the arm to a flexarm built without it (make run builds the core only).
+ADD_COMMAND = "make arm"
+_MISSING = (f"this flexarm is built without the n-joint arm (Pinocchio); `{ADD_COMMAND}` adds it (a few minutes: "
+            "Pinocchio's wheels and a C++ build; or scripts/setup.sh arm)")
+
+
+def require() -> None:
+    """Raises ScenarioError("plant.kind", ...) naming the command that adds the arm when this build has none."""
     if _pinocchio is None:
-        raise RuntimeError("flexarm was built without Pinocchio: plant.kind = flexible_joint is not available "
-                           "(scripts/setup.sh pinocchio, then reinstall the package)")
+        from .errors import ScenarioError
+
+        raise ScenarioError("plant.kind", f"flexible_joint: {_MISSING}")
+
+
+def _need() -> Any:
+    require()
     return _pinocchio
 
 

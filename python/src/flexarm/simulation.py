@@ -203,8 +203,10 @@ def trace_columns(scenario: Scenario) -> tuple[list[str], dict]:
     controller sample), from a run that short: every rule the model checks when it is built (an arm's per-joint lists, ...) is
     checked too. An arm's URDF file is checked first (:func:`flexarm.urdf.check_urdf`)."""
     if scenario.plant.kind == "flexible_joint":
+        from . import arm  # imported, it hands the core the arm's simulator
         from .urdf import check_urdf
 
+        arm.require()
         check_urdf(scenario.arm.urdf, scenario.arm.locked_joints)
     d = scenario.to_dict()
     dt = scenario.sim.dt

@@ -318,6 +318,11 @@ def run_chunk(base: Mapping[str, Any], indices: Sequence[int], values: Sequence[
 
     Returns the chunk's columns: ``index``, the swept keys, then :data:`OUTPUT_COLUMNS`.
     """
+    kinds = {base.get("plant", {}).get("kind")} | {v["plant.kind"] for v in values if "plant.kind" in v}
+    if "flexible_joint" in kinds:  # on a Dask worker too: hand the core the arm
+        from . import arm
+
+        arm.require()
     out = _core.simulate_batch([scenario_dict(base, v) for v in values], threads)
     cols: dict[str, list] = {"index": list(indices)}
     for key in (values[0] if values else {}):

@@ -541,8 +541,13 @@ struct LinkSampledLoop : detail::LinkLoopBase {
     }
 };
 
-/// Runs a validated flexible-link scenario (continuous or sampled, as the scenario says).
-inline Result simulate_flexible_link(const Scenario& sc) {
+#if !defined(FLEXARM_COMPILED_CORE) || defined(FLEXARM_COMPILING_LINK_LOOP)
+/// Runs a validated flexible-link scenario (continuous or sampled, as the scenario says). Inline, or
+/// with FLEXARM_COMPILED_CORE compiled once where FLEXARM_COMPILING_LINK_LOOP is defined.
+#ifndef FLEXARM_COMPILED_CORE
+inline
+#endif
+Result simulate_flexible_link(const Scenario& sc) {
     validate_link_modes(sc);  // before the model is built on them
     const LinkLoop L(sc);
     validate_flexible_link(sc, &L.plant);
@@ -567,5 +572,6 @@ inline Result simulate_flexible_link(const Scenario& sc) {
                                                                   " (omega_1 = " + detail::show(w1) + " rad/s) fewer than 10 times a period");
     return res;
 }
+#endif
 
 }  // namespace flexarm

@@ -188,10 +188,25 @@ inline void with_joint_law(const LoopModel& L, F&& f) {
 #ifdef FLEXARM_WITH_PINOCCHIO
 /// The n-joint arm (plant.kind = "flexible_joint"), compiled in cpp/pinocchio (flexarm_pinocchio).
 Result simulate_arm(const Scenario& sc);
+#else
+/// A program built without the arm may be handed it when it runs: the Python package's _core is
+/// compiled without Pinocchio, and its module _pinocchio (built with the arm, maybe later) sets
+/// this to its simulate_arm when it is imported, so adding the arm does not recompile the core.
+using ArmSimulator = Result (*)(const Scenario&);
+inline ArmSimulator& arm_simulator() {
+    static ArmSimulator f = nullptr;
+    return f;
+}
 #endif
 
-/// The flexible link (plant.kind = "flexible_link"): sim/flexible_link_loop.hpp.
+/// The flexible link (plant.kind = "flexible_link"): sim/flexible_link_loop.hpp. A FLEXARM_COMPILED_CORE
+/// program links its one compiled copy (cpp/src/compiled_core.cpp; in the Python package a translation
+/// unit of its own, compiled beside the rest of the core).
+#ifdef FLEXARM_COMPILED_CORE
+Result simulate_flexible_link(const Scenario& sc);
+#else
 inline Result simulate_flexible_link(const Scenario& sc);
+#endif
 
 namespace detail {
 /// The body of simulate(); header-only programs inline it, FLEXARM_COMPILED_CORE ones call the one copy.
@@ -201,6 +216,7 @@ inline Result simulate_scenario(const Scenario& sc) {
 #ifdef FLEXARM_WITH_PINOCCHIO
         return simulate_arm(sc);
 #else
+        if (ArmSimulator f = arm_simulator()) return f(sc);
         throw ValidationError("plant.kind", "flexible_joint needs flexarm built with Pinocchio (cmake -DFLEXARM_WITH_PINOCCHIO=ON; scripts/setup.sh pinocchio)");
 #endif
     }

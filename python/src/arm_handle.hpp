@@ -1,0 +1,24 @@
+// How _pinocchio hands the core the n-joint arm. _core is compiled without Pinocchio (so that the
+// arm, a build of minutes, can be added later without compiling the core again); _pinocchio, when
+// it is imported, passes a capsule named kArmCapsule holding an ArmHandle to _core._set_arm, and
+// the core's simulate() then runs plant.kind = "flexible_joint" through it (flexarm::arm_simulator).
+// Both modules are compiled from the same headers by the same build; the sizes guard against a
+// _pinocchio left over from another build.
+#pragma once
+
+#include <cstddef>
+
+#include "flexarm/core/parameters.hpp"
+#include "flexarm/sim/runner.hpp"
+
+namespace flexarm_python {
+
+inline constexpr const char* kArmCapsule = "flexarm.ArmHandle";
+
+struct ArmHandle {
+    std::size_t scenario_size;
+    std::size_t result_size;
+    flexarm::Result (*simulate)(const flexarm::Scenario&);
+};
+
+}  // namespace flexarm_python
