@@ -1,5 +1,10 @@
 cmake_minimum_required(VERSION 3.18)
 project(flexarm_python LANGUAGES CXX)
+# Set here, not left to Pinocchio's config (which sets it when the arm is built): the core's compile
+# lines are then the same with and without the arm, so adding it (make arm) does not compile the
+# core again.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(Python 3.10 COMPONENTS Interpreter Development.Module REQUIRED)
 find_package(nanobind CONFIG REQUIRED)
@@ -27,9 +32,10 @@ endif()
 # Several translation units, so that a build on several cores compiles them side by side:
 # FLEXARM_COMPILED_CORE makes the core's heavy parts (simulate's loops, Eigen's decompositions)
 # declared only, compiled once in core_simulate.cpp (the one joint), core_link_loop.cpp (the
-# flexible link) and core_linalg.cpp; core_batch.cpp is simulate_batch, _core.cpp the rest of the
-# bindings. The longest, core_simulate.cpp, starts first.
-nanobind_add_module(_core NB_STATIC NOMINSIZE src/core_simulate.cpp src/_core.cpp src/core_batch.cpp src/core_link_loop.cpp src/core_linalg.cpp)
+# flexible link) and core_linalg.cpp; the bindings are core_batch.cpp (simulate_batch),
+# core_sampled.cpp (the loop driven from Python), core_link_model.cpp and _core.cpp (the rest).
+nanobind_add_module(_core NB_STATIC NOMINSIZE src/_core.cpp src/core_simulate.cpp src/core_batch.cpp src/core_link_loop.cpp
+  src/core_sampled.cpp src/core_link_model.cpp src/core_linalg.cpp)
 target_include_directories(_core PRIVATE ${FLEXARM_ROOT}/cpp/include)
 target_compile_definitions(_core PRIVATE FLEXARM_COMPILED_CORE=1)
 target_compile_features(_core PRIVATE cxx_std_17)
