@@ -32,10 +32,10 @@ endif()
 # Several translation units, so that a build on several cores compiles them side by side:
 # FLEXARM_COMPILED_CORE makes the core's heavy parts (simulate's loops, Eigen's decompositions)
 # declared only, compiled once in core_simulate.cpp (the one joint), core_link_loop.cpp (the
-# flexible link) and core_linalg.cpp; the bindings are core_batch.cpp (simulate_batch),
-# core_sampled.cpp (the loop driven from Python), core_link_model.cpp and _core.cpp (the rest).
-nanobind_add_module(_core NB_STATIC NOMINSIZE src/_core.cpp src/core_simulate.cpp src/core_batch.cpp src/core_link_loop.cpp
-  src/core_sampled.cpp src/core_link_model.cpp src/core_linalg.cpp)
+# flexible link) and core_linalg.cpp (Eigen's decompositions, about a quarter of the core's compile
+# time); core_batch.cpp is simulate_batch, _core.cpp the rest of the bindings. On two cores more
+# files cost more than they save: each parses the core, nanobind and Eigen again.
+nanobind_add_module(_core NB_STATIC NOMINSIZE src/core_linalg.cpp src/core_simulate.cpp src/_core.cpp src/core_batch.cpp src/core_link_loop.cpp)
 target_include_directories(_core PRIVATE ${FLEXARM_ROOT}/cpp/include)
 target_compile_definitions(_core PRIVATE FLEXARM_COMPILED_CORE=1)
 target_compile_features(_core PRIVATE cxx_std_17)

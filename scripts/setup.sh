@@ -94,7 +94,7 @@ setup_run() {
   ensure_venv
   PIP_EXTRA=--no-compile pip_requirements requirements-run.txt "installing the Python packages a run needs (requirements-run.txt: numpy, scipy, matplotlib, ...): usually 20-40 s on a fresh machine" \
     numpy scipy matplotlib pyarrow
-  build_package "building flexarm (C++: the core, 7 files, and nanobind, 10, compiled side by side; the n-joint arm is left for make arm): usually 1-2 min on 2 cores the first time, seconds when nothing changed"
+  build_package "building flexarm (C++: the core, 5 files, and nanobind, 10, compiled side by side; the n-joint arm is left for make arm): usually 1-2 min on 2 cores the first time, seconds when nothing changed"
 }
 
 # make arm: the n-joint arm added to the package (Pinocchio's wheels, then its C++; the core is not

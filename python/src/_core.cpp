@@ -90,7 +90,6 @@ std::vector<std::string> cross_field_rules() { return flexarm::cross_field_rules
 
 using flexarm_python::to_scenario;
 
-using flexarm_python::result_to_python;
 using flexarm_python::to_numpy;
 
 /// (key, rule) of the first key whose own rule (not a cross-field rule) is broken, or None.
@@ -114,6 +113,62 @@ std::optional<std::pair<std::string, std::string>> check(const nb::dict& d) {
     return std::nullopt;
 }
 
+nb::tuple result_to_python(flexarm::Result&& res) {
+    nb::list names;
+    nb::dict cols;
+    for (std::size_t j = 0; j < res.trace.names.size(); ++j) {
+        names.append(res.trace.names[j]);
+        cols[res.trace.names[j].c_str()] = to_numpy(std::move(res.trace.data[j]));
+    }
+    nb::dict summary;
+    flexarm::visit_summary_fields(res.summary, [&](const char* name, const auto& value) { summary[name] = value; });
+    flexarm::visit_summary_extras(res.summary, [&](const char* name, const auto& value) { summary[name] = value; });
+    return nb::make_tuple(names, cols, summary, res.warnings);
+}
+
+/// The flexible link's modal model, as the core builds it for a scenario (plant.kind = flexible_link):
+/// the clamped basis, the model's frequencies and modes on its hub, the exact hub roots of the frequency
+/// equation (`exact_modes` of them), the drive train's frequencies (omega_drive: with plant.drive = elastic
+/// those of motor, joint and link) and the clamped shapes phi_i(x) sampled at x = xi L.
+nb::dict link_model(const nb::dict& d, int exact_modes, const std::vector<double>& xi) {
+    const flexarm::Scenario sc = to_scenario(d);
+    sc.validate();
+    flexarm::validate_link_modes(sc);
+    const flexarm::FlexibleLink m(sc.plant);
+    const int r = m.r;
+    nb::dict out;
+    auto vec = [](const Eigen::VectorXd& v) { return to_numpy(std::vector<double>(v.data(), v.data() + v.size())); };
+    out["M_qq"] = m.modal.M_qq;
+    out["M_qe"] = vec(m.modal.M_qe);
+    out["beta_clamped"] = vec(m.modal.beta);
+    out["omega_clamped"] = vec(m.modal.omega);
+    out["phi_tip"] = vec(m.modal.phi_tip);
+    out["phi_tip_slope"] = vec(m.modal.phi_tip_slope);
+    out["phi_root_curvature"] = vec(m.modal.phi_root_curv);
+    out["frequency_scale"] = m.geometry.frequency_scale();
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(m.modal.stiffness_matrix(), m.modal.mass_matrix());
+    Eigen::VectorXd w = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    out["omega_model_hub"] = vec(w.tail(r));
+    std::vector<double> vecs;  // (r + 1) x r, column i the mode of omega_model_hub[i], row-major
+    for (int a = 0; a <= r; ++a)
+        for (int i = 1; i <= r; ++i) vecs.push_back(es.eigenvectors()(a, i));
+    out["modes_model_hub"] = to_numpy(std::move(vecs));
+    // The whole drive train (with an elastic drive: motor, joint and link, the motor free; else the same).
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> ed(m.stiffness_matrix(), m.mass_matrix(), Eigen::EigenvaluesOnly);
+    const Eigen::VectorXd wd = ed.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    out["omega_drive"] = vec(wd.tail(m.dofs() - 1));
+    const std::vector<double> roots = flexarm::beam::roots(m.geometry.on_hub(), exact_modes);
+    std::vector<double> beta_hub(roots), omega_hub;
+    for (double b : roots) omega_hub.push_back(b * b * m.geometry.frequency_scale());
+    out["beta_hub"] = to_numpy(std::move(beta_hub));
+    out["omega_hub"] = to_numpy(std::move(omega_hub));
+    std::vector<double> shapes;  // r x len(xi), row-major, [1/sqrt(kg)]
+    const double s = 1.0 / std::sqrt(m.geometry.mass);
+    for (int i = 0; i < r; ++i)
+        for (double x : xi) shapes.push_back(m.modal.shapes[static_cast<std::size_t>(i)](x) * s);
+    out["shapes"] = to_numpy(std::move(shapes));
+    return out;
+}
 
 nb::tuple simulate(const nb::dict& d) {
     const flexarm::Scenario sc = to_scenario(d);
@@ -126,11 +181,93 @@ nb::tuple simulate(const nb::dict& d) {
     return result_to_python(std::move(res));
 }
 
+std::vector<double> derivative(const nb::dict& d, double t, const std::vector<double>& x) {
+    if (x.size() != 6) throw nb::value_error("x must have 6 entries [q, q_dot, theta, theta_dot, J_hat, b_hat]");
+    const flexarm::Scenario sc = to_scenario(d);
+    const flexarm::LoopModel L(sc);
+    const flexarm::LoopSignals S(L);
+    flexarm::LoopModel::State X, Xd;
+    for (int i = 0; i < 6; ++i) X[i] = x[static_cast<std::size_t>(i)];
+    flexarm::with_joint_law(L, [&](const auto& law) {  // the lesson's law, or controller.kind's (control/registry.hpp)
+        if constexpr (std::decay_t<decltype(law)>::nx == 2) flexarm::joint_derivative(L, S, law, t, flexarm::reference(sc.reference, t), X, Xd);
+    });
+    return {Xd.data(), Xd.data() + 6};
+}
+
+std::vector<double> step(const nb::dict& d, double t, const std::vector<double>& x, double dt) {
+    if (x.size() != 6) throw nb::value_error("x must have 6 entries [q, q_dot, theta, theta_dot, J_hat, b_hat]");
+    const flexarm::Scenario sc = to_scenario(d);
+    const flexarm::LoopModel L(sc);
+    const flexarm::LoopSignals S(L);
+    using X = flexarm::LoopModel::State;
+    X x0, next;
+    for (int i = 0; i < 6; ++i) x0[i] = x[static_cast<std::size_t>(i)];
+    const auto r0 = flexarm::reference(sc.reference, t), rh = flexarm::reference(sc.reference, t + 0.5 * dt),
+               r1 = flexarm::reference(sc.reference, t + dt);
+    flexarm::Rk4Data<X> w;
+    flexarm::with_joint_law(L, [&](const auto& law) {  // the lesson's law, or controller.kind's (control/registry.hpp)
+        if constexpr (std::decay_t<decltype(law)>::nx == 2) {
+            flexarm::rk4_step(
+                [&](int stage, double ts, const X& xs, X& xd) { flexarm::joint_derivative(L, S, law, ts, stage == 0 ? r0 : (stage == 3 ? r1 : rh), xs, xd); },
+                t, x0, dt, w, next);
+            law.post_step(next.template tail<2>());
+        }
+    });
+    return {next.data(), next.data() + 6};
+}
+
+/// The sampled loop driven from Python, one controller sample at a time.
+class PySampledRun {
+public:
+    explicit PySampledRun(const nb::dict& d) : sc_(to_scenario(d)) {
+        sc_.validate();
+        if (sc_.plant.kind != "flexible_joint_1")  // the loop below is the one-joint plant's: another kind would run as it, silently
+            throw flexarm::ValidationError("plant.kind", "a controller of your own runs the one-joint plant (flexible_joint_1) only (got '" +
+                                                             sc_.plant.kind + "')");
+        if (sc_.controller.sample_period <= 0.0)
+            throw flexarm::ValidationError("controller.sample_period", "must be > 0 for a controller of your own (it runs sampled)");
+        model_ = std::make_unique<flexarm::LoopModel>(sc_);
+        run_ = std::make_unique<flexarm::SampledRun>(*model_);
+    }
+    bool done() const { return run_->done(); }
+    double time() const { return run_->time(); }
+    std::vector<double> measurement() const {
+        const auto& m = run_->measurement();
+        return {m.q, m.q_dot, m.theta, m.theta_dot};
+    }
+    std::vector<double> reference() const {
+        const auto& r = run_->reference_now();
+        return {r.q, r.q_dot, r.q_ddot};
+    }
+    void advance(double u, double J_hat, double b_hat, double filtered_error, double desired_torque) {
+        if (run_->done()) throw flexarm::ValidationError("advance", "the run is done: call finish()");
+        if (!std::isfinite(u)) throw flexarm::ValidationError("u", "must be a finite number (got " + flexarm::detail::show(u) + ")");
+        flexarm::ExternalSignals s;
+        s.J_hat = J_hat;
+        s.b_hat = b_hat;
+        s.filtered_error = filtered_error;
+        s.desired_torque = desired_torque;
+        run_->advance(u, s);
+    }
+    nb::tuple finish() {
+        if (!run_->done()) throw flexarm::ValidationError("finish", "the run is not done: advance it until done()");
+        if (finished_) throw flexarm::ValidationError("finish", "called twice: the run's result was returned already");
+        finished_ = true;
+        auto res = run_->finish();
+        res.warnings = flexarm::warnings(sc_);
+        return result_to_python(std::move(res));
+    }
+
+private:
+    flexarm::Scenario sc_;
+    std::unique_ptr<flexarm::LoopModel> model_;
+    std::unique_ptr<flexarm::SampledRun> run_;
+    bool finished_{false};
+};
+
 }  // namespace
 
-void bind_batch(nb::module_& m);       // core_batch.cpp
-void bind_link_model(nb::module_& m);  // core_link_model.cpp
-void bind_sampled(nb::module_& m);     // core_sampled.cpp
+void bind_batch(nb::module_& m);  // core_batch.cpp
 
 NB_MODULE(_core, m) {
     m.doc() = "C++ core of flexarm (header-only, see cpp/include/flexarm)";
@@ -146,13 +283,26 @@ NB_MODULE(_core, m) {
     m.def("cross_field_rules", &cross_field_rules, "The cross-field rules validate() enforces (the schema's x-rules).");
     m.def("check_fields", &check_fields, "scenario"_a, "(key, rule) of the first key breaking its own rule, or None.");
     m.def("check", &check, "scenario"_a, "(key, rule) of the first broken rule, or None.");
+    m.def("link_model", &link_model, "scenario"_a, "exact_modes"_a, "xi"_a,
+          "The flexible link's modal model for a scenario: clamped basis, model frequencies and modes on the hub, exact hub roots, shapes at xi.");
     m.def("simulate", &simulate, "scenario"_a, "Run a resolved scenario dict: (column names, columns dict, summary dict, warnings).");
+    m.def("derivative", &derivative, "scenario"_a, "t"_a, "x"_a, "Continuous closed-loop derivative x' at (t, x), x = [q, q_dot, theta, theta_dot, J_hat, b_hat].");
+    m.def("rk4_step", &step, "scenario"_a, "t"_a, "x"_a, "dt"_a, "One canonical RK4 step with the estimate clamp.");
     m.def("profile_columns", []() { return flexarm::profile_columns(); }, "Trace columns of the one-joint profile, in CSV order.");
     m.def("stop_statuses", []() {
         std::vector<std::string> out;
         for (const char* s : flexarm::stop_statuses()) out.emplace_back(s);
         return out;
     }, "Every status a run can end with.");
+    nb::class_<PySampledRun>(m, "SampledRun", "The sampled closed loop, advanced one controller sample at a time.")
+        .def(nb::init<const nb::dict&>(), "scenario"_a)
+        .def("done", &PySampledRun::done)
+        .def("time", &PySampledRun::time, "t of the current controller sample [s].")
+        .def("measurement", &PySampledRun::measurement, "[q, q_dot, theta, theta_dot] as the sensors give them now.")
+        .def("reference", &PySampledRun::reference, "[q_d, q_d', q_d''] now.")
+        .def("advance", &PySampledRun::advance, "u"_a, "J_hat"_a, "b_hat"_a, "filtered_error"_a, "desired_torque"_a,
+             "Apply the command u (held, delayed, saturated) and integrate to the next sample; the other values are recorded.")
+        .def("finish", &PySampledRun::finish, "(column names, columns dict, summary dict, warnings) after done().");
     m.def("_set_arm", [](nb::capsule c) {
         const char* name = c.name();
         if (name == nullptr || std::string(name) != flexarm_python::kArmCapsule) throw nb::type_error("_set_arm takes the capsule flexarm._pinocchio passes");
@@ -164,6 +314,4 @@ NB_MODULE(_core, m) {
     m.def("_has_arm", []() { return flexarm::arm_simulator() != nullptr; }, "Whether the core runs plant.kind = flexible_joint.");
     m.attr("version") = "0.2.0";
     bind_batch(m);
-    bind_link_model(m);
-    bind_sampled(m);
 }
