@@ -423,3 +423,19 @@ def test_the_sampled_loop_of_the_core_refuses_other_kinds_non_finite_commands_an
     assert summary["steps"] == sc.sim.steps and len(columns["t"]) == sc.sim.steps + 1
     with pytest.raises(ValueError, match="finish: called twice"):
         run.finish()
+
+
+def test_an_arm_scenario_without_the_arm_names_the_command_that_adds_it(tmp_path, monkeypatch, capsys):
+    """A package built without the arm (make run) refuses an arm scenario with exit 2, no traceback and
+    nothing written, naming make arm; the Python API raises ScenarioError on plant.kind."""
+    monkeypatch.setattr(arm, "_pinocchio", None)
+    with pytest.raises(ScenarioError) as e:
+        flexarm.simulate("two_link_planar")
+    assert e.value.key == "plant.kind" and "`make arm` adds it" in str(e.value)
+    out = tmp_path / "arm"
+    for argv in (["run", "two_link_planar", "--no-plots", "--out", str(out)], ["analyze", "two_link_planar"]):
+        assert cli.main(argv) == 2
+        err = capsys.readouterr().err
+        assert "plant.kind: flexible_joint: this flexarm is built without the n-joint arm" in err and "make arm" in err
+        assert "Traceback" not in err
+    assert not out.exists()
