@@ -132,7 +132,9 @@ def check_dopri5(r, base, sc):
     for name in ("q", "theta"):
         for a, b in zip(columns(r, name), columns(base, name)):
             assert np.max(np.abs(a - b)) < 1e-5, f"{name}: dopri5 and rk4 disagree"
-    assert r.summary.to_dict().get("accepted_steps", 1) > 0
+    s = r.summary.to_dict()
+    assert (s["accepted_steps"] or 0) > 0 and (s["derivative_evaluations"] or 0) > 0, "the summary has no step-size figures"
+    assert differs(r, base), "the run is rk4's"
 
 
 def check_own_controller(r, base, sc):
