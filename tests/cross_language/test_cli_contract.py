@@ -308,8 +308,9 @@ def test_a_run_with_set_writes_the_folder_named_after_its_overrides_and_replaces
 
 
 # The tools that suggest the closest word for a misspelt key, scenario name or command as the Python
-# tool does (difflib's choice; python/tests/test_cli_habits.py holds its own cases, these among them).
-SUGGESTING = {"python", "cpp", "java", "octave"}
+# tool does (difflib's choice; python/tests/test_cli_habits.py holds its own cases, these among them):
+# every one (spec/CLI.md, "misspelt words").
+SUGGESTING = {"python", "cpp", "java", "octave", "wolfram"}
 
 
 @pytest.mark.parametrize("args, hint", [(["run", "--set", "plant.stifness=10"], "plant.stifness: unknown key (did you mean plant.stiffness?)"),
