@@ -59,7 +59,14 @@ if(FLEXARM_BUILD_CLI)
   file(RELATIVE_PATH FLEXARM_INSTALLED_SCENARIOS "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}"
     "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/flexarm/scenarios")
   get_filename_component(FLEXARM_SOURCE_SCENARIOS "${FLEXARM_SPEC_DIR}/scenarios" ABSOLUTE)
-  add_executable(flexarm-cpp cli/main.cpp)
+  # The commit the tool is built from (provenance.commit of a run folder), checked at every build.
+  set(FLEXARM_COMMIT_SOURCE "${CMAKE_CURRENT_BINARY_DIR}/source_commit.cpp")
+  add_custom_target(flexarm_source_commit
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${FLEXARM_COMMIT_SOURCE}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/write_commit.cmake
+    BYPRODUCTS ${FLEXARM_COMMIT_SOURCE} VERBATIM)
+  add_executable(flexarm-cpp cli/main.cpp ${FLEXARM_COMMIT_SOURCE})
+  add_dependencies(flexarm-cpp flexarm_source_commit)
   target_link_libraries(flexarm-cpp PRIVATE flexarm_compiled nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
   target_compile_definitions(flexarm-cpp PRIVATE FLEXARM_VERSION="${PROJECT_VERSION}" FLEXARM_SCENARIO_DIR="${FLEXARM_SOURCE_SCENARIOS}"
     FLEXARM_INSTALLED_SCENARIOS="${FLEXARM_INSTALLED_SCENARIOS}")

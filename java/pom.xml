@@ -17,6 +17,9 @@
     <maven.compiler.release>17</maven.compiler.release>
     <!-- The language-neutral specification shared by every implementation. -->
     <flexarm.spec.dir>${project.basedir}/../spec</flexarm.spec.dir>
+    <!-- the commit the jar is built from, provenance.commit of a run folder (java/test.sh passes
+         -Dflexarm.commit=...); empty: unknown, written null -->
+    <flexarm.commit></flexarm.commit>
 
     <jackson.version>2.23.0</jackson.version>
     <junit.version>5.14.5</junit.version>

@@ -8,7 +8,9 @@ cd "$here/.."
 
 status=0
 rm -rf java/target/surefire-reports
-mvn -q -B -f java/pom.xml package || status=$?
+# the commit the jar is built from, for its run folders' provenance (none outside a git checkout)
+commit="$(git rev-parse HEAD 2>/dev/null || true)"
+mvn -q -B -f java/pom.xml -Dflexarm.commit="$commit" package || status=$?
 
 # One plain closing line with the JUnit counts (mvn -q prints none of its own).
 reports=(java/target/surefire-reports/TEST-*.xml)

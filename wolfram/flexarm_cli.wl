@@ -77,8 +77,10 @@ checkOutDir[dir_String] :=
 provenanceJSON[label_String, setTexts_List, argv_List] :=
   "{\n    \"scenario\": " <> FlexArmQuotedString[label] <> ",\n    \"overrides\": " <> provList[setTexts] <>
   ",\n    \"tool\": \"flexarm-wolfram\",\n    \"implementation\": \"wolfram\",\n    \"version\": " <>
-  FlexArmQuotedString[$FlexArmVersion] <> ",\n    \"commit\": null,\n    \"command\": " <>
+  FlexArmQuotedString[$FlexArmVersion] <> ",\n    \"commit\": " <> commitJSON[env["FLEXARM_COMMIT"]] <> ",\n    \"command\": " <>
   provList[Prepend[argv, "flexarm-wolfram"]] <> "\n  }";
+(* the commit the wrapper found (40 hex digits), else null *)
+commitJSON[c_String] := If[StringMatchQ[c, RegularExpression["[0-9a-f]{40}"]], "\"" <> c <> "\"", "null"];
 provList[{}] := "[]";
 provList[items_List] := "[\n" <> StringRiffle[Map["      " <> FlexArmQuotedString[#] &, items], ",\n"] <> "\n    ]";
 

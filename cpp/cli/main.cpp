@@ -36,6 +36,10 @@
 #define FLEXARM_INSTALLED_SCENARIOS "../share/flexarm/scenarios"
 #endif
 
+namespace flexarm::cli {
+const char* source_commit();  // written by the build (cmake/write_commit.cmake)
+}
+
 namespace {
 
 using flexarm::ValidationError;
@@ -43,6 +47,15 @@ using flexarm::cli::IoError;
 using nlohmann::json;
 
 constexpr int kExitOk = 0, kExitFailure = 1, kExitInvalid = 2, kExitStopped = 3;
+
+/// The commit this tool was built from (40 hex digits), null when the build did not know it.
+json commit_or_null() {
+    const std::string c = flexarm::cli::source_commit();
+    const bool sha = c.size() == 40 && std::all_of(c.begin(), c.end(), [](char ch) {
+        return (ch >= '0' && ch <= '9') || (ch >= 'a' && ch <= 'f');
+    });
+    return sha ? json(c) : json(nullptr);
+}
 
 struct UsageError : std::runtime_error {
     using std::runtime_error::runtime_error;
@@ -369,7 +382,7 @@ int run(const Args& a) {
                         {"tool", "flexarm-cpp"},
                         {"implementation", "cpp"},
                         {"version", FLEXARM_VERSION},
-                        {"commit", nullptr},
+                        {"commit", commit_or_null()},
                         {"command", command}};
     std::vector<std::string> warnings;
     {

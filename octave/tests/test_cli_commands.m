@@ -139,8 +139,18 @@ fxt_true(strcmp(sc.description, '1979-05-27'), 'a TOML date is the bare text her
 fxt_true(rc == 2 && ~isempty(strfind(text, 'plant.stiffness: must be a number')), ...
     'a --set error through the wrapper: rc %d\n%s', rc, text);
 fxt_true(exist(fullfile(d, 'o3'), 'dir') == 0, 'invalid --set wrote o3');
+% the commit comes from the wrapper (git's HEAD of the source tree) in FLEXARM_COMMIT; a value that
+% is not 40 hex digits is written null (the o5 run below)
+old_commit = getenv('FLEXARM_COMMIT');
+sha = '0123456789abcdef0123456789abcdef01234567';
+setenv('FLEXARM_COMMIT', sha);
 [rc, text] = fxt_cli_inprocess({'run', '--set', ' plant.stiffness = 12 ', '--set', 'plant.stiffness=30', ...
     '--set=name=my_run', '--set', 'actuator.max_torque=0', '--set', 'sim.t_final=1e-2', '--out', 'o4'});
+setenv('FLEXARM_COMMIT', 'HEAD');
+[rc5, text5] = fxt_cli_inprocess({'run', '--set', 'sim.t_final=1e-3', '--out', 'o5'});
+setenv('FLEXARM_COMMIT', old_commit);
+fxt_true(rc5 == 0 && isempty(jsondecode(fileread(fullfile('o5', 'summary.json'))).provenance.commit), ...
+    'a commit that is not 40 hex digits: rc %d (%s)', rc5, text5);
 fxt_true(rc == 0, 'spaces, last-one-wins, --set=, core default: rc %d (%s)', rc, text);
 fxt_true(~isempty(strfind(text, 'my_run: ok, 20 steps')), 'name or t_final not set: %s', text);
 
@@ -169,7 +179,7 @@ prov = jsondecode(fileread(fullfile('o4', 'summary.json'))).provenance;
 fxt_true(isequal(fieldnames(prov)', {'scenario', 'overrides', 'tool', 'implementation', 'version', 'commit', 'command'}), ...
     'provenance keys: %s', strjoin(fieldnames(prov)', ' '));
 fxt_true(strcmp(prov.scenario, 'benchmark') && strcmp(prov.tool, 'flexarm-octave') && strcmp(prov.implementation, 'octave') ...
-    && strcmp(prov.version, flexarm_version()) && isempty(prov.commit), 'provenance: %s', jsonencode(prov));
+    && strcmp(prov.version, flexarm_version()) && strcmp(prov.commit, sha), 'provenance: %s', jsonencode(prov));
 fxt_true(isequal(prov.overrides', {' plant.stiffness = 12 ', 'plant.stiffness=30', 'name=my_run', 'actuator.max_torque=0', ...
     'sim.t_final=1e-2'}), 'provenance.overrides: %s', jsonencode(prov.overrides));
 fxt_true(isequal(prov.command', {'flexarm-octave', 'run', '--set', ' plant.stiffness = 12 ', '--set', 'plant.stiffness=30', ...

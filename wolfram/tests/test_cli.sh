@@ -112,8 +112,13 @@ check "the run folder holds exactly its four files" test "$(ls -A out/soft_joint
     "scenario.json scenario.toml summary.json trace.csv "
 check "scenario.toml: the resolved scenario, sim.t_final as set" grep -qx 't_final = 0.002' out/soft_joint-69e13df6/scenario.toml
 check "scenario.json: the resolved scenario" grep -q '"name": "soft_joint",' out/soft_joint-69e13df6/scenario.json
-check "provenance: tool, implementation, overrides as given" test "$(tr -d ' \n' < out/soft_joint-69e13df6/summary.json | \
-    grep -o '"provenance":{.*')" = '"provenance":{"scenario":"soft_joint","overrides":["sim.t_final=0.002"],"tool":"flexarm-wolfram","implementation":"wolfram","version":"0.2.0","commit":null,"command":["flexarm-wolfram","run","soft_joint","--set","sim.t_final=0.002","--no-plots"]}}'
+# the commit: git's HEAD when this is a git checkout that tracks the wrapper, else null
+commit=null
+if sha="$(git -C "$here/.." ls-files --error-unmatch -- flexarm >/dev/null 2>&1 && git -C "$here/.." rev-parse HEAD)"; then
+    commit="\"$sha\""
+fi
+check "provenance: tool, implementation, overrides as given, the commit" test "$(tr -d ' \n' < out/soft_joint-69e13df6/summary.json | \
+    grep -o '"provenance":{.*')" = '"provenance":{"scenario":"soft_joint","overrides":["sim.t_final=0.002"],"tool":"flexarm-wolfram","implementation":"wolfram","version":"0.2.0","commit":'"$commit"',"command":["flexarm-wolfram","run","soft_joint","--set","sim.t_final=0.002","--no-plots"]}}'
 mv out/soft_joint-69e13df6 out/soft_joint 2>/dev/null   # the cases below run into out/soft_joint
 check "trace header: the 13 columns of spec/CLI.md" test "$(head -1 out/soft_joint/trace.csv)" = \
     "t,q,q_ref,theta,J_hat,b_hat,error,q_dot,theta_dot,filtered_error,elastic_torque,desired_torque,motor_torque"

@@ -83,9 +83,16 @@ public final class Main {
     static final String TOOL = "flexarm-java";
 
     /** flexarm's version, as the build wrote it into version.properties (the project's version). */
-    static final String VERSION = readVersion();
+    static final String VERSION = buildProperty("version");
 
-    private static String readVersion() {
+    /** The commit the jar was built from (40 hex digits), or null when the build did not know it. */
+    static final String COMMIT = commitOrNull(buildProperty("commit"));
+
+    static String commitOrNull(String commit) {
+        return commit != null && commit.matches("[0-9a-f]{40}") ? commit : null;
+    }
+
+    private static String buildProperty(String key) {
         Properties p = new Properties();
         try (InputStream in = Main.class.getResourceAsStream("version.properties")) {
             if (in == null) {
@@ -95,7 +102,7 @@ public final class Main {
         } catch (IOException e) {
             throw new UncheckedIOException("cannot read resource version.properties", e);
         }
-        return p.getProperty("version");
+        return p.getProperty(key);
     }
 
     private final Path workingDir;
@@ -307,7 +314,8 @@ public final class Main {
 
     /**
      * What ran (spec/CLI.md, "Publishing output"): the scenario and the overrides as given, the
-     * tool, its version, no commit (a jar does not know it), the command line, the tool's name first.
+     * tool, its version, the commit the jar was built from (null when unknown), the command line,
+     * the tool's name first.
      */
     static Map<String, Object> provenance(Options options, List<String> argv) {
         List<String> command = new ArrayList<>();
@@ -319,7 +327,7 @@ public final class Main {
         m.put("tool", TOOL);
         m.put("implementation", "java");
         m.put("version", VERSION);
-        m.put("commit", null);
+        m.put("commit", COMMIT);
         m.put("command", command);
         return m;
     }

@@ -15,6 +15,7 @@ import java.util.stream.Stream;
 
 import static org.junit.jupiter.api.Assertions.assertEquals;
 import static org.junit.jupiter.api.Assertions.assertFalse;
+import static org.junit.jupiter.api.Assertions.assertNull;
 import static org.junit.jupiter.api.Assertions.assertTrue;
 
 /** End-to-end runs of the command line, in-process (exit codes, files, messages). */
@@ -89,10 +90,24 @@ class CliTest {
         assertEquals("flexarm-java", prov.get("tool").asText());
         assertEquals("java", prov.get("implementation").asText());
         assertTrue(prov.get("version").asText().matches("[0-9]+\\.[0-9]+\\.[0-9]+"), prov.toString());
-        assertTrue(prov.get("commit").isNull());
+        // the commit java/test.sh built the jar from (null when the build was given none)
+        if (Main.COMMIT == null) {
+            assertTrue(prov.get("commit").isNull(), prov.toString());
+        } else {
+            assertEquals(Main.COMMIT, prov.get("commit").asText());
+        }
         List<String> command = new java.util.ArrayList<>(List.of("flexarm-java"));
         command.addAll(List.of(args));
         assertEquals(command, Spec.JSON.convertValue(prov.get("command"), List.class));
+    }
+
+    @Test
+    void theCommitIsFortyHexDigitsOrNull() {
+        String sha = "0123456789abcdef0123456789abcdef01234567";
+        assertEquals(sha, Main.commitOrNull(sha));
+        for (String bad : new String[] {"", "${flexarm.commit}", "HEAD", sha.toUpperCase(), sha + "0", null}) {
+            assertNull(Main.commitOrNull(bad), String.valueOf(bad));
+        }
     }
 
     @Test
