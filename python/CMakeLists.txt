@@ -47,6 +47,22 @@ file(GLOB FLEXARM_SCENARIOS ${FLEXARM_ROOT}/spec/scenarios/*.toml ${FLEXARM_ROOT
 install(FILES ${FLEXARM_ROOT}/spec/schema/scenario.schema.json DESTINATION flexarm/data)
 install(FILES ${FLEXARM_SCENARIOS} DESTINATION flexarm/data/scenarios)
 
+# The commit the package is built from (provenance.commit of a run folder, flexarm.cli.source_commit):
+# git's HEAD when git tracks this file, else an empty file (an sdist, no git). Found at configure time,
+# which every pip install runs.
+set(FLEXARM_BUILD_COMMIT "")
+execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} ls-files --error-unmatch CMakeLists.txt
+  RESULT_VARIABLE FLEXARM_GIT_TRACKED OUTPUT_QUIET ERROR_QUIET)
+if(FLEXARM_GIT_TRACKED EQUAL 0)
+  execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse HEAD RESULT_VARIABLE FLEXARM_GIT_RC
+    OUTPUT_VARIABLE FLEXARM_GIT_HEAD OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(FLEXARM_GIT_RC EQUAL 0 AND FLEXARM_GIT_HEAD MATCHES "^[0-9a-f]+$")
+    set(FLEXARM_BUILD_COMMIT ${FLEXARM_GIT_HEAD})
+  endif()
+endif()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/build_commit.txt "${FLEXARM_BUILD_COMMIT}")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/build_commit.txt DESTINATION flexarm/data)
+
 # The arm is a module of its own: _core does not link it (nor see Pinocchio's flags), so a build that
 # adds the arm later (make arm) compiles the arm only; importing _pinocchio hands _core the arm's
 # simulate (src/arm_handle.hpp).

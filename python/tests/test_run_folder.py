@@ -3,6 +3,8 @@
 
 import json
 import os
+import pathlib
+import re
 import shutil
 import subprocess
 import sys
@@ -148,6 +150,28 @@ def test_the_commit_comes_from_the_build_metadata_else_a_git_checkout_else_null(
     assert cli.source_commit() == _git(tmp_path, "rev-parse", "HEAD")
     monkeypatch.setenv("PATH", str(tmp_path / "nowhere"))  # no git at all: null, never an error
     assert cli.source_commit() is None
+    # the commit the build wrote beside the package comes before the source tree; empty: look further
+    (pkg / "data").mkdir()
+    (pkg / "data" / "build_commit.txt").write_text(sha[::-1], encoding="ascii")
+    assert cli.source_commit() == sha[::-1]
+    (pkg / "data" / "build_commit.txt").write_text("", encoding="ascii")
+    assert cli.source_commit() is None
+
+
+def test_the_installed_package_knows_the_commit_it_was_built_from():
+    """python/CMakeLists.txt writes data/build_commit.txt: git's HEAD of the checkout the package was
+    built from (empty for a build outside git, an sdist)."""
+    import flexarm
+
+    built = pathlib.Path(flexarm.__file__).parent / "data" / "build_commit.txt"
+    assert built.is_file()
+    text = built.read_text(encoding="ascii")
+    repo = pathlib.Path(__file__).resolve().parents[2]
+    if shutil.which("git") and subprocess.run(["git", "-C", str(repo), "ls-files", "--error-unmatch", "python/CMakeLists.txt"],
+                                              capture_output=True).returncode == 0:
+        assert re.fullmatch("[0-9a-f]{40}", text), text  # these tests run from a checkout: the build was in one
+    else:
+        assert text == "" or re.fullmatch("[0-9a-f]{40}", text), text
 
 
 def test_a_run_with_overrides_gets_its_own_default_folder(tmp_path, monkeypatch, capsys):

@@ -304,13 +304,12 @@ def test_a_run_with_set_writes_the_folder_named_after_its_overrides_and_replaces
         ("benchmark", texts, TOOL_NAMES[impl], impl), prov
     assert prov["version"] == flexarm.__version__ and prov["command"] == [prov["tool"], *args], prov
     # the commit: the ports that run from this source tree (Octave, Wolfram) give git's HEAD, the
-    # built ones (C++, Java) the commit of their build; the Python package its build metadata's (None
-    # for a local install that is not a checkout of the package itself)
+    # built ones (Python, C++, Java) the commit of their build
     head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True)
     in_git = head.returncode == 0
     if impl in ("octave", "wolfram") and in_git:
         assert prov["commit"] == head.stdout.strip(), prov
-    elif impl in ("cpp", "java") and in_git:
+    elif impl in ("python", "cpp", "java") and in_git:
         assert isinstance(prov["commit"], str) and re.fullmatch("[0-9a-f]{40}", prov["commit"]), prov
     else:
         assert prov["commit"] is None or re.fullmatch("[0-9a-f]{40}", prov["commit"]), prov

@@ -265,8 +265,9 @@ def _out_dir(args, scenario) -> tuple[pathlib.Path, str]:
 
 def source_commit() -> str | None:
     """The commit flexarm was built from: the package's build metadata (a pip install from git records
-    it in direct_url.json), else ``git rev-parse HEAD`` of the source tree this package is imported
-    from when that is a git checkout tracking it, else None. Never raises."""
+    it in direct_url.json), else the commit the build found (data/build_commit.txt: git's HEAD of the
+    checkout it was built from), else ``git rev-parse HEAD`` of the source tree this package is
+    imported from when that is a git checkout tracking it, else None. Never raises."""
     import json as _json
     import re
     import subprocess
@@ -282,6 +283,12 @@ def source_commit() -> str | None:
     except Exception:  # noqa: BLE001 - no metadata, or metadata of another form: look further
         pass
     here = pathlib.Path(__file__).resolve().parent
+    try:  # written by the build (python/CMakeLists.txt); empty when it was built outside git
+        built = (here / "data" / "build_commit.txt").read_text(encoding="ascii").strip()
+        if sha.fullmatch(built):
+            return built
+    except Exception:  # noqa: BLE001 - no such file (a source tree), or unreadable: look further
+        pass
     try:  # the source tree: only when git tracks this very file (not a package installed inside a checkout)
         tracked = subprocess.run(["git", "-C", str(here), "ls-files", "--error-unmatch", pathlib.Path(__file__).name],
                                  capture_output=True, timeout=5, stdin=subprocess.DEVNULL)
