@@ -70,7 +70,7 @@ flexarm::Scenario to_scenario(const mxArray* m) {
     return sc;
 }
 
-mxArray* column(const std::vector<double>& v) {
+mxArray* column(const flexarm::Column& v) {
     mxArray* a = mxCreateDoubleMatrix(v.size(), 1, mxREAL);
     if (!v.empty()) std::memcpy(mxGetPr(a), v.data(), v.size() * sizeof(double));
     return a;

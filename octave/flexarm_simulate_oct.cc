@@ -69,7 +69,7 @@ flexarm::Scenario to_scenario(const octave_scalar_map& m) {
     return sc;
 }
 
-ColumnVector column(const std::vector<double>& v) {
+ColumnVector column(const flexarm::Column& v) {
     ColumnVector c(static_cast<octave_idx_type>(v.size()));
     double* p = c.fortran_vec();
     for (std::size_t i = 0; i < v.size(); ++i) p[i] = v[i];

@@ -42,12 +42,12 @@ inline Scenario load_core_scenario(const std::string& name) {
 constexpr double kPi = 3.14159265358979323846;
 
 /// Column `name` of a trace (an error naming it when it is missing).
-inline const std::vector<double>& col(const Trace& tr, const std::string& name) {
-    const std::vector<double>* c = tr.column(name);
+inline const Column& col(const Trace& tr, const std::string& name) {
+    const Column* c = tr.column(name);
     if (!c) throw std::runtime_error("no column " + name);
     return *c;
 }
-inline const std::vector<double>& col(const Result& r, const std::string& name) { return col(r.trace, name); }
+inline const Column& col(const Result& r, const std::string& name) { return col(r.trace, name); }
 
 /// The Quanser link, spec/scenarios/core/quanser_flexible_link.toml.
 inline Scenario quanser_link() { return load_core_scenario("quanser_flexible_link"); }

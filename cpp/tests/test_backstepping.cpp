@@ -73,7 +73,7 @@ Result with_eps_tau(Result r) {
     for (std::size_t k = 0; k < tau.size(); ++k) eps[k] = tau[k] - tau_d[k];
     r.trace.names.push_back("eps_tau");
     r.trace.units.push_back("N·m");
-    r.trace.data.push_back(std::move(eps));
+    r.trace.data.emplace_back(eps);
     return r;
 }
 

@@ -43,7 +43,7 @@ TEST_P(Golden, MatchesSpecVectors) {
 
     const auto& tr = res.trace;
     EXPECT_EQ(tr.names, flexarm::profile_columns());  // a profile run records exactly the profile's columns
-    std::vector<const std::vector<double>*> cols;
+    std::vector<const flexarm::Column*> cols;
     for (std::size_t j = 1; j < golden["columns"].size(); ++j) cols.push_back(tr.column(golden["columns"][j].get<std::string>()));
     double worst = 0.0;
     for (const char* block : {"head", "samples"}) {

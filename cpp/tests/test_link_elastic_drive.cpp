@@ -40,8 +40,8 @@ void expect_same_profile(const Trace& a, const Trace& b, double tol) {
     ASSERT_EQ(a.size(), b.size());
     for (const char* c : {"q", "q_dot", "theta", "theta_dot", "elastic_torque", "J_hat", "b_hat", "q_ref", "error", "filtered_error",
                           "desired_torque", "motor_torque"}) {
-        const std::vector<double>* x = a.column(c);
-        const std::vector<double>* y = b.column(c);
+        const flexarm::Column* x = a.column(c);
+        const flexarm::Column* y = b.column(c);
         ASSERT_NE(x, nullptr) << c;
         ASSERT_NE(y, nullptr) << c;
         const double s = scale_of(*y);

@@ -371,7 +371,7 @@ inline LinkSummaryTracks track_link_summary(Recorder& rec, const SignalLayout& l
 
 /// int_0^T v^2 dt by the trapezoid rule over every sample: dt (sum v_k^2 - (v_0^2 + v_last^2) / 2).
 inline double integral_of_square(const ColumnFigures& f, const Trace& tr, const std::string& column, double dt) {
-    const std::vector<double>* c = tr.column(column);
+    const Column* c = tr.column(column);
     if (c == nullptr || c->empty()) return 0.0;
     return dt * (f.sum_sq - 0.5 * (c->front() * c->front() + c->back() * c->back()));
 }

@@ -1,16 +1,25 @@
 // The trace: one column per recorded signal, one entry per sample t_k = k dt. The recorder picks
-// the columns from the signal registry once (profile columns first), allocates every column before
-// the run, and copies slots into columns at each sample.
+// the columns from the signal registry once (profile columns first), allocates one block for every
+// column before the run (the memory the Python package hands to numpy as it is: no copy), and
+// copies slots into columns at each sample.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <new>
 #include <utility>
 #include <string>
 #include <vector>
 
 #include <cstdio>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "../core/error.hpp"
 #include "../core/parameters.hpp"
@@ -49,27 +58,95 @@ inline void check_trace_size(long long rows, long long columns, long long every)
                                              "sim.record_every = " + std::to_string(need));
 }
 
-/// Recorded columns of a run.
+namespace detail {
+/// Blocks this large are mapped on their own, aligned to 2 MiB and marked for transparent huge
+/// pages: a trace of millions of values then costs a few page faults instead of one per 4 KiB
+/// page (the faults on freshly mapped memory were about 40 % of a traced run). Smaller blocks
+/// come from calloc.
+constexpr std::size_t kHugeBlockBytes = std::size_t{1} << 20;
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+
+/// A zeroed block of n doubles, freed when the last owner lets go.
+inline std::shared_ptr<double> zeroed_block(std::size_t n) {
+    const std::size_t bytes = std::max<std::size_t>(n, 1) * sizeof(double);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (bytes >= kHugeBlockBytes) {
+        const std::size_t span = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+        const std::size_t mapped = span + kHugePage;  // room to start on a 2 MiB boundary
+        void* m = ::mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (m != MAP_FAILED) {
+            auto* base = static_cast<char*>(m);
+            const auto addr = reinterpret_cast<std::uintptr_t>(base);
+            char* start = base + ((kHugePage - addr % kHugePage) % kHugePage);
+            ::madvise(start, span, MADV_HUGEPAGE);  // advice only: without huge pages it still works
+            return std::shared_ptr<double>(reinterpret_cast<double*>(start), [base, mapped](double*) { ::munmap(base, mapped); });
+        }
+    }
+#endif
+    void* p = std::calloc(std::max<std::size_t>(n, 1), sizeof(double));
+    if (p == nullptr) throw std::bad_alloc();
+    return std::shared_ptr<double>(static_cast<double*>(p), [](double* q) { std::free(q); });
+}
+}  // namespace detail
+
+/// One column of a trace: size() doubles inside a block that the trace's columns share (and that
+/// a numpy array made from the column keeps alive). Reads like a std::vector<double>.
+class Column {
+public:
+    Column() = default;
+    /// A column of its own holding `values` (a column computed after a run).
+    explicit Column(const std::vector<double>& values) : block_(detail::zeroed_block(values.size())), data_(block_.get()), size_(values.size()) {
+        std::copy(values.begin(), values.end(), data_);
+    }
+    /// `size` doubles at `data`, inside `block`.
+    Column(std::shared_ptr<double> block, double* data, std::size_t size) : block_(std::move(block)), data_(data), size_(size) {}
+
+    std::size_t size() const { return size_; }
+    bool empty() const { return size_ == 0; }
+    double* data() { return data_; }
+    const double* data() const { return data_; }
+    double& operator[](std::size_t k) { return data_[k]; }
+    double operator[](std::size_t k) const { return data_[k]; }
+    double front() const { return data_[0]; }
+    double back() const { return data_[size_ - 1]; }
+    const double* begin() const { return data_; }
+    const double* end() const { return data_ + size_; }
+    double* begin() { return data_; }
+    double* end() { return data_ + size_; }
+    /// A copy of the values.
+    std::vector<double> to_vector() const { return std::vector<double>(begin(), end()); }
+    /// The block the column lies in (shared by the trace's columns).
+    const std::shared_ptr<double>& owner() const { return block_; }
+    /// Keeps the first n values (n <= size()).
+    void shrink(std::size_t n) { size_ = std::min(size_, n); }
+
+private:
+    std::shared_ptr<double> block_;
+    double* data_{nullptr};
+    std::size_t size_{0};
+};
+
+/// Recorded columns of a run. Copies of a trace share its columns' memory.
 struct Trace {
     std::vector<std::string> names;
     std::vector<std::string> units;
-    std::vector<std::vector<double>> data;  ///< data[j][k]: column j at sample k
+    std::vector<Column> data;  ///< data[j][k]: column j at sample k
 
     std::size_t size() const { return data.empty() ? 0 : data[0].size(); }
     /// Column `name`, or nullptr.
-    const std::vector<double>* column(const std::string& name) const {
+    const Column* column(const std::string& name) const {
         for (std::size_t j = 0; j < names.size(); ++j)
             if (names[j] == name) return &data[j];
         return nullptr;
     }
-    std::vector<double>* column(const std::string& name) {
-        return const_cast<std::vector<double>*>(static_cast<const Trace&>(*this).column(name));
+    Column* column(const std::string& name) {
+        return const_cast<Column*>(static_cast<const Trace&>(*this).column(name));
     }
     /// The columns of the one-joint profile, in spec/CLI.md's order.
     static const std::vector<std::string>& columns() { return profile_columns(); }
     /// The profile columns' data, in the order of columns().
-    std::vector<const std::vector<double>*> column_data() const {
-        std::vector<const std::vector<double>*> out;
+    std::vector<const Column*> column_data() const {
+        std::vector<const Column*> out;
         for (const auto& n : columns()) out.push_back(column(n));
         return out;
     }
@@ -103,10 +180,13 @@ public:
             if (!taken[i]) slots_.push_back(i);
         const std::size_t rows = recorded_rows(samples, every_);
         check_trace_size(static_cast<long long>(rows), static_cast<long long>(slots_.size()), static_cast<long long>(every_));
-        for (std::size_t i : slots_) {
+        // one block, column after column, each written once where it stays
+        const std::shared_ptr<double> block = detail::zeroed_block(rows * slots_.size());
+        for (std::size_t j = 0; j < slots_.size(); ++j) {
+            const std::size_t i = slots_[j];
             trace_.names.push_back(layout.names()[i]);
             trace_.units.push_back(layout.units()[i]);
-            trace_.data.emplace_back(rows, 0.0);
+            trace_.data.emplace_back(block, block.get() + j * rows, rows);
         }
         for (auto& col : trace_.data) columns_.push_back(col.data());
         last_.assign(slots_.size(), 0.0);
@@ -169,15 +249,16 @@ public:
     /// Keeps the rows of the first `samples` samples and hands the trace over.
     Trace finish(std::size_t samples) {
         if (every_ == 1) {
-            for (auto& col : trace_.data) col.resize(samples);
+            for (auto& col : trace_.data) col.shrink(samples);
             return std::move(trace_);
         }
         const std::size_t rows = samples == 0 ? 0 : (samples - 1) / every_ + 1;
         const bool tail = samples > 0 && (samples - 1) % every_ != 0;
         for (std::size_t j = 0; j < trace_.data.size(); ++j) {
             auto& col = trace_.data[j];
-            col.resize(rows);
-            if (tail) col.push_back(last_[j]);
+            // the tail row is the slot after the kept rows: recorded_rows() counted it in
+            if (tail) col[rows] = last_[j];
+            col.shrink(rows + (tail ? 1 : 0));
         }
         return std::move(trace_);
     }
