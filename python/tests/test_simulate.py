@@ -102,3 +102,25 @@ def test_core_derivative_matches_reference_implementation(spec):
         got = flexarm._core.derivative(d, t, x)
         np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(flexarm._core.rk4_step(d, t, x, 5e-4), ref.rk4_step(d, t, x, 5e-4), rtol=1e-13, atol=1e-13)
+
+
+@pytest.mark.parametrize("overrides", [{}, {"sim.record_every": 7, "limits.max_deflection": 0.02}],
+                         ids=["full", "stride-and-stop"])
+def test_the_trace_is_one_block_written_where_numpy_reads_it(overrides):
+    """The recorder sizes one block for every column before the run and writes each value once; the
+    arrays a run returns are that memory, column after column (no copy, no transposition): views that
+    keep the block alive after the result is gone."""
+    sc = flexarm.load_scenario("benchmark").with_overrides(overrides)
+    r = flexarm.simulate(sc)
+    cols = [r.columns[n] for n in r.columns]
+    addr = [c.__array_interface__["data"][0] for c in cols]
+    # the block's rows: the run's allocation (its horizon at the stride), which a stopped run does not fill
+    steps = round(sc.sim.t_final / sc.sim.dt)
+    e = sc.sim.record_every
+    rows = steps // e + 1 + (1 if steps % e else 0)
+    assert all(b - a == rows * 8 for a, b in zip(addr, addr[1:])), (rows, [b - a for a, b in zip(addr, addr[1:])])
+    assert all(not c.flags["OWNDATA"] and c.base is not None for c in cols)
+    q = r.q.copy()
+    kept = r.q
+    del r, cols
+    np.testing.assert_array_equal(kept, q)  # the block outlives the result while an array holds it
