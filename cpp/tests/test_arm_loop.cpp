@@ -351,7 +351,7 @@ LyapunovFigures lyapunov_along(const Scenario& sc) {
     const auto names = flexarm::arm_estimate_names(n);
     VectorXd truth(L.na);
     truth << L.arm.parameters(), L.B_l;
-    auto col = [&](const std::string& c) -> const std::vector<double>& { return *res.trace.column(c); };
+    auto col = [&](const std::string& c) -> const flexarm::Column& { return *res.trace.column(c); };
     const std::size_t N = res.trace.size();
     std::vector<double> V(N), Vdot(N), eps_term(N);
     for (std::size_t k = 0; k < N; ++k) {

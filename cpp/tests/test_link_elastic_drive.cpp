@@ -29,7 +29,7 @@ Scenario benchmark_as_link(const Scenario& bench) {
     return sc;
 }
 
-double scale_of(const std::vector<double>& v) {
+double scale_of(const flexarm::Column& v) {
     double s = 0.0;
     for (double x : v) s = std::max(s, std::fabs(x));
     return std::max(s, 1.0);

@@ -45,7 +45,7 @@ TEST(LinkStrain, TheLoopsEnergyFallsByTheHubDampingForEveryGainAboveMinusOne) {
         const double lam = sc.controller.lambda, J = sc.initial.J_hat, b = sc.initial.b_hat;
         const double k_q = lam * (b + sc.controller.k_s), k_v = lam * J + sc.controller.k_s;
         const auto &q = col(tr, "q"), &qd = col(tr, "q_dot");
-        std::vector<const std::vector<double>*> eta, etad;
+        std::vector<const flexarm::Column*> eta, etad;
         for (int i = 0; i < m.r; ++i) eta.push_back(&col(tr, "eta_" + std::to_string(i + 1))), etad.push_back(&col(tr, "eta_dot_" + std::to_string(i + 1)));
         // E = (1/2) z'^T M z' + (1/2) eta^T K eta; E_beam = E - (1/2) schur q'^2 = (1/2)|c q' + eta'|^2 + (1/2) eta^T K eta.
         auto V = [&](std::size_t k) {

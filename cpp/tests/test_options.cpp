@@ -19,7 +19,8 @@ using flexarm::test::load_scenario;
 
 using flexarm::test::col;
 
-double max_diff(const std::vector<double>& a, const std::vector<double>& b) {
+template <typename A, typename B>  // trace columns or vectors
+double max_diff(const A& a, const B& b) {
     double d = 0;
     for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) d = std::max(d, std::fabs(a[k] - b[k]));
     return d;

@@ -305,9 +305,10 @@ NB_MODULE(_core, m) {
         .def("finish", &PySampledRun::finish, "(column names, columns dict, summary dict, warnings) after done().");
     m.def("_set_arm", [](nb::capsule c) {
         const char* name = c.name();
-        if (name == nullptr || std::string(name) != flexarm_python::kArmCapsule) throw nb::type_error("_set_arm takes the capsule flexarm._pinocchio passes");
+        if (name == nullptr || std::string(name).rfind("flexarm.ArmHandle", 0) != 0) throw nb::type_error("_set_arm takes the capsule flexarm._pinocchio passes");
         const auto* h = static_cast<const flexarm_python::ArmHandle*>(c.data());
-        if (h->scenario_size != sizeof(flexarm::Scenario) || h->result_size != sizeof(flexarm::Result))
+        if (std::string(name) != flexarm_python::kArmCapsule || h->scenario_size != sizeof(flexarm::Scenario) ||
+            h->result_size != sizeof(flexarm::Result))
             throw std::runtime_error("flexarm._pinocchio was built from other sources than flexarm._core: reinstall the package");
         flexarm::arm_simulator() = h->simulate;
     }, "Hands the core the n-joint arm (called by flexarm._pinocchio when it is imported).");

@@ -13,7 +13,9 @@
 
 namespace flexarm_python {
 
-inline constexpr const char* kArmCapsule = "flexarm.ArmHandle";
+/// The capsule's name carries a layout number, raised when a type the handle passes changes its
+/// layout but not its size (2: a trace's columns are views of one block, flexarm::Column).
+inline constexpr const char* kArmCapsule = "flexarm.ArmHandle/2";
 
 struct ArmHandle {
     std::size_t scenario_size;
