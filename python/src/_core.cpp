@@ -216,52 +216,68 @@ std::vector<double> step(const nb::dict& d, double t, const std::vector<double>&
     return {next.data(), next.data() + 6};
 }
 
-/// The sampled loop driven from Python, one controller sample at a time.
+/// The arm's handle, once flexarm._pinocchio handed it over (_set_arm).
+const flexarm_python::ArmHandle*& arm_handle() {
+    static const flexarm_python::ArmHandle* h = nullptr;
+    return h;
+}
+
+/// The sampled loop of any plant kind driven from Python, one controller sample at a time
+/// (flexarm::ExternalRun): the one joint, the flexible link, the n-joint arm (with flexarm._pinocchio).
 class PySampledRun {
 public:
     explicit PySampledRun(const nb::dict& d) : sc_(to_scenario(d)) {
         sc_.validate();
-        if (sc_.plant.kind != "flexible_joint_1")  // the loop below is the one-joint plant's: another kind would run as it, silently
-            throw flexarm::ValidationError("plant.kind", "a controller of your own runs the one-joint plant (flexible_joint_1) only (got '" +
-                                                             sc_.plant.kind + "')");
         if (sc_.controller.sample_period <= 0.0)
             throw flexarm::ValidationError("controller.sample_period", "must be > 0 for a controller of your own (it runs sampled)");
-        model_ = std::make_unique<flexarm::LoopModel>(sc_);
-        run_ = std::make_unique<flexarm::SampledRun>(*model_);
+        if (sc_.plant.kind == "flexible_joint_1") {
+            run_ = std::make_unique<flexarm::JointExternalRun>(sc_);
+        } else if (sc_.plant.kind == "flexible_link") {
+            run_ = flexarm::link_external_run(sc_);
+        } else if (sc_.plant.kind == "flexible_joint") {
+            if (arm_handle() == nullptr)
+                throw flexarm::ValidationError("plant.kind", "flexible_joint needs flexarm built with Pinocchio (make arm), and flexarm._pinocchio imported");
+            run_ = arm_handle()->external_run(sc_);
+        } else {  // a kind without a loop here would run as another, silently
+            throw flexarm::ValidationError("plant.kind", "a controller of your own runs flexible_joint_1, flexible_link or flexible_joint (got '" +
+                                                             sc_.plant.kind + "')");
+        }
+        n_ = static_cast<std::size_t>(run_->joints());
+        ne_ = run_->estimate_names().size();
     }
     bool done() const { return run_->done(); }
     double time() const { return run_->time(); }
-    std::vector<double> measurement() const {
-        const auto& m = run_->measurement();
-        return {m.q, m.q_dot, m.theta, m.theta_dot};
-    }
-    std::vector<double> reference() const {
-        const auto& r = run_->reference_now();
-        return {r.q, r.q_dot, r.q_ddot};
-    }
-    void advance(double u, double J_hat, double b_hat, double filtered_error, double desired_torque) {
+    int joints() const { return run_->joints(); }
+    std::vector<std::string> estimate_names() const { return run_->estimate_names(); }
+    std::vector<double> measurement() const { return run_->measurement(); }
+    std::vector<double> reference() const { return run_->reference(); }
+    std::vector<std::pair<std::string, std::vector<double>>> parameters() const { return run_->parameters(); }
+    void advance(const std::vector<double>& u, const std::vector<double>& filtered_error, const std::vector<double>& desired_torque,
+                 const std::vector<double>& estimates) {
         if (run_->done()) throw flexarm::ValidationError("advance", "the run is done: call finish()");
-        if (!std::isfinite(u)) throw flexarm::ValidationError("u", "must be a finite number (got " + flexarm::detail::show(u) + ")");
-        flexarm::ExternalSignals s;
-        s.J_hat = J_hat;
-        s.b_hat = b_hat;
-        s.filtered_error = filtered_error;
-        s.desired_torque = desired_torque;
-        run_->advance(u, s);
+        auto sized = [](const char* name, const std::vector<double>& v, std::size_t n) {
+            if (v.size() != n)
+                throw flexarm::ValidationError(name, "must have " + std::to_string(n) + " entries (got " + std::to_string(v.size()) + ")");
+        };
+        sized("u", u, n_);
+        sized("filtered_error", filtered_error, n_);
+        sized("desired_torque", desired_torque, n_);
+        sized("estimates", estimates, ne_);
+        for (double v : u)
+            if (!std::isfinite(v)) throw flexarm::ValidationError("u", "must be a finite number (got " + flexarm::detail::show(v) + ")");
+        run_->advance(u.data(), filtered_error.data(), desired_torque.data(), estimates.data());
     }
     nb::tuple finish() {
         if (!run_->done()) throw flexarm::ValidationError("finish", "the run is not done: advance it until done()");
         if (finished_) throw flexarm::ValidationError("finish", "called twice: the run's result was returned already");
         finished_ = true;
-        auto res = run_->finish();
-        res.warnings = flexarm::warnings(sc_);
-        return result_to_python(std::move(res));
+        return result_to_python(run_->finish());
     }
 
 private:
     flexarm::Scenario sc_;
-    std::unique_ptr<flexarm::LoopModel> model_;
-    std::unique_ptr<flexarm::SampledRun> run_;
+    std::unique_ptr<flexarm::ExternalRun> run_;
+    std::size_t n_{1}, ne_{2};
     bool finished_{false};
 };
 
@@ -294,22 +310,27 @@ NB_MODULE(_core, m) {
         for (const char* s : flexarm::stop_statuses()) out.emplace_back(s);
         return out;
     }, "Every status a run can end with.");
-    nb::class_<PySampledRun>(m, "SampledRun", "The sampled closed loop, advanced one controller sample at a time.")
+    nb::class_<PySampledRun>(m, "SampledRun", "The sampled closed loop of any plant kind, advanced one controller sample at a time.")
         .def(nb::init<const nb::dict&>(), "scenario"_a)
         .def("done", &PySampledRun::done)
         .def("time", &PySampledRun::time, "t of the current controller sample [s].")
-        .def("measurement", &PySampledRun::measurement, "[q, q_dot, theta, theta_dot] as the sensors give them now.")
-        .def("reference", &PySampledRun::reference, "[q_d, q_d', q_d''] now.")
-        .def("advance", &PySampledRun::advance, "u"_a, "J_hat"_a, "b_hat"_a, "filtered_error"_a, "desired_torque"_a,
-             "Apply the command u (held, delayed, saturated) and integrate to the next sample; the other values are recorded.")
+        .def("joints", &PySampledRun::joints, "n: the entries of u (1 for the one joint and the link).")
+        .def("estimate_names", &PySampledRun::estimate_names, "The estimate columns advance() records, in its order.")
+        .def("measurement", &PySampledRun::measurement, "[q (n), q_dot (n), theta (n), theta_dot (n)] as the sensors give them now.")
+        .def("reference", &PySampledRun::reference, "[q_d (n), q_d' (n), q_d'' (n)] now.")
+        .def("parameters", &PySampledRun::parameters, "(name, values) of the loop's controller parameters as the core resolved them.")
+        .def("advance", &PySampledRun::advance, "u"_a, "filtered_error"_a, "desired_torque"_a, "estimates"_a,
+             "Apply the command u [n] (held, delayed, saturated) and integrate to the next sample; the other values are recorded.")
         .def("finish", &PySampledRun::finish, "(column names, columns dict, summary dict, warnings) after done().");
     m.def("_set_arm", [](nb::capsule c) {
         const char* name = c.name();
         if (name == nullptr || std::string(name) != flexarm_python::kArmCapsule) throw nb::type_error("_set_arm takes the capsule flexarm._pinocchio passes");
         const auto* h = static_cast<const flexarm_python::ArmHandle*>(c.data());
-        if (h->scenario_size != sizeof(flexarm::Scenario) || h->result_size != sizeof(flexarm::Result))
+        if (h->handle_size != sizeof(flexarm_python::ArmHandle) || h->scenario_size != sizeof(flexarm::Scenario) ||
+            h->result_size != sizeof(flexarm::Result))
             throw std::runtime_error("flexarm._pinocchio was built from other sources than flexarm._core: reinstall the package");
         flexarm::arm_simulator() = h->simulate;
+        arm_handle() = h;
     }, "Hands the core the n-joint arm (called by flexarm._pinocchio when it is imported).");
     m.def("_has_arm", []() { return flexarm::arm_simulator() != nullptr; }, "Whether the core runs plant.kind = flexible_joint.");
     m.attr("version") = "0.2.0";

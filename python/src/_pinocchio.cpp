@@ -1,6 +1,7 @@
 // flexarm._pinocchio: the n-joint arm (built when Pinocchio is found, cpp/pinocchio). Importing it
 // hands _core, which is compiled without Pinocchio, the arm's simulate (arm_handle.hpp), so that
-// flexarm.simulate() and simulate_batch run plant.kind = "flexible_joint"; the rest are the arm's
+// flexarm.simulate() and simulate_batch run plant.kind = "flexible_joint" (and _core.SampledRun the arm
+// under a controller of one's own); the rest are the arm's
 // own functions.
 #include <nanobind/nanobind.h>
 #include <nanobind/eigen/dense.h>
@@ -45,8 +46,9 @@ flexarm::Scenario to_scenario(const nb::dict& d) {
 
 NB_MODULE(_pinocchio, m) {
     m.doc() = "The n-joint elastic-joint arm on Pinocchio (plant.kind = \"flexible_joint\").";
-    static const flexarm_python::ArmHandle arm{sizeof(flexarm::Scenario), sizeof(flexarm::Result),
-                                               static_cast<flexarm::Result (*)(const flexarm::Scenario&)>(&flexarm::simulate_arm)};
+    static const flexarm_python::ArmHandle arm{sizeof(flexarm_python::ArmHandle), sizeof(flexarm::Scenario), sizeof(flexarm::Result),
+                                               static_cast<flexarm::Result (*)(const flexarm::Scenario&)>(&flexarm::simulate_arm),
+                                               &flexarm::arm_external_run};
     nb::module_::import_("flexarm._core").attr("_set_arm")(nb::capsule(&arm, flexarm_python::kArmCapsule));
     nb::register_exception_translator([](const std::exception_ptr& p, void*) {
         try {

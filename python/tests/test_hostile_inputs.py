@@ -404,21 +404,25 @@ def test_a_path_that_loops_or_is_too_long_is_bad_input(tmp_path, monkeypatch, ca
     assert "internal error" not in err
 
 
-def test_the_sampled_loop_of_the_core_refuses_other_kinds_non_finite_commands_and_calls_out_of_order():
+def test_the_sampled_loop_of_the_core_refuses_continuous_runs_non_finite_commands_and_calls_out_of_order():
     from flexarm import _core
 
-    with pytest.raises(ValueError, match="plant.kind: a controller of your own runs the one-joint plant"):
-        _core.SampledRun(load_scenario("quanser_flexible_link", {"controller.sample_period": 1e-3}).to_dict())
+    with pytest.raises(ValueError, match="controller.sample_period: must be > 0 for a controller of your own"):
+        _core.SampledRun(load_scenario("quanser_flexible_link").to_dict())
     sc = load_scenario(None, {"controller.sample_period": 1e-3, "sim.t_final": 0.002})
     run = _core.SampledRun(sc.to_dict())
     with pytest.raises(ValueError, match="finish: the run is not done"):
         run.finish()
     with pytest.raises(ValueError, match=r"u: must be a finite number \(got nan\)"):
-        run.advance(float("nan"), 0.3, 0.02, 0.0, 0.0)
+        run.advance([float("nan")], [0.0], [0.0], [0.3, 0.02])
+    with pytest.raises(ValueError, match=r"u: must have 1 entries \(got 2\)"):
+        run.advance([0.0, 0.0], [0.0], [0.0], [0.3, 0.02])
+    with pytest.raises(ValueError, match=r"estimates: must have 2 entries \(got 1\)"):
+        run.advance([0.0], [0.0], [0.0], [0.3])
     while not run.done():
-        run.advance(0.0, 0.3, 0.02, 0.0, 0.0)
+        run.advance([0.0], [0.0], [0.0], [0.3, 0.02])
     with pytest.raises(ValueError, match="advance: the run is done"):
-        run.advance(0.0, 0.3, 0.02, 0.0, 0.0)
+        run.advance([0.0], [0.0], [0.0], [0.3, 0.02])
     names, columns, summary, _ = run.finish()
     assert summary["steps"] == sc.sim.steps and len(columns["t"]) == sc.sim.steps + 1
     with pytest.raises(ValueError, match="finish: called twice"):

@@ -137,9 +137,34 @@ def check_dopri5(r, base, sc):
     assert differs(r, base), "the run is rk4's"
 
 
+def integral(y, t) -> float:
+    """int y dt by the trapezoid rule over the samples."""
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
+
+
 def check_own_controller(r, base, sc):
+    """The plant got the law's 0.25 N·m: the recorded command is it, and the momentum balance of the
+    driven body holds with it over the run (to the trapezoid rule's error), where 0 or 0.5 N·m would
+    miss by 0.25 N·m times the run's length. The driven body: the motor, J_m theta'' = u - B_m theta' -
+    tau_s (the one joint, each joint of the arm, the link with an elastic drive), or the hub and link
+    with a rigid drive, d/dt (M_qq q' + M_qe . eta') = u - B_h q' (the modes' stiffness acts on eta alone)."""
     for u in columns(r, "motor_torque"):
-        assert np.all(u == 0.25), "the plant did not get the law's torque"
+        assert np.all(u == 0.25), "the recorded command is not the law's"
+    t = r.columns["t"]
+    if sc.plant.kind == "flexible_link" and sc.plant.drive == "rigid":
+        m = flexarm._core.link_model(sc.to_dict(), 0, [])
+        q_dot = r.columns["q_dot"]
+        p = m["M_qq"] * q_dot + sum(m["M_qe"][i] * r.columns[f"eta_dot_{i + 1}"] for i in range(len(m["M_qe"])))
+        balances = [(p[-1] - p[0], integral(0.25 - sc.plant.hub_damping * q_dot, t))]
+    else:
+        if sc.plant.kind == "flexible_joint":
+            J_m, B_m = sc.arm.motor_inertia, sc.arm.motor_damping
+        else:
+            J_m, B_m = [sc.plant.motor_inertia], [sc.plant.motor_damping]
+        balances = [(J * (th_dot[-1] - th_dot[0]), integral(0.25 - B * th_dot - tau_s, t))
+                    for J, B, th_dot, tau_s in zip(J_m, B_m, columns(r, "theta_dot"), columns(r, "elastic_torque"), strict=True)]
+    for change, impulse in balances:
+        assert abs(change - impulse) < 1e-3 * 0.25 * t[-1], f"momentum change {change:.9g} != impulse {impulse:.9g}: not the law's torque"
     assert differs(r, base)
 
 

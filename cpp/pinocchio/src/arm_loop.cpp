@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <type_traits>
 #include <sstream>
@@ -905,14 +906,19 @@ struct ArmSampledLoop : ArmLoopBase {
     /// The built-in law: u from the estimates now, the delayed command held, then the estimates' update (unless frozen).
     void control(double t, const PlantState&, double* sig) {
         arm_control(L, d, reference(L.reference, t), *seen);
-        queue[head] = d.c.u;
-        head = (head + 1) % queue.size();
-        const bool sat = actuate(L, queue[head], held);
-        S.write_control(L, d.c, a_hat, held, sat, t, sig);
+        hold(t, a_hat, sig);
         if (!(L.freeze_on_saturation && saturates_any(L, d.c.u))) {  // the command now, as the one-joint loop
             a_hat += L.sample_period * d.c.rate;
             clamp_estimates(L, a_hat);
         }
+    }
+    /// The command d.c.u delayed and held, the controller's signals d.c and the estimates in use
+    /// recorded (a law of the caller's comes in here too: ArmExternalRun).
+    void hold(double t, const Eigen::Ref<const VectorXd>& a_used, double* sig) {
+        queue[head] = d.c.u;
+        head = (head + 1) % queue.size();
+        const bool sat = actuate(L, queue[head], held);
+        S.write_control(L, d.c, a_used, held, sat, t, sig);
     }
     /// The estimates the controller last used are finite (the runner checks the plant state).
     bool finite() const { return X.tail(L.na).allFinite(); }
@@ -932,6 +938,62 @@ struct ArmSampledLoop : ArmLoopBase {
         }
     }
 };
+/// The arm's sampled loop under a law of the caller's (ExternalRun, sim/simulate.hpp).
+class ArmExternalRun final : public ExternalRun {
+public:
+    explicit ArmExternalRun(const Scenario& sc) : L_(sc), S_(L_), loop_(L_, S_), run_(loop_) {}
+    int joints() const override { return L_.n; }
+    std::vector<std::string> estimate_names() const override { return arm_estimate_names(L_.n); }
+    bool done() const override { return run_.done(); }
+    double time() const override { return run_.time(); }
+    std::vector<double> measurement() const override {
+        const VectorXd& m = *loop_.seen;
+        return {m.data(), m.data() + 4 * L_.n};
+    }
+    std::vector<double> reference() const override {
+        const ReferenceSample r = flexarm::reference(L_.reference, run_.time());
+        const int n = L_.n;
+        std::vector<double> out(static_cast<std::size_t>(3 * n));
+        for (int j = 0; j < n; ++j) {  // as arm_control forms them
+            out[static_cast<std::size_t>(j)] = L_.ref_offset[j] + L_.ref_scale[j] * r.q;
+            out[static_cast<std::size_t>(n + j)] = L_.ref_scale[j] * r.q_dot;
+            out[static_cast<std::size_t>(2 * n + j)] = L_.ref_scale[j] * r.q_ddot;
+        }
+        return out;
+    }
+    std::vector<std::pair<std::string, std::vector<double>>> parameters() const override {
+        auto v = [](const VectorXd& x) { return std::vector<double>(x.data(), x.data() + x.size()); };
+        return {{"lambda", {L_.lambda}}, {"k_s", {L_.k_s}}, {"stiffness", v(L_.K)}, {"motor_inertia", v(L_.J_m)},
+                {"motor_damping", v(L_.B_m)}, {"k_pm", v(L_.k_pm)}, {"k_dm", v(L_.k_dm)},
+                {"feedforward", {L_.feedforward ? 1.0 : 0.0}}, {"gamma", v(L_.gamma)}, {"leakage", {L_.sigma}},
+                {"nominal_estimates", v(L_.a_0)}, {"initial_estimates", v(L_.initial.tail(L_.na))},
+                {"estimate_min", v(L_.a_min)}, {"estimate_max", v(L_.a_max)},
+                {"physical_consistency", {L_.consistent ? 1.0 : 0.0}}};
+    }
+    void advance(const double* u, const double* filtered_error, const double* desired_torque, const double* estimates) override {
+        ArmControl& c = loop_.d.c;
+        const int n = L_.n;
+        c.u = Eigen::Map<const VectorXd>(u, n);
+        c.s = Eigen::Map<const VectorXd>(filtered_error, n);
+        c.desired_torque = Eigen::Map<const VectorXd>(desired_torque, n);
+        a_used_ = Eigen::Map<const VectorXd>(estimates, L_.na);
+        loop_.hold(run_.time(), a_used_, run_.signals());
+        run_.advance();
+    }
+    Result finish() override {
+        Result res = run_.finish();
+        res.warnings = arm_warnings(L_);
+        return res;
+    }
+
+private:
+    ArmLoopModel L_;
+    ArmSignals S_;
+    ArmSampledLoop loop_;
+    SampledRunner<ArmSampledLoop> run_;
+    VectorXd a_used_;
+};
+
 }  // namespace
 
 
@@ -1042,6 +1104,12 @@ Result simulate_arm(const Scenario& sc) {
     Result res = simulate_arm(L);
     res.warnings = arm_warnings(L);
     return res;
+}
+
+std::unique_ptr<ExternalRun> arm_external_run(const Scenario& sc) {
+    if (sc.controller.sample_period <= 0.0)
+        throw ValidationError("controller.sample_period", "must be > 0 for a controller of your own (it runs sampled)");
+    return std::make_unique<ArmExternalRun>(sc);
 }
 
 }  // namespace flexarm

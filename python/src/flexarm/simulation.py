@@ -250,8 +250,9 @@ def _result(scenario: Scenario, out: tuple) -> Result:
     return Result(scenario=scenario, columns={n: columns[n] for n in names}, summary=summary)
 
 
-#: The plant kinds a controller of your own runs with (the sampled loop of the one-joint plant).
-OWN_CONTROLLER_KINDS = ("flexible_joint_1",)
+#: The plant kinds a controller of your own runs with: the sampled loops of the one joint, the
+#: flexible link and the n-joint arm.
+OWN_CONTROLLER_KINDS = ("flexible_joint_1", "flexible_link", "flexible_joint")
 
 _CALL = "controller(t, measurement, reference, state)"
 
@@ -268,25 +269,73 @@ def _real(value: Any, what: str, t: float) -> float:
     return float(v)
 
 
+def _vector(value: Any, what: str, n: int, t: float) -> list[float]:
+    """``value`` as n floats when it is a sequence or array of n real numbers (shape (n,)); other
+    entries are a TypeError, another shape a ValueError, each naming ``what``, its shape and t."""
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError):  # a ragged nesting: no shape
+        raise ValueError(f"{_CALL}: {what} must be an array of shape ({n},), one entry per joint (got {value!r} "
+                         f"at t = {t:.17g} s)") from None
+    if a.dtype.kind not in "iuf":
+        raise TypeError(f"{_CALL}: {what} must hold {n} real numbers, one per joint (got {type(value).__name__} of "
+                        f"dtype {a.dtype} at t = {t:.17g} s)")
+    if a.shape != (n,):
+        raise ValueError(f"{_CALL}: {what} must have shape ({n},), one entry per joint (got shape {a.shape} "
+                         f"at t = {t:.17g} s)")
+    return [float(x) for x in a]
+
+
+def _finite(u: list[float], t: float) -> None:
+    """A command no motor can give is refused, not integrated into a diverged run."""
+    for j, v in enumerate(u):
+        if not math.isfinite(v):
+            what = "u" if len(u) == 1 else f"u[{j}]"
+            raise ValueError(f"{_CALL}: {what} must be a finite number (got {v!r} at t = {t:.17g} s)")
+
+
 def _run_own_controller(scenario: Scenario, controller: Callable) -> tuple:
-    """The sampled loop with a Python controller: the plant integrates in C++ between samples."""
-    run = _core.SampledRun(scenario.to_dict())
+    """The sampled loop with a Python controller: the plant integrates in C++ between samples.
+
+    The one joint and the flexible link hand the law scalars (``measurement`` =
+    ``[q, q_dot, theta, theta_dot]``, ``reference`` = ``[q_d, q_d', q_d'']``, ``u`` a number); the
+    n-joint arm numpy arrays of shape (4, n) and (3, n), one row per signal, and ``u`` of shape (n,)."""
+    if scenario.plant.kind == "flexible_joint":
+        from . import arm  # imported, it hands the core the arm's loop
+
+        arm.require()
+    run = _core_call(_core.SampledRun, scenario.to_dict())
+    n = run.joints()
+    per_joint = scenario.plant.kind == "flexible_joint"
+    estimates = run.estimate_names()
     state: Any = None
     nan = math.nan
     while not run.done():
         t = run.time()
-        out = controller(t, run.measurement(), run.reference(), state)
+        if per_joint:
+            meas, ref = np.reshape(run.measurement(), (4, n)), np.reshape(run.reference(), (3, n))
+        else:
+            meas, ref = run.measurement(), run.reference()
+        out = controller(t, meas, ref, state)
         if not isinstance(out, (tuple, list)) or len(out) != 2:
             raise TypeError(f"{_CALL} must return (u, state) (got {type(out).__name__} at t = {t:.17g} s)")
         u, state = out
-        recorded = [nan] * 4
+        fe, td, est = [nan] * n, [nan] * n, [nan] * len(estimates)
         if isinstance(state, Mapping):
-            recorded = [_real(state[k], f"state[{k!r}]", t) if k in state else nan
-                        for k in ("J_hat", "b_hat", "filtered_error", "desired_torque")]
-        u = _real(u, "u", t)
-        if not math.isfinite(u):  # a command no motor can give: refused, not integrated into a diverged run
-            raise ValueError(f"{_CALL}: u must be a finite number (got {u!r} at t = {t:.17g} s)")
-        run.advance(u, *recorded)
+            if per_joint:
+                if "filtered_error" in state:
+                    fe = _vector(state["filtered_error"], "state['filtered_error']", n, t)
+                if "desired_torque" in state:
+                    td = _vector(state["desired_torque"], "state['desired_torque']", n, t)
+                if "estimates" in state:
+                    est = _vector(state["estimates"], "state['estimates']", len(estimates), t)
+            else:
+                fe, td = ([_real(state[k], f"state[{k!r}]", t)] if k in state else [nan]
+                          for k in ("filtered_error", "desired_torque"))
+                est = [_real(state[k], f"state[{k!r}]", t) if k in state else nan for k in estimates]
+        u = _vector(u, "u", n, t) if per_joint else [_real(u, "u", t)]
+        _finite(u, t)
+        run.advance(u, fe, td, est)
     return run.finish()
 
 
@@ -297,11 +346,18 @@ def simulate(scenario: Scenario | str | pathlib.Path | None = None, *, controlle
     Keyword overrides use ``__`` for the dot: ``simulate(plant__stiffness=10)``.
 
     ``controller``: your own control law, ``controller(t, measurement, reference, state) -> (u, state)``,
-    called once per controller sample (the scenario must set ``controller.sample_period > 0``).
-    ``measurement`` is ``[q, q_dot, theta, theta_dot]`` as the sensors give it, ``reference`` is
-    ``[q_d, q_d', q_d'']``, ``state`` is what your last call returned (None at first). ``u`` is held
-    (zero-order hold), delayed and saturated as the scenario says. When ``state`` is a mapping, its
-    ``J_hat``, ``b_hat``, ``filtered_error`` and ``desired_torque`` entries are recorded in the trace.
+    called once per controller sample (the scenario must set ``controller.sample_period > 0``), for
+    every plant kind. ``measurement`` is ``[q, q_dot, theta, theta_dot]`` as the sensors give it (the
+    measurement the built-in law would see: noise, quantization, filtered velocities; a flexible
+    link's hub, or tip with ``link.measurement = tip``, and its motor), ``reference`` is
+    ``[q_d, q_d', q_d'']`` (a link's shaped and prefiltered command), ``state`` is what your last call
+    returned (None at first). ``u`` is held (zero-order hold), delayed and saturated as the scenario
+    says (a link's hub torque with a rigid drive, its motor's with an elastic one). When ``state`` is
+    a mapping, its ``J_hat``, ``b_hat``, ``filtered_error`` and ``desired_torque`` entries are
+    recorded in the trace. For the n-joint arm (plant.kind = flexible_joint) ``measurement`` and
+    ``reference`` are numpy arrays of shape (4, n) and (3, n), one row per signal, ``u`` has shape
+    (n,), and the recorded entries are ``filtered_error`` and ``desired_torque`` (n each) and
+    ``estimates`` (the 11 n of ``arm.initial_estimates``' order).
     """
     if not isinstance(scenario, Scenario) or overrides:
         base = scenario.to_dict() if isinstance(scenario, Scenario) else scenario
@@ -310,8 +366,8 @@ def simulate(scenario: Scenario | str | pathlib.Path | None = None, *, controlle
         if not callable(controller):
             raise TypeError(f"controller must be a function {_CALL} -> (u, state) (got {type(controller).__name__})")
         if scenario.plant.kind not in OWN_CONTROLLER_KINDS:
-            raise ScenarioError("plant.kind", f"a controller of your own runs only with plant.kind = "
-                                              f"{' or '.join(OWN_CONTROLLER_KINDS)} so far (this scenario's plant is "
+            raise ScenarioError("plant.kind", f"a controller of your own runs with plant.kind = "
+                                              f"{', '.join(OWN_CONTROLLER_KINDS)} (this scenario's plant is "
                                               f"{scenario.plant.kind})")
         if not scenario.sampled:
             raise ScenarioError("controller.sample_period", "must be > 0 for a controller of your own (it runs sampled)")

@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -479,6 +480,7 @@ struct LinkSampledLoop : detail::LinkLoopBase {
     std::size_t head{0};
     TwoLoopAdaptive::State a_hat;
     Measurement meas{};
+    ReferenceSample ref{};  ///< the (shaped, filtered) command at the current controller sample
     double applied{0.0}, held{0.0};  // held: the delayed command the notch filters between samples
 
     LinkSampledLoop(const LinkLoop& L, const LinkLoopSignals& S)
@@ -491,24 +493,31 @@ struct LinkSampledLoop : detail::LinkLoopBase {
         x.tail(fs) = L.initial.tail(fs);
         return x;
     }
-    void measure(double, const PlantState& x, double* sig) {
+    void measure(double t, const PlantState& x, double* sig) {
+        ref = L.filtered_command(L.command(t), x.data() + pf);
         meas = measure_sampled(L.sensor, sensor_data, L.sensed(x), L.sample_period);
         S.put(S.q_measured, meas.q, sig);
         S.put(S.q_dot_measured, meas.q_dot, sig);
         S.put(S.theta_measured, meas.theta, sig);
         S.put(S.theta_dot_measured, meas.theta_dot, sig);
     }
-    void control(double t, const PlantState& x, double* sig) {
-        const ReferenceSample r = L.filtered_command(L.command(t), x.data() + pf);
+    /// The built-in law on what measure() saw: u from the estimates now, then their update (unless frozen).
+    void control(double, const PlantState& x, double* sig) {
         ControlOutput c;
         const double strain = detail::strain_feedback(L, x);  // the gauge, read at the sample
-        detail::link_control(L, r, meas, a_hat, strain, c);
-        S.controller.write(a_hat, c, sig);
+        detail::link_control(L, ref, meas, a_hat, strain, c);
         S.put(S.strain_feedback, strain, sig);
-        S.put(S.tip_mass_hat, L.tip_mass_of(a_hat[0]), sig);
+        const TwoLoopAdaptive::State used = a_hat;
         const bool frozen = L.controller.freeze_on_saturation && saturates(L.actuator, c.motor_torque);
         if (!frozen) sampled_update(L.controller, a_hat, c.rate, L.sample_period);
-        queue[head] = c.motor_torque;
+        hold(c.motor_torque, used, c, sig);
+    }
+    /// (commanded u, estimates in use, controller signals) => the delayed command held (a law of the
+    /// caller's comes in here too: LinkExternalRun) and the controller's signals recorded.
+    void hold(double u_cmd, const TwoLoopAdaptive::State& a_used, const ControlOutput& c, double* sig) {
+        S.controller.write(a_used, c, sig);
+        S.put(S.tip_mass_hat, L.tip_mass_of(a_used[0]), sig);
+        queue[head] = u_cmd;
         head = (head + 1) % queue.size();
         held = queue[head];
         if (!L.notch.active()) {
@@ -572,7 +581,101 @@ struct LinkPlantLoop : detail::LinkLoopBase {
     }
 };
 
+namespace detail {
+/// What a link run adds to the runner's result: the payload figures and the sample-period warning.
+inline void finish_link_result(const Scenario& sc, const LinkLoop& L, Result& res) {
+    if (L.payload && res.summary.link) {
+        res.summary.link->payload = true;
+        res.summary.link->tip_mass_hat_final = L.tip_mass_of(res.summary.J_hat_final);
+        res.summary.link->tip_mass_error = res.summary.link->tip_mass_hat_final - sc.plant.tip_mass;
+    }
+    const double T = sc.controller.sample_period;
+    const double w1 = L.plant.r > 0 ? L.plant.modal.omega[0] : first_link_frequency(L.plant);
+    if (T > 0.0 && T > 2.0 * 3.14159265358979323846 / (10.0 * w1))
+        res.warnings.emplace_back("controller.sample_period", std::string("samples the ") + (L.plant.r > 0 ? "link's first clamped mode" : "joint's mode") +
+                                                                  " (omega_1 = " + detail::show(w1) + " rad/s) fewer than 10 times a period");
+}
+}  // namespace detail
+
+/// The link's sampled loop under a law of the caller's (ExternalRun, sim/simulate.hpp): the measurement
+/// of the hub (or tip) and motor, the shaped and filtered command, the command u on the hub (rigid
+/// drive) or the motor (elastic drive) held, delayed, notch-filtered and saturated as the built-in one.
+/// link.strain_gain must be 0: the gauge's feedback is the built-in law's.
+#ifdef FLEXARM_COMPILED_CORE
+std::unique_ptr<ExternalRun> link_external_run(const Scenario& sc);
+#else
+inline std::unique_ptr<ExternalRun> link_external_run(const Scenario& sc);
+#endif
+
 #if !defined(FLEXARM_COMPILED_CORE) || defined(FLEXARM_COMPILING_LINK_LOOP)
+namespace detail {
+class LinkExternalRun final : public ExternalRun {
+public:
+    explicit LinkExternalRun(const Scenario& sc) : sc_(sc), L_(checked(sc_)), S_(L_), loop_(L_, S_), run_(loop_) {}
+    int joints() const override { return 1; }
+    std::vector<std::string> estimate_names() const override { return {"J_hat", "b_hat"}; }
+    bool done() const override { return run_.done(); }
+    double time() const override { return run_.time(); }
+    std::vector<double> measurement() const override {
+        const Measurement& m = loop_.meas;
+        return {m.q, m.q_dot, m.theta, m.theta_dot};
+    }
+    std::vector<double> reference() const override { return {loop_.ref.q, loop_.ref.q_dot, loop_.ref.q_ddot}; }
+    /// The adaptation as the loop runs it (with link.payload = estimate in the coordinates J_hat = J_0 + L^2 m_hat).
+    std::vector<std::pair<std::string, std::vector<double>>> parameters() const override {
+        const TwoLoopAdaptive& c = L_.controller;
+        const int nx = L_.plant.nx();
+        return {{"lambda", {c.lambda}},
+                {"k_s", {c.k_s}},
+                {"gamma", {c.gamma_J, c.gamma_b}},
+                {"leakage", {c.sigma}},
+                {"nominal_estimates", {c.J_0, c.b_0}},
+                {"initial_estimates", {L_.initial[nx], L_.initial[nx + 1]}},
+                {"estimate_min", {c.box.lo[0], c.box.lo[1]}},
+                {"estimate_max", {c.box.hi[0], c.box.hi[1]}}};
+    }
+    void advance(const double* u, const double* filtered_error, const double* desired_torque, const double* estimates) override {
+        ControlOutput c;
+        c.filtered_error = filtered_error[0];
+        c.desired_torque = desired_torque[0];
+        c.motor_torque = u[0];
+        TwoLoopAdaptive::State a;
+        a << estimates[0], estimates[1];
+        loop_.hold(u[0], a, c, run_.signals());
+        run_.advance();
+    }
+    Result finish() override {
+        Result res = run_.finish();
+        finish_link_result(sc_, L_, res);
+        return res;
+    }
+
+private:
+    static const Scenario& checked(const Scenario& sc) {
+        validate_link_modes(sc);  // before the model is built on them
+        if (sc.link.strain_gain != 0.0)
+            throw ValidationError("link.strain_gain", "must be 0 with a controller of your own (the strain feedback is the built-in law's; got " +
+                                                          detail::show(sc.link.strain_gain) + ")");
+        validate_flexible_link(sc);
+        return sc;
+    }
+    Scenario sc_;
+    LinkLoop L_;
+    LinkLoopSignals S_;
+    LinkSampledLoop loop_;
+    SampledRunner<LinkSampledLoop> run_;
+};
+}  // namespace detail
+
+#ifndef FLEXARM_COMPILED_CORE
+inline
+#endif
+std::unique_ptr<ExternalRun> link_external_run(const Scenario& sc) {
+    if (sc.controller.sample_period <= 0.0)
+        throw ValidationError("controller.sample_period", "must be > 0 for a controller of your own (it runs sampled)");
+    return std::make_unique<detail::LinkExternalRun>(sc);
+}
+
 /// Runs a validated flexible-link scenario (continuous or sampled, as the scenario says). Inline, or
 /// with FLEXARM_COMPILED_CORE compiled once where FLEXARM_COMPILING_LINK_LOOP is defined.
 #ifndef FLEXARM_COMPILED_CORE
@@ -591,16 +694,7 @@ Result simulate_flexible_link(const Scenario& sc) {
         LinkContinuousLoop loop(L, S);
         res = run_continuous(loop);
     }
-    if (L.payload && res.summary.link) {
-        res.summary.link->payload = true;
-        res.summary.link->tip_mass_hat_final = L.tip_mass_of(res.summary.J_hat_final);
-        res.summary.link->tip_mass_error = res.summary.link->tip_mass_hat_final - sc.plant.tip_mass;
-    }
-    const double T = sc.controller.sample_period;
-    const double w1 = L.plant.r > 0 ? L.plant.modal.omega[0] : first_link_frequency(L.plant);
-    if (T > 0.0 && T > 2.0 * 3.14159265358979323846 / (10.0 * w1))
-        res.warnings.emplace_back("controller.sample_period", std::string("samples the ") + (L.plant.r > 0 ? "link's first clamped mode" : "joint's mode") +
-                                                                  " (omega_1 = " + detail::show(w1) + " rad/s) fewer than 10 times a period");
+    detail::finish_link_result(sc, L, res);
     return res;
 }
 #endif

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -106,6 +107,69 @@ private:
     SampledRunner<JointSampledLoop> run_;
 };
 
+/// A sampled run whose law is the caller's (a Python callable, say), for any plant kind: the protocol
+/// of SampledRunner with the law outside. At each controller sample the caller reads the measurement
+/// the built-in law would see (with its noise, quantisation, delay and filtered velocities) and the
+/// reference there, and hands advance() the command (one per joint), held, delayed and saturated as
+/// the built-in command is, with the controller signals to record (NaN: not given).
+class ExternalRun {
+public:
+    virtual ~ExternalRun() = default;
+    virtual int joints() const = 0;
+    /// The estimate columns the caller may record: J_hat, b_hat (one joint, link), the arm's 11 n.
+    virtual std::vector<std::string> estimate_names() const = 0;
+    virtual bool done() const = 0;
+    virtual double time() const = 0;
+    /// [q (n), q' (n), theta (n), theta' (n)] as the sensors give them at the current sample.
+    virtual std::vector<double> measurement() const = 0;
+    /// [q_d (n), q_d' (n), q_d'' (n)] at the current sample.
+    virtual std::vector<double> reference() const = 0;
+    /// The loop's controller parameters as the core resolved them (name, values): what a law of one's
+    /// own may want to know (the arm's per-joint gains and the estimate bounds, say).
+    virtual std::vector<std::pair<std::string, std::vector<double>>> parameters() const { return {}; }
+    /// (u [n], filtered_error [n], desired_torque [n], estimates [estimate_names()]) => advances to the
+    /// next controller sample or the end.
+    virtual void advance(const double* u, const double* filtered_error, const double* desired_torque, const double* estimates) = 0;
+    /// The trace, summary and warnings; call once, after done().
+    virtual Result finish() = 0;
+};
+
+/// The one joint's ExternalRun: SampledRun with the scenario's warnings.
+class JointExternalRun final : public ExternalRun {
+public:
+    explicit JointExternalRun(const Scenario& sc) : sc_(sc), model_(sc_), run_(model_) {}
+    int joints() const override { return 1; }
+    std::vector<std::string> estimate_names() const override { return {"J_hat", "b_hat"}; }
+    bool done() const override { return run_.done(); }
+    double time() const override { return run_.time(); }
+    std::vector<double> measurement() const override {
+        const Measurement& m = run_.measurement();
+        return {m.q, m.q_dot, m.theta, m.theta_dot};
+    }
+    std::vector<double> reference() const override {
+        const ReferenceSample& r = run_.reference_now();
+        return {r.q, r.q_dot, r.q_ddot};
+    }
+    void advance(const double* u, const double* filtered_error, const double* desired_torque, const double* estimates) override {
+        ExternalSignals s;
+        s.J_hat = estimates[0];
+        s.b_hat = estimates[1];
+        s.filtered_error = filtered_error[0];
+        s.desired_torque = desired_torque[0];
+        run_.advance(u[0], s);
+    }
+    Result finish() override {
+        Result res = run_.finish();
+        res.warnings = warnings(sc_);
+        return res;
+    }
+
+private:
+    Scenario sc_;
+    LoopModel model_;
+    SampledRun run_;
+};
+
 /// Sampled control with the built-in controller.
 inline Result simulate_sampled(const LoopModel& L) {
     const LoopSignals S(L);
@@ -188,6 +252,8 @@ inline void with_joint_law(const LoopModel& L, F&& f) {
 #ifdef FLEXARM_WITH_PINOCCHIO
 /// The n-joint arm (plant.kind = "flexible_joint"), compiled in cpp/pinocchio (flexarm_pinocchio).
 Result simulate_arm(const Scenario& sc);
+/// The arm's sampled loop under a law of the caller's (cpp/pinocchio/src/arm_loop.cpp).
+std::unique_ptr<ExternalRun> arm_external_run(const Scenario& sc);
 #else
 /// A program built without the arm may be handed it when it runs: the Python package's _core is
 /// compiled without Pinocchio, and its module _pinocchio (built with the arm, maybe later) sets
