@@ -26,9 +26,11 @@ def proj(a, rate, lo, hi):
 
 
 def link_law(sc: flexarm.Scenario):
-    """The flexible link's built-in law with a rigid drive, written from docs/flexible_link.md: the lesson's
-    adaptive outer loop, its desired torque on the hub."""
+    """The flexible link's built-in law, written from docs/flexible_link.md: the lesson's adaptive outer
+    loop, its desired torque on the hub with a rigid drive; behind an elastic joint the motor servo
+    after it, on the motor's encoder."""
     c, a = sc.controller, sc.adaptation
+    elastic, K = sc.plant.drive == "elastic", sc.plant.stiffness
     T = c.sample_period
     lo, hi = np.array([a.J_bounds[0], a.b_bounds[0]]), np.array([a.J_bounds[1], a.b_bounds[1]])
 
@@ -40,10 +42,14 @@ def link_law(sc: flexarm.Scenario):
         q_dot_r = qd_d - c.lambda_ * e
         q_ddot_r = qdd_d - c.lambda_ * (q_dot - qd_d)
         s = q_dot - q_dot_r
-        u = est[0] * q_ddot_r + est[1] * q_dot_r - c.k_s * s
+        tau_d = est[0] * q_ddot_r + est[1] * q_dot_r - c.k_s * s
+        u = tau_d
+        if elastic:
+            theta, theta_dot = meas[2], meas[3]
+            u = K * (theta - q) - c.k_pm * (theta - (q + tau_d / K)) - c.k_dm * (theta_dot - q_dot_r)
         rate = proj(est, np.array([-a.gamma_J * q_ddot_r * s, -a.gamma_b * q_dot_r * s]), lo, hi)
         nxt = np.minimum(np.maximum(est + T * rate, lo), hi)
-        return u, {"J_hat": est[0], "b_hat": est[1], "filtered_error": s, "desired_torque": u, "next": nxt}
+        return u, {"J_hat": est[0], "b_hat": est[1], "filtered_error": s, "desired_torque": tau_d, "next": nxt}
 
     return law
 
@@ -101,13 +107,23 @@ def test_the_links_built_in_law_in_python_matches_the_built_in_sampled_run():
     assert np.all(built_in.applied_torque[:2] == 0.0) and np.any(built_in.applied_torque != 0.0)  # the delay acted
 
 
-def test_the_links_reference_is_the_shaped_command():
+def test_the_links_reference_is_the_shaped_filtered_command_and_its_u_goes_through_the_notch():
     sc = flexarm.load_scenario("quanser_flexible_link", {"controller.sample_period": 1e-3, "link.shaper": "zv",
-                                                         "sim.t_final": 0.6})
+                                                         "link.prefilter_order": 2, "link.prefilter_cutoff": 30.0,
+                                                         "link.notch": "command", "sim.t_final": 0.6})
     built_in = flexarm.simulate(sc)
     mine = flexarm.simulate(sc, controller=link_law(sc))
     same_run(mine, built_in)
-    assert np.abs(built_in.q_command - built_in.q_ref).max() > 1e-3  # the shaper changed the command
+    assert np.abs(built_in.q_command - built_in.q_ref).max() > 1e-3  # the shaper and prefilter changed the command
+    assert np.abs(built_in.applied_torque - built_in.motor_torque).max() > 1e-6  # the notch filtered the command
+
+
+def test_the_link_behind_an_elastic_joint_gets_the_motor_command():
+    sc = flexarm.load_scenario("link_on_elastic_joint", {**SENSED, "sim.t_final": 1.0})
+    built_in = flexarm.simulate(sc)
+    mine = flexarm.simulate(sc, controller=link_law(sc))
+    assert built_in.summary.ok and "theta_measured" in built_in.columns
+    same_run(mine, built_in)
 
 
 @needs_arm
