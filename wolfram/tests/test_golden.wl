@@ -84,7 +84,9 @@ check["trace written", FlexArmWriteTrace[csv, res] === csv, csv];
 lines = ReadList[csv, String];
 check["CSV header", lines[[1]] === StringRiffle[cols13, ","], lines[[1]]];
 check["CSV has 52 lines", Length[lines] == 52, Length[lines]];
-back = Map[FlexArmParseValue, StringSplit[Rest[lines], ","], {2}];
+(* read back with the package's exact decimal reader (what FlexArmParseValue gives a number, without
+   its TOML grammar, about 0.05 s a value under Mathics3) *)
+back = Map[FlexArm`Private`parseNumber, StringSplit[Rest[lines], ","], {2}];
 Do[
   With[{d = back[[All, c]] - getIn[tr, cols13[[c]]]},
     check["CSV column " <> cols13[[c]] <> " reads back bit for bit",
