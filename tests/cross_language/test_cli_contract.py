@@ -61,7 +61,17 @@ def _expected_exit(case: dict, impl: str) -> int:
 
 
 def _run(impl: str, args: list[str], cwd: pathlib.Path, **kw) -> subprocess.CompletedProcess:
-    return subprocess.run(_cli(impl) + args, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT.get(impl, 120), **kw)
+    """The tool in a session of its own: on a timeout the whole session is killed (killing a wrapper
+    alone left its interpreter running, in a process group of its own, for as long as its run)."""
+    with subprocess.Popen(_cli(impl) + args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                          start_new_session=True, **kw) as proc:
+        try:
+            stdout, stderr = proc.communicate(timeout=TIMEOUT.get(impl, 120))
+        except subprocess.TimeoutExpired:
+            _kill_session(proc.pid)
+            proc.communicate()
+            raise
+    return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
 
 
 @pytest.mark.parametrize("case", CASES, ids=[f"{c['class']}-{c['name']}" for c in CASES])
@@ -91,13 +101,37 @@ def test_cli_case(tmp_path, impl, case):
         assert (out / "trace.csv").is_file() and (out / "summary.json").is_file()
 
 
+@pytest.fixture(scope="module")
+def earlier_run(tmp_path_factory):
+    """impl -> the folder of a short run of the benchmark published by that tool, made once a tool
+    (a Mathics3 start costs tens of seconds): the trace's columns are read from it, and the tests
+    that need an earlier run in DIR copy it there (earlier_run_in)."""
+    made: dict[str, pathlib.Path] = {}
+
+    def get(impl: str) -> pathlib.Path:
+        if impl not in made:
+            folder = tmp_path_factory.mktemp(f"earlier-{impl}")
+            out = folder / "out"
+            p = _run(impl, ["run", "--set", f"sim.t_final={SHORT_T[impl] / 10}", "--out", str(out), "--no-plots"], folder)
+            assert p.returncode == 0, f"{impl}: the earlier run: exit {p.returncode}\n{p.stderr[-800:]}"
+            assert {"trace.csv", "summary.json"} <= {f.name for f in out.iterdir()}, f"{impl}: {sorted(out.iterdir())}"
+            made[impl] = out
+        return made[impl]
+
+    return get
+
+
+def earlier_run_in(earlier_run, impl: str, out: pathlib.Path) -> dict[str, bytes]:
+    """A copy of the tool's earlier run as DIR ``out``; gives its files' bytes."""
+    shutil.copytree(earlier_run(impl), out)
+    return {f.name: f.read_bytes() for f in out.iterdir()}
+
+
 @pytest.mark.parametrize("impl", CONTRACT)
-def test_the_trace_has_the_profile_columns(tmp_path, impl):
+def test_the_trace_has_the_profile_columns(earlier_run, impl):
     import flexarm
 
-    p = _run(impl, ["run", "--set", "sim.t_final=0.01", "--out", str(tmp_path / "o"), "--no-plots"], tmp_path)
-    assert p.returncode == 0, p.stderr
-    header = (tmp_path / "o" / "trace.csv").read_text().splitlines()[0].split(",")
+    header = (earlier_run(impl) / "trace.csv").read_text().splitlines()[0].split(",")
     assert header == list(flexarm.PROFILE_COLUMNS)
 
 
@@ -151,17 +185,14 @@ def _leftovers(folder: pathlib.Path) -> list[str]:
                                           (signal.SIGINT, 130, "group")],
                          ids=["SIGTERM", "SIGINT", "SIGINT-to-the-process-group"])
 @pytest.mark.parametrize("impl", CONTRACT)
-def test_a_signal_publishes_nothing_and_leaves_no_temporary_file(tmp_path, impl, sig, code, to):
+def test_a_signal_publishes_nothing_and_leaves_no_temporary_file(tmp_path, earlier_run, impl, sig, code, to):
     """The signal sent to the tool (a wrapper hands it on), or to its process group as a terminal's
     Ctrl-C is: exit 128 + signal, nothing published, no temporary file, no process left running. With
     SIGTERM an earlier run is in the folder first: it is left exactly as it was."""
     out = tmp_path / "out"
     earlier = {}
     if sig == signal.SIGTERM:
-        p = _run(impl, ["run", "--set", f"sim.t_final={SHORT_T[impl] / 10}", "--out", str(out), "--no-plots"], tmp_path)
-        assert p.returncode == 0, f"{impl}: the earlier run: exit {p.returncode}\n{p.stderr[-800:]}"
-        earlier = {f.name: f.read_bytes() for f in out.iterdir()}
-        assert set(earlier) >= {"trace.csv", "summary.json"}, f"{impl}: {sorted(earlier)}"
+        earlier = earlier_run_in(earlier_run, impl, out)
     proc = subprocess.Popen(_cli(impl) + ["run", "--set", "sim.t_final=2000", "--out", str(out), "--no-plots"],
                             cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
@@ -220,7 +251,8 @@ def test_a_full_disk_fails_and_publishes_nothing(tmp_path, impl):
         pytest.skip("mount -t tmpfs was refused here")
     try:
         out = disk / "out"
-        p = _run(impl, ["run", "--set", "sim.t_final=0.1", "--out", str(out), "--no-plots"], tmp_path)
+        # the run's four files take more than the disk's four pages (Wolfram's 40 steps too)
+        p = _run(impl, ["run", "--set", f"sim.t_final={min(0.1, SHORT_T[impl])}", "--out", str(out), "--no-plots"], tmp_path)
         assert p.returncode == 1, f"{impl}: exit {p.returncode} on a full disk\n{p.stdout}\n{p.stderr}"
         assert not (out / "trace.csv").exists() and not (out / "summary.json").exists(), f"{impl}: published on a full disk"
         assert _leftovers(disk) == [], f"{impl}: left {_leftovers(disk)}"
@@ -233,13 +265,11 @@ FILE_LIMIT_KIB = {"java": 64}
 
 
 @pytest.mark.parametrize("impl", CONTRACT)
-def test_a_write_over_the_file_size_limit_fails_and_publishes_nothing(tmp_path, impl):
+def test_a_write_over_the_file_size_limit_fails_and_publishes_nothing(tmp_path, earlier_run, impl):
     """A write that fails as on a full disk, without mounting one (ulimit -f: the trace outgrows the
     limit): exit 1 with one line, nothing published, no temporary folder, the earlier run untouched."""
     out = tmp_path / "out"
-    p = _run(impl, ["run", "--set", f"sim.t_final={SHORT_T[impl] / 10}", "--out", str(out), "--no-plots"], tmp_path)
-    assert p.returncode == 0, f"{impl}: the earlier run: exit {p.returncode}\n{p.stderr[-800:]}"
-    earlier = {f.name: f.read_bytes() for f in out.iterdir()}
+    earlier = earlier_run_in(earlier_run, impl, out)
     limited = ["bash", "-c", f'ulimit -f {FILE_LIMIT_KIB.get(impl, 4)} && exec "$@"', "bash"]
     p = subprocess.run(limited + _cli(impl) + ["run", "--set", f"sim.t_final={SHORT_T[impl]}", "--out", str(out), "--no-plots"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=TIMEOUT.get(impl, 120))
