@@ -2,11 +2,11 @@
 # The command line wolfram/flexarm against spec/CLI.md, what is the wrapper's own: commands and usage
 # errors, built-in names, the checks it makes on the scenario file before the interpreter starts
 # (kind, special files, size, the raw text: non-finite and huge numbers, duplicate keys, nesting,
-# trailing content, each message word for word), the 13-column trace, publishing (default DIR,
-# replacing an old run with a stopped one, a folder that cannot be made) and exit statuses 0/1/3.
+# trailing content, each message word for word), a stopped run (exit 3, its trace against the golden
+# head, 13 fields a row, replacing an earlier run), scenario show, a folder that cannot be made (exit 1).
 # The contract suite (tests/cross_language) runs the cases every CLI shares: spec/invalid/cli_cases.json
 # (the --set rules among them), signals, concurrent runs, a foreign DIR, a failed write.
-# The wrapper's checks run without the interpreter (fast); four runs start it.
+# The wrapper's checks run without the interpreter (fast); three runs start it.
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$here/../flexarm"
@@ -100,33 +100,22 @@ invalid "unknown scenario command 'shw' (did you mean show?)" scenario shw
 invalid "benchmrk: no such file, and no built-in scenario of that name (did you mean benchmark?)" run benchmrk
 
 # ---- runs (the interpreter) ----
-# 0: a built-in by name, the default DIR out/<name>-<hash of the --set texts>, 13 columns,
-# nothing temporary left (SHA-256 of "sim.t_final=0.002" starts 69e13df6)
-rm -rf out
-expect 0 run0.log run soft_joint --set sim.t_final=0.002 --no-plots
-check "out/soft_joint-69e13df6/ holds trace.csv and summary.json" \
-    test -f out/soft_joint-69e13df6/trace.csv -a -f out/soft_joint-69e13df6/summary.json
-# the run folder says what ran (spec/CLI.md): the resolved scenario beside the trace (read back by
-# the Python reader in tests/cross_language) and summary.json's provenance
-check "the run folder holds exactly its four files" test "$(ls -A out/soft_joint-69e13df6 | tr '\n' ' ')" = \
-    "scenario.json scenario.toml summary.json trace.csv "
-check "scenario.toml: the resolved scenario, sim.t_final as set" grep -qx 't_final = 0.002' out/soft_joint-69e13df6/scenario.toml
-check "scenario.json: the resolved scenario" grep -q '"name": "soft_joint",' out/soft_joint-69e13df6/scenario.json
-check "provenance: tool, implementation, overrides as given" test "$(tr -d ' \n' < out/soft_joint-69e13df6/summary.json | \
-    grep -o '"provenance":{.*')" = '"provenance":{"scenario":"soft_joint","overrides":["sim.t_final=0.002"],"tool":"flexarm-wolfram","implementation":"wolfram","version":"0.2.0","commit":null,"command":["flexarm-wolfram","run","soft_joint","--set","sim.t_final=0.002","--no-plots"]}}'
-mv out/soft_joint-69e13df6 out/soft_joint 2>/dev/null   # the cases below run into out/soft_joint
-check "trace header: the 13 columns of spec/CLI.md" test "$(head -1 out/soft_joint/trace.csv)" = \
-    "t,q,q_ref,theta,J_hat,b_hat,error,q_dot,theta_dot,filtered_error,elastic_torque,desired_torque,motor_torque"
-check "trace: 5 samples of 13 fields" test "$(awk -F, 'NR > 1 && NF == 13' out/soft_joint/trace.csv | wc -l)" -eq 5
-check "summary: ok, 4 steps" grep -q '"steps": 4,' out/soft_joint/summary.json
-check "no temporary folder left" test -z "$(ls -A out | grep -v '^soft_joint$')"
-check "the short summary and the published files are printed" grep -q "wrote out/soft_joint-69e13df6/trace.csv" run0.log
-
-# 3: a stopped run replaces the old run in the same DIR (the golden head's k = 29)
-expect 3 run3.log run benchmark --set limits.max_deflection=0.02 --set sim.t_final=0.1 --out out/soft_joint
+# A run with --set and no --out (the default DIR out/<name>-<hash>, the run folder's four files,
+# scenario.toml and scenario.json read back, summary.json's provenance), the trace's 13 columns, a
+# run's samples and summary, and no temporary folder left are the contract suite's for every CLI
+# (tests/cross_language/test_cli_contract.py: test_a_run_with_set_writes_the_folder_named_after_its_overrides_and_replaces_flexarms_outputs,
+# test_the_trace_has_the_profile_columns, test_concurrent_runs_into_one_folder_leave_one_whole_run).
+# 3: a stopped run replaces an earlier run in the same DIR (the golden head's k = 29), 13 fields a row
+mkdir -p out/soft_joint
+for f in trace.csv summary.json scenario.toml scenario.json; do echo "an earlier run's" > out/soft_joint/$f; done
+expect 3 run3.log run benchmark --set limits.max_deflection=0.02 --set sim.t_final=0.1 --out out/soft_joint --no-plots
 check "stopped: summary deflection_limit, 28 steps" grep -q '"steps": 28,' out/soft_joint/summary.json
-check "stopped: 29 samples replace the old 5" test "$(wc -l < out/soft_joint/trace.csv)" -eq 30
+check "stopped: summary status deflection_limit" grep -q '"status": "deflection_limit"' out/soft_joint/summary.json
+check "stopped: 29 samples of 13 fields replace the earlier run" \
+    test "$(awk -F, 'NR > 1 && NF == 13' out/soft_joint/trace.csv | wc -l)" -eq 29 -a "$(wc -l < out/soft_joint/trace.csv)" -eq 30
+check "stopped: the earlier run's files are all replaced" test -z "$(grep -l "an earlier run's" out/soft_joint/* 2>/dev/null)"
 check "stopped: nothing aside or temporary left" test -z "$(ls -A out | grep -v '^soft_joint$')"
+check "the short summary and the published files are printed" grep -q "wrote out/soft_joint/trace.csv" run3.log
 row="$(sed -n 21p out/soft_joint/trace.csv)"
 if awk -F, -v J=0.18531977529302396 -v E=-0.0064504628567560755 \
     '{ dj = $5 - J; de = $7 - E; if (dj < 0) dj = -dj; if (de < 0) de = -de; exit !(dj <= 1e-9 && de <= 1e-9) }' <<<"$row"; then ok
