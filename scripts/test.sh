@@ -50,13 +50,23 @@ contract_slice() {
 test_java() { java/test.sh && contract_slice java; }
 test_octave() { octave/test.sh && contract_slice octave; }
 test_wolfram() { wolfram/test.sh && contract_slice wolfram; }
-# In the lane, Wolfram's work is three jobs of one core each (its own suite, the rest of its slice,
-# the command-line cases of the contract: the longest first), so the foreground can take one when it
-# is done first.
-jobs_of() { case "$1" in wolfram) echo wolfram wolfram_rest wolfram_cases ;; *) echo "$1" ;; esac; }
+# In the lane, Wolfram's work is five jobs of one core each (the rest of its slice of the contract
+# suite, test_golden, the command-line cases of the contract, its other own tests (wolfram_own),
+# test_validation: about the longest first), so the foreground takes the last ones when it is done
+# first.
+jobs_of() { case "$1" in wolfram) echo wolfram_rest wolfram_golden wolfram_cases wolfram_own wolfram_validation ;; *) echo "$1" ;; esac; }
 job_java() { test_java; }
 job_octave() { test_octave; }
-job_wolfram() { wolfram/test.sh; }
+job_wolfram_own() {  # every test of wolfram/test.sh but the two that are jobs of their own
+  local t names=()
+  for t in wolfram/tests/test_*.wl; do
+    t=${t##*/} t=${t%.wl}
+    case "$t" in test_golden|test_validation) ;; *) names+=("$t") ;; esac
+  done
+  wolfram/test.sh "${names[@]}" test_cli
+}
+job_wolfram_golden() { wolfram/test.sh test_golden; }
+job_wolfram_validation() { wolfram/test.sh test_validation; }
 job_wolfram_cases() {
   echo "--- wolfram: the command-line cases of the contract suite"
   FLEXARM_TOOLS=wolfram "$PYTHON" -m pytest -q -p no:cacheprovider tests/cross_language/test_cli_contract.py -k test_cli_case
@@ -108,12 +118,24 @@ for s in "${suites[@]}"; do
   fi
 done
 
+# timed NAME FUNCTION: run FUNCTION in a subshell that notes the CPU time (user + system) of the
+# processes it ran in $logs/NAME.cpu (whole seconds; a machine shared with other work stretches the
+# wall time, hardly the CPU time)
+timed() {
+  ( "$2"; rc=$?
+    times >"$logs/$1.times"  # in this shell: in a pipe, times would count the pipe's own processes
+    awk 'NR == 2 { t = 0; for (i = 1; i <= 2; i++) { split($i, a, "m"); t += a[1] * 60 + a[2] } printf "%d\n", t + 0.5 }' \
+      "$logs/$1.times" >"$logs/$1.cpu"
+    exit $rc )
+}
+# result STATUS START NAME: "passed (W s, C s CPU)", W the wall time since START
+result() { echo "$1 ($(( $(date +%s) - $2 )) s, $(cat "$logs/$3.cpu" 2>/dev/null || echo "?") s CPU)"; }
 # run_suite NAME: test one suite (set up before); its result goes to $logs/NAME.result
 run_suite() {
   local s=$1 start=$(date +%s) r
   echo "=== $s"
-  if "test_$s"; then r="passed"; else r="FAILED"; fi
-  echo "$r ($(( $(date +%s) - start )) s)" >"$logs/$s.result"
+  if timed "$s" "test_$s"; then r="passed"; else r="FAILED"; fi
+  result "$r" "$start" "$s" >"$logs/$s.result"
 }
 
 # Every suite's set-up first, once: two package managers must not run at once, nor may the Python
@@ -123,9 +145,11 @@ for s in "${suites[@]}"; do
   for t in $(setup_for "$s"); do [[ " ${targets[*]} " == *" $t "* ]] || targets+=("$t"); done
 done
 echo "=== setup: ${targets[*]}"
-start=$(date +%s)
-scripts/setup.sh "${targets[@]}" || { echo "test: scripts/setup.sh ${targets[*]} failed" >&2; exit 1; }
-setup_time=$(( $(date +%s) - start ))
+run_start=$(date +%s)
+start=$run_start
+set_up() { scripts/setup.sh "${targets[@]}"; }
+timed setup set_up || { echo "test: scripts/setup.sh ${targets[*]} failed" >&2; exit 1; }
+setup_result=$(result done "$start" setup)
 
 # run_job JOB: one of the lane's jobs, if no one has claimed it yet (mkdir is atomic); its output goes
 # to $logs/JOB.log, its result to $logs/JOB.result
@@ -133,8 +157,8 @@ run_job() {
   local j=$1 start r
   mkdir "$logs/claim.$j" 2>/dev/null || return 0
   start=$(date +%s)
-  { echo "=== $j"; if "job_$j"; then r="passed"; else r="FAILED"; fi; } >"$logs/$j.log" 2>&1
-  echo "$r ($(( $(date +%s) - start )) s)" >"$logs/$j.result"
+  { echo "=== $j"; if timed "$j" "job_$j"; then r="passed"; else r="FAILED"; fi; } >"$logs/$j.log" 2>&1
+  result "$r" "$start" "$j" >"$logs/$j.result"
 }
 lane_pid=""
 if [ ${#lane[@]} -gt 0 ]; then
@@ -143,21 +167,23 @@ if [ ${#lane[@]} -gt 0 ]; then
   lane_pid=$!
 fi
 # wait_lane: take the lane's jobs not yet begun, wait for the lane, print its output, and give each
-# lane suite its result (passed if each of its jobs passed; the time is the sum)
+# lane suite its result (passed if each of its jobs passed; the times are the sums, each job's own
+# line follows in the summary)
 wait_lane() {
-  local s j r t
+  local s j r t c
   [ -n "$lane_pid" ] || return 0
   for j in "${lane_jobs[@]}"; do run_job "$j"; done
   wait "$lane_pid"
   lane_pid=""
   for j in "${lane_jobs[@]}"; do cat "$logs/$j.log"; done
   for s in "${lane[@]}"; do
-    r=passed t=0
+    r=passed t=0 c=0
     for j in $(jobs_of "$s"); do
       [[ "$(cat "$logs/$j.result" 2>/dev/null)" == passed* ]] || r=FAILED
-      t=$(( t + $(sed -n 's/.*(\([0-9]*\) s)/\1/p' "$logs/$j.result" 2>/dev/null || echo 0) ))
+      t=$(( t + $(sed -n 's/.*(\([0-9]*\) s.*/\1/p' "$logs/$j.result" 2>/dev/null | grep . || echo 0) ))
+      c=$(( c + $(sed -n 's/.*, \([0-9]*\) s CPU.*/\1/p' "$logs/$j.result" 2>/dev/null | grep . || echo 0) ))
     done
-    echo "$r ($t s)" >"$logs/$s.result"
+    echo "$r ($t s, $c s CPU)" >"$logs/$s.result"
   done
 }
 # The cross suite needs the Java and Octave builds (their suites make them); Wolfram needs no build,
@@ -178,10 +204,15 @@ wait_lane
 echo "=== summary"
 [ -n "${CCACHE_DIR:-}" ] && ccache --show-stats 2>/dev/null | grep -iE "hits|misses" | head -4
 failed=0
-printf '%-8s %s\n' setup "done ($setup_time s)"
+printf '%-8s %s\n' setup "$setup_result"
 for s in "${suites[@]}"; do
   r=$(cat "$logs/$s.result" 2>/dev/null || echo "FAILED (no result)")
   [[ "$r" == passed* ]] || failed=1
   printf '%-8s %s\n' "$s" "$r"
+  # a lane suite of several jobs: each job's line (the time of each share of its work)
+  if [[ " ${lane[*]} " == *" $s "* ]] && [ "$(jobs_of "$s")" != "$s" ]; then
+    for j in $(jobs_of "$s"); do printf '  %-18s %s\n' "$j" "$(cat "$logs/$j.result" 2>/dev/null || echo "FAILED (no result)")"; done
+  fi
 done
+echo "total    $(( $(date +%s) - run_start )) s wall"
 exit $failed

@@ -2,7 +2,10 @@
 # Runs the Wolfram Language tests under Mathics3 (installs the pinned Mathics3 if missing):
 #   tests/test_*.wl  (each ends in Quit[0] on success, Quit[1] on any failure)
 #   tests/test_cli.sh  (the command line wolfram/flexarm: exit status, files written)
-# Exits non-zero if any test failed. Its five parts took 726 s in all, one run each on a shared 2-core machine.
+#   wolfram/test.sh [TEST ...]  runs only those (test_golden, test_cli, ...; scripts/test.sh runs the
+#   parts as jobs of their own)
+# Exits non-zero if any test failed. Each part prints its wall time; a Mathics3 start (the package
+# loaded) costs about 5 s of CPU, a step of the simulation about 0.2 s.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 PY="${PYTHON:-python3}"
@@ -15,8 +18,15 @@ fi
 passed=0
 failed=0
 start=$(date +%s)
+wanted=("$@")
+for n in "${wanted[@]}"; do
+    [ -e "tests/$n.wl" ] || [ "$n" = test_cli ] || { echo "wolfram/test.sh: no test '$n'" >&2; exit 2; }
+done
+# chosen NAME: NAME is one of the tests asked for (all of them when none is named)
+chosen() { [ ${#wanted[@]} -eq 0 ] || [[ " ${wanted[*]} " == *" $1 "* ]]; }
 for t in tests/test_*.wl; do
     name="$(basename "$t" .wl)"
+    chosen "$name" || continue
     t0=$(date +%s)
     log="$(mktemp)"
     rc=0
@@ -32,7 +42,8 @@ for t in tests/test_*.wl; do
 done
 
 t0=$(date +%s)
-if PYTHON="$PY" tests/test_cli.sh; then
+if ! chosen test_cli; then :
+elif PYTHON="$PY" tests/test_cli.sh; then
     passed=$((passed + 1)); echo "--- test_cli passed ($(( $(date +%s) - t0 )) s)"
 else
     failed=$((failed + 1)); echo "--- test_cli FAILED ($(( $(date +%s) - t0 )) s)"
