@@ -60,10 +60,11 @@ def _expected_exit(case: dict, impl: str) -> int:
     return e
 
 
-def _run(impl: str, args: list[str], cwd: pathlib.Path, **kw) -> subprocess.CompletedProcess:
-    """The tool in a session of its own: on a timeout the whole session is killed (killing a wrapper
-    alone left its interpreter running, in a process group of its own, for as long as its run)."""
-    with subprocess.Popen(_cli(impl) + args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+def _run(impl: str, args: list[str], cwd: pathlib.Path, prefix: list[str] = [], **kw) -> subprocess.CompletedProcess:
+    """The tool (after the command ``prefix``, if any) in a session of its own: on a timeout the whole
+    session is killed (killing a wrapper alone left its interpreter running, in a process group of its
+    own, for as long as its run)."""
+    with subprocess.Popen(prefix + _cli(impl) + args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                           start_new_session=True, **kw) as proc:
         try:
             stdout, stderr = proc.communicate(timeout=TIMEOUT.get(impl, 120))
@@ -271,8 +272,7 @@ def test_a_write_over_the_file_size_limit_fails_and_publishes_nothing(tmp_path, 
     out = tmp_path / "out"
     earlier = earlier_run_in(earlier_run, impl, out)
     limited = ["bash", "-c", f'ulimit -f {FILE_LIMIT_KIB.get(impl, 4)} && exec "$@"', "bash"]
-    p = subprocess.run(limited + _cli(impl) + ["run", "--set", f"sim.t_final={SHORT_T[impl]}", "--out", str(out), "--no-plots"],
-                       cwd=tmp_path, capture_output=True, text=True, timeout=TIMEOUT.get(impl, 120))
+    p = _run(impl, ["run", "--set", f"sim.t_final={SHORT_T[impl]}", "--out", str(out), "--no-plots"], tmp_path, prefix=limited)
     assert p.returncode == 1, f"{impl}: exit {p.returncode} when the write fails\n{p.stdout[-800:]}\n{p.stderr[-800:]}"
     assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr, f"{impl}: {p.stderr[-2000:]}"
     assert {f.name: f.read_bytes() for f in out.iterdir()} == earlier, f"{impl}: the earlier run changed"
