@@ -1,7 +1,10 @@
 function test_cli_wrapper()
-%TEST_CLI_WRAPPER  The bash wrapper octave/flexarm: exit statuses 0, 2 and 3 reach
-%   the shell; trace.csv and summary.json are written (and match the golden head), no
-%   temporary file is left, nothing is written for invalid input.
+%TEST_CLI_WRAPPER  The bash wrapper octave/flexarm: exit statuses 0 and 3 reach the shell
+%   (3 with the .m backend); trace.csv and summary.json are written into a folder whose path
+%   holds a space (and match the golden head), no temporary file is left. Exit 2 with one line
+%   on stderr (no exit noise of Octave's) and nothing written is the contract suite's for every
+%   CLI: tests/cross_language/test_cli_contract.py::test_cli_case (spec/invalid/cli_cases.json:
+%   an unknown option, the --set cases) and test_agreement.py's invalid cases through each CLI.
 p = fxt_paths();
 if ispc()
     return;
@@ -24,12 +27,6 @@ header = fgetl(fid);
 fclose(fid);
 fxt_true(strncmp(header, 't,q,q_ref,theta,J_hat,b_hat,error', 33), 'short benchmark: CSV header %s', header);
 
-dir_bad = fullfile(out_root, 'bad');
-[rc, text] = fxt_run_wrapper(sprintf('run --set plant.stiffness=-40 --out ''%s''', dir_bad));
-fxt_true(rc == 2, 'invalid --set: exit status %d, expected 2:\n%s', rc, text);
-fxt_true(~isempty(strfind(text, 'plant.stiffness')), 'invalid --set: message does not name the key:\n%s', text);
-fxt_true(exist(dir_bad, 'dir') == 0, 'invalid --set: output folder was created');
-
 dir_stop = fullfile(out_root, 'stop');
 [rc, text] = fxt_run_wrapper(sprintf('run --set limits.max_deflection=0.02 --backend m --out ''%s''', dir_stop));
 fxt_true(rc == 3, 'deflection limit: exit status %d, expected 3:\n%s', rc, text);
@@ -37,9 +34,5 @@ s = jsondecode(fileread(fullfile(dir_stop, 'summary.json')));
 fxt_true(strcmp(s.status, 'deflection_limit'), 'deflection limit: status %s', s.status);
 rows = numel(strsplit(strtrim(fileread(fullfile(dir_stop, 'trace.csv'))), sprintf('\n')));
 fxt_true(rows == s.steps + 2, 'deflection limit: CSV has %d lines, expected steps + 2 = %d', rows, s.steps + 2);
-
-[rc, text] = fxt_run_wrapper('run --no-such-option');
-fxt_true(rc == 2, 'unknown option: exit status %d, expected 2:\n%s', rc, text);
-fxt_true(isempty(strfind(text, 'ignoring const execution_exception')), 'wrapper let Octave''s exit noise through');
 rmdir(out_root, 's');
 end
