@@ -50,21 +50,26 @@ contract_slice() {
 test_java() { java/test.sh && contract_slice java; }
 test_octave() { octave/test.sh && contract_slice octave; }
 test_wolfram() { wolfram/test.sh && contract_slice wolfram; }
-# In the lane, Wolfram's work is five jobs of one core each (the rest of its slice of the contract
-# suite, test_golden, the command-line cases of the contract, its other own tests (wolfram_own),
-# test_validation: about the longest first), so the foreground takes the last ones when it is done
-# first.
-jobs_of() { case "$1" in wolfram) echo wolfram_rest wolfram_golden wolfram_cases wolfram_own wolfram_validation ;; *) echo "$1" ;; esac; }
+# In the lane, Wolfram's work is six jobs of one core each (the rest of its slice of the contract
+# suite, test_golden, the command-line cases of the contract, test_validation, test_cli.sh, its other
+# own tests: the longest first), so the foreground takes the short last ones when it is done first.
+jobs_of() {
+  case "$1" in
+    wolfram) echo wolfram_rest wolfram_golden wolfram_cases wolfram_validation wolfram_cli wolfram_own ;;
+    *) echo "$1" ;;
+  esac
+}
 job_java() { test_java; }
 job_octave() { test_octave; }
-job_wolfram_own() {  # every test of wolfram/test.sh but the two that are jobs of their own
+job_wolfram_own() {  # every test of wolfram/test.sh but those that are jobs of their own
   local t names=()
   for t in wolfram/tests/test_*.wl; do
     t=${t##*/} t=${t%.wl}
     case "$t" in test_golden|test_validation) ;; *) names+=("$t") ;; esac
   done
-  wolfram/test.sh "${names[@]}" test_cli
+  wolfram/test.sh "${names[@]}"
 }
+job_wolfram_cli() { wolfram/test.sh test_cli; }
 job_wolfram_golden() { wolfram/test.sh test_golden; }
 job_wolfram_validation() { wolfram/test.sh test_validation; }
 job_wolfram_cases() {
