@@ -146,16 +146,16 @@ nb::dict link_model(const nb::dict& d, int exact_modes, const std::vector<double
     out["phi_tip_slope"] = vec(m.modal.phi_tip_slope);
     out["phi_root_curvature"] = vec(m.modal.phi_root_curv);
     out["frequency_scale"] = m.geometry.frequency_scale();
-    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(m.modal.stiffness_matrix(), m.modal.mass_matrix());
-    Eigen::VectorXd w = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    // Eigen's solvers through core/linalg.hpp, compiled once in core_linalg.cpp.
+    const flexarm::linalg::GeneralizedEigen es = flexarm::linalg::generalized_eigen(m.modal.stiffness_matrix(), m.modal.mass_matrix());
+    Eigen::VectorXd w = es.values.cwiseMax(0.0).cwiseSqrt();
     out["omega_model_hub"] = vec(w.tail(r));
     std::vector<double> vecs;  // (r + 1) x r, column i the mode of omega_model_hub[i], row-major
     for (int a = 0; a <= r; ++a)
-        for (int i = 1; i <= r; ++i) vecs.push_back(es.eigenvectors()(a, i));
+        for (int i = 1; i <= r; ++i) vecs.push_back(es.vectors(a, i));
     out["modes_model_hub"] = to_numpy(std::move(vecs));
     // The whole drive train (with an elastic drive: motor, joint and link, the motor free; else the same).
-    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> ed(m.stiffness_matrix(), m.mass_matrix(), Eigen::EigenvaluesOnly);
-    const Eigen::VectorXd wd = ed.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    const Eigen::VectorXd wd = flexarm::linalg::generalized_eigenvalues(m.stiffness_matrix(), m.mass_matrix()).cwiseMax(0.0).cwiseSqrt();
     out["omega_drive"] = vec(wd.tail(m.dofs() - 1));
     const std::vector<double> roots = flexarm::beam::roots(m.geometry.on_hub(), exact_modes);
     std::vector<double> beta_hub(roots), omega_hub;
