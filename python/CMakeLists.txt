@@ -36,6 +36,10 @@ endif()
 # time); core_batch.cpp is simulate_batch, _core.cpp the rest of the bindings. On two cores more
 # files cost more than they save: each parses the core, nanobind and Eigen again.
 nanobind_add_module(_core NB_STATIC NOMINSIZE src/core_linalg.cpp src/core_simulate.cpp src/_core.cpp src/core_batch.cpp src/core_link_loop.cpp)
+# Eigen's decompositions run a few times per run (setting a model up, the step check), never in a
+# step loop: built for size they compile in about a fifth less time (-Os comes after -O3, the last
+# one counts), with the same results (Eigen's arithmetic does not depend on the level).
+set_source_files_properties(src/core_linalg.cpp PROPERTIES COMPILE_OPTIONS -Os)
 target_include_directories(_core PRIVATE ${FLEXARM_ROOT}/cpp/include)
 target_compile_definitions(_core PRIVATE FLEXARM_COMPILED_CORE=1)
 target_compile_features(_core PRIVATE cxx_std_17)
@@ -54,6 +58,13 @@ if(FLEXARM_PINOCCHIO_FOUND)
   add_subdirectory(${FLEXARM_PINOCCHIO_DIR} ${CMAKE_CURRENT_BINARY_DIR}/flexarm_pinocchio)
   nanobind_add_module(_pinocchio NB_STATIC NOMINSIZE src/_pinocchio.cpp)
   target_link_libraries(_pinocchio PRIVATE flexarm_pinocchio)
+  # The arm's files include the whole core (sim/simulate.hpp) but run none of its loops nor Eigen's
+  # decompositions: with FLEXARM_COMPILED_CORE they see those declared only, as _core's files do,
+  # which takes about 15 s of g++'s front end off each of the four (nothing they call is left
+  # undefined: test_arm imports the module).
+  foreach(t flexarm_pinocchio_dynamics flexarm_pinocchio _pinocchio)
+    target_compile_definitions(${t} PRIVATE FLEXARM_COMPILED_CORE=1)
+  endforeach()
   # Pinocchio's shared libraries stay in the prefix of its wheels.
   set_target_properties(_pinocchio PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)
   install(TARGETS _pinocchio LIBRARY DESTINATION flexarm)
