@@ -104,7 +104,7 @@ setup_arm() {
   ensure_venv
   PIP_EXTRA=--no-compile pip_requirements requirements-run.txt "installing the Python packages a run needs (requirements-run.txt)" numpy scipy matplotlib pyarrow
   setup_pinocchio
-  build_package "building the n-joint arm on Pinocchio (C++, about 7 min of CPU; its dynamics, one file, take the longest): usually about 4 min on 2 idle cores, seconds when built"
+  build_package "building the n-joint arm on Pinocchio (C++, at most about 6 min of CPU; its loop and its dynamics, one file each, take the longest): usually under 4 min on 2 idle cores, seconds when built"
 }
 
 setup_browser() { apt_install chromium-headless-shell; }  # the report's page test opens it headless
