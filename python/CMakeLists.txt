@@ -74,13 +74,10 @@ if(FLEXARM_PINOCCHIO_FOUND)
   add_subdirectory(${FLEXARM_PINOCCHIO_DIR} ${CMAKE_CURRENT_BINARY_DIR}/flexarm_pinocchio)
   nanobind_add_module(_pinocchio NB_STATIC NOMINSIZE src/_pinocchio.cpp)
   target_link_libraries(_pinocchio PRIVATE flexarm_pinocchio)
-  # The arm's files include the whole core (sim/simulate.hpp) but call none of its loops nor Eigen's
-  # decompositions (core/linalg.hpp): with FLEXARM_COMPILED_CORE they see those declared only, as
-  # _core's files do, and g++ no longer instantiates them in each (arm_dynamics.cpp 143 -> 65 s of
-  # CPU, _pinocchio.cpp 59 -> 9 s). Nothing they use is left undefined (test_arm imports the module).
-  foreach(t flexarm_pinocchio_dynamics flexarm_pinocchio _pinocchio)
-    target_compile_definitions(${t} PRIVATE FLEXARM_COMPILED_CORE=1)
-  endforeach()
+  # _pinocchio.cpp includes the whole core but calls none of its loops nor Eigen's decompositions:
+  # with FLEXARM_COMPILED_CORE it sees those declared only (59 -> 9 s of CPU), as the arm's library
+  # files do (cpp/pinocchio/CMakeLists.txt). Nothing it uses is left undefined (test_arm imports it).
+  target_compile_definitions(_pinocchio PRIVATE FLEXARM_COMPILED_CORE=1)
   # Pinocchio's shared libraries stay in the prefix of its wheels.
   set_target_properties(_pinocchio PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)
   install(TARGETS _pinocchio LIBRARY DESTINATION flexarm)

@@ -18,6 +18,12 @@ foreach(t flexarm_pinocchio_dynamics flexarm_pinocchio)
   target_compile_features(${t} PUBLIC cxx_std_17)
   target_include_directories(${t} PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include ${CMAKE_CURRENT_LIST_DIR}/../include)
   target_compile_definitions(${t} PUBLIC FLEXARM_WITH_PINOCCHIO=1)
+  # The arm's files include the whole core (sim/simulate.hpp) but call none of its loops nor Eigen's
+  # decompositions (core/linalg.hpp): with FLEXARM_COMPILED_CORE they see those declared only, and
+  # g++ no longer instantiates them in each (arm_dynamics.cpp 143 -> 65 s of CPU). Set here, for the
+  # C++ build and the Python package alike, so both compile these files with the same line (ccache
+  # then compiles them once per test run).
+  target_compile_definitions(${t} PRIVATE FLEXARM_COMPILED_CORE=1)
 endforeach()
 # <transmission> elements are read with tinyxml2, which Pinocchio's URDF parser already needs (its
 # wheels' prefix has it).
