@@ -239,6 +239,7 @@ public:
         w.put(l.a_hat[0]);
         w.put(l.a_hat[1]);
         w.put(l.meas);
+        w.put(l.ref);  // recomputed at each sample before it is read; saved so a restored state is whole
         w.put(l.applied);
         w.put(l.held);
     }
@@ -267,6 +268,7 @@ public:
         r.get(l.a_hat[0]);
         r.get(l.a_hat[1]);
         r.get(l.meas);
+        r.get(l.ref);
         r.get(l.applied);
         r.get(l.held);
         copy_outputs();
