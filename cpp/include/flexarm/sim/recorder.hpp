@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
+#include <stdexcept>
 #include <utility>
 #include <string>
 #include <vector>
@@ -107,6 +108,11 @@ public:
     const double* data() const { return data_; }
     double& operator[](std::size_t k) { return data_[k]; }
     double operator[](std::size_t k) const { return data_[k]; }
+    /// Value k, or std::out_of_range past the end.
+    double at(std::size_t k) const {
+        if (k >= size_) throw std::out_of_range("trace column: row " + std::to_string(k) + " of " + std::to_string(size_));
+        return data_[k];
+    }
     double front() const { return data_[0]; }
     double back() const { return data_[size_ - 1]; }
     const double* begin() const { return data_; }
