@@ -392,12 +392,20 @@ def test_altered_or_foreign_chunks_are_discarded_and_rerun(tmp_path, capsys, cle
 # 5. the Python API refuses what it cannot do
 
 
-@pytest.mark.parametrize("name", ["two_link_planar", "quanser_flexible_link"])
-def test_own_controller_on_a_plant_it_does_not_run_is_refused(name):
-    sc = flexarm.load_scenario(name, {"controller.sample_period": 1e-3})
+@pytest.mark.parametrize("name", ["benchmark", "two_link_planar", "quanser_flexible_link"])
+def test_own_controller_without_sampled_control_is_refused(name):
+    """A controller of one's own runs sampled on every plant kind (docs/options.md): continuous control
+    is refused naming controller.sample_period, before anything runs."""
+    sc = flexarm.load_scenario(name, {"controller.sample_period": 0.0})
     with pytest.raises(flexarm.ScenarioError) as exc:
         flexarm.simulate(sc, controller=lambda t, m, r, s: (0.0, s))
-    assert exc.value.key == "plant.kind" and sc.plant.kind in exc.value.rule
+    assert exc.value.key == "controller.sample_period"
+
+
+def test_own_controller_on_the_arm_gives_one_torque_per_joint():
+    sc = flexarm.load_scenario("two_link_planar", {"controller.sample_period": 1e-3, "sim.t_final": 0.01})
+    with pytest.raises(ValueError, match=r"u must have shape \(2,\)"):
+        flexarm.simulate(sc, controller=lambda t, m, r, s: (0.0, s))
 
 
 @pytest.mark.parametrize("u, state", [("1.5", None), (None, None), (True, None), ([1.5], None),
