@@ -11,7 +11,7 @@ export PYTHON
 run:
 	@scripts/setup.sh run
 	$(PYTHON) -m flexarm run $(ARGS)
-	@$(PYTHON) -c "import flexarm.arm as a; a.available or print('make run: the n-joint arm (plant.kind = flexible_joint) is not built; make arm adds it (about 4 min on 2 idle cores: the Pinocchio wheels and the C++ of the arm)')"
+	@$(PYTHON) -c "import flexarm.arm as a; a.available or print('make run: the n-joint arm (plant.kind = flexible_joint) is not built; make arm adds it (about 3 min on 2 idle cores: the Pinocchio wheels and the C++ of the arm)')"
 
 arm:
 	@scripts/setup.sh arm

@@ -119,8 +119,6 @@ public:
     const double* end() const { return data_ + size_; }
     double* begin() { return data_; }
     double* end() { return data_ + size_; }
-    /// A copy of the values.
-    std::vector<double> to_vector() const { return std::vector<double>(begin(), end()); }
     /// The block the column lies in (shared by the trace's columns).
     const std::shared_ptr<double>& owner() const { return block_; }
     /// Keeps the first n values (n <= size()).
