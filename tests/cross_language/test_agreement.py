@@ -163,21 +163,43 @@ def _cases():
     return json.loads((SPEC / "invalid" / "cases.json").read_text())["cases"]
 
 
+# The cases `run` is given one process each (exit 2, the key named, nothing written): an unknown key,
+# a plant rule and a sim rule; `scenario validate` reads every case in one process (spec/CLI.md: it reads a
+# scenario exactly as `run` reads it), which saves a process start a case for each tool.
+RUN_CASES = ("unknown_key", "negative_stiffness", "steps_not_integer")
+
+
 @pytest.mark.parametrize("impl", FULL)
 def test_every_invalid_case_is_rejected_by_every_cli(tmp_path, impl):
-    for case in _cases():
+    cases = _cases()
+    assert {c["name"] for c in cases} >= set(RUN_CASES)
+    names = []
+    for case in cases:
         path = tmp_path / f"{case['name']}.json"
         path.write_text(json.dumps(case["overlay"]))
+        names.append(path.name)
+    p = subprocess.run(_cli(impl) + ["scenario", "validate", *names], capture_output=True, text=True, timeout=900,
+                       cwd=tmp_path)
+    assert p.returncode == 2 and p.stderr == "", f"{impl}: exit {p.returncode}\n{p.stderr}"
+    lines = p.stdout.split("\n")
+    assert lines[-1] == "" and len(lines) == len(cases) + 1, f"{impl}: {len(lines) - 1} lines for {len(cases)} files"
+    for case, name, line in zip(cases, names, lines):
+        assert line.startswith(f"{name}: invalid: "), f"{impl} {case['name']}: {line!r}"
+        assert case["key"] in line[len(name):], f"{impl} {case['name']}: key {case['key']} not named: {line!r}"
+    for case in cases:
+        if case["name"] not in RUN_CASES:
+            continue
         out = tmp_path / f"out-{case['name']}"
-        p = run(impl, [str(path)], out)
+        p = run(impl, [str(tmp_path / f"{case['name']}.json")], out)
         assert p.returncode == 2, f"{impl} {case['name']}: exit {p.returncode}\n{p.stderr}"
         assert case["key"] in p.stderr + p.stdout, f"{impl} {case['name']}: key {case['key']} not named: {p.stderr}"
         assert not out.exists(), f"{impl} {case['name']}: wrote {out}"
+    assert sorted(x.name for x in tmp_path.iterdir()) == sorted(names), f"{impl}: wrote into the scenarios' folder"
 
 
 @pytest.mark.skipif("wolfram" not in ALL, reason="no wolfram/ implementation in this tree")
 def test_wolfram_rejects_bad_input(tmp_path):
-    for case in [c for c in _cases() if c["name"] in ("unknown_key", "negative_stiffness", "steps_not_integer")]:
+    for case in [c for c in _cases() if c["name"] in RUN_CASES]:
         path = tmp_path / f"{case['name']}.json"
         path.write_text(json.dumps(case["overlay"]))
         out = tmp_path / f"out-{case['name']}"
