@@ -223,39 +223,21 @@ finiteQ[x_Integer] := Abs[x] <= $MaxMachineNumber;
 finiteQ[x_Real] := Abs[x] <= $MaxMachineNumber;
 finiteQ[_] := False;
 
-(* ---- the core-v2 profile, read from the schema file ---- *)
-(* Keys marked "x-profile": "core" (on the key or on its whole section) are options that only the
-   C++ core and the Python package run.  This package runs the one-joint profile: it accepts such
-   a key only when it holds exactly its schema default.  The list comes from
-   spec/schema/scenario.schema.json beside the package (wolfram/../spec); without that file no
-   core key is known, and each is an unknown key. *)
+(* ---- the core-v2 profile ---- *)
+(* Keys marked "x-profile": "core" (on the key or on its whole section) in
+   spec/schema/scenario.schema.json are options that only the C++ core and the Python package run.
+   This package runs the one-joint profile: it accepts such a key only when it holds exactly its
+   schema default.  The list {{section, key, default}, ...} is CoreKeys.wl beside the package,
+   written from the schema by make_core_keys.py (reading the schema itself at every start cost
+   about 4 s under Mathics3); without that file no core key is known, and each is an unknown key. *)
 
 $packageDir = DirectoryName[$InputFileName];
-$schemaFile = FileNameJoin[{ParentDirectory[$packageDir], "spec", "schema", "scenario.schema.json"}];
 
 $profileRule = "supported by the C++ and Python implementations only (this one runs the one-joint profile)";
 
-coreQ[spec_] := objectQ[spec] && getKey[spec, "x-profile"] === "core";
-
-(* {{section, key, default}, ...}, section "" for a top-level key *)
-readCoreKeys[file_String] :=
-  Module[{schema = If[FileExistsQ[file], Quiet[Import[file, "JSON"]], $Failed], props, out = {}},
-    If[!objectQ[schema], Return[{}]];
-    props = getKey[schema, "properties"];
-    If[!objectQ[props], Return[{}]];
-    Do[
-      With[{sec = props[[i, 1]], spec = props[[i, 2]]},
-        If[objectQ[spec] && getKey[spec, "type"] === "object" && objectQ[getKey[spec, "properties"]],
-          With[{secCore = coreQ[spec], keys = getKey[spec, "properties"]},
-            Do[
-              If[secCore || coreQ[keys[[j, 2]]],
-                out = Append[out, {sec, keys[[j, 1]], getKey[keys[[j, 2]], "default"]}]],
-              {j, Length[keys]}]],
-          If[coreQ[spec], out = Append[out, {"", sec, getKey[spec, "default"]}]]]],
-      {i, Length[props]}];
-    out];
-
-$coreKeys = Block[{$IterationLimit = Infinity}, readCoreKeys[$schemaFile]];
+$coreKeys = With[{file = FileNameJoin[{$packageDir, "CoreKeys.wl"}]},
+  With[{keys = If[FileExistsQ[file], Quiet[Get[file]], {}]},
+    If[MatchQ[keys, {{_String, _String, _} ...}], keys, {}]]];
 
 (* sections that hold core keys only (actuator, disturbance, sensing) *)
 $coreSections = Complement[Union[Map[First, $coreKeys]], Append[$sections, ""]];
@@ -739,8 +721,12 @@ $FlexArmVersion = "0.2.0";
    \UXXXXXXXX (TOML takes no surrogates), JSON as a surrogate pair *)
 Options[FlexArmQuotedString] = {"toml" -> False};
 FlexArmQuotedString[s_String, OptionsPattern[]] :=
-  With[{toml = TrueQ[OptionValue["toml"]]},
-    "\"" <> StringJoin[Map[quotedChar[#, toml] &, ToCharacterCode[s]]] <> "\""];
+  If[StringMatchQ[s, RegularExpression["[ !#-\\[\\]-~]*"]],
+    (* printable ASCII but quote and backslash, nothing to escape: one test in place of one
+       evaluation per character (about 3 ms each under Mathics3) *)
+    "\"" <> s <> "\"",
+    With[{toml = TrueQ[OptionValue["toml"]]},
+      "\"" <> StringJoin[Map[quotedChar[#, toml] &, ToCharacterCode[s]]] <> "\""]];
 (* one definition: Mathics3 keeps only one of several that differ by a condition alone *)
 quotedChar[c_Integer, toml_] :=
   Which[
@@ -1029,7 +1015,9 @@ shortestNumber[x_Real] :=
     If[readsBackQ[s16, x], s16, formatG[x, 17]]];
 shortestNumber[x_Integer] := IntegerString[x] /; x >= 0;
 shortestNumber[x_Integer] := "-" <> IntegerString[-x];
-readsBackQ[s_String, x_Real] := With[{v = FlexArmParseValue[s]}, Head[v] === Real && v - x == 0];
+(* s is formatG's output (digits, a point, an exponent): the package's exact decimal reader, the
+   one FlexArmParseValue gives a TOML float to, without the TOML grammar around it *)
+readsBackQ[s_String, x_Real] := With[{v = parseNumber[s]}, Head[v] === Real && v - x == 0];
 
 (* non-finite numbers as spec/CLI.md spells them: nan, inf, -inf (Mathics3 gives Overflow[], with
    no sign, for a machine overflow) *)
