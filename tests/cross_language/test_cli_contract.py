@@ -25,8 +25,11 @@ TOML_READERS = {"python", "cpp", "java"}
 CORE_PROFILE = {"python", "cpp"}
 # Wolfram runs under Mathics3, which takes seconds to start: its timeouts are longer.
 TIMEOUT = {"wolfram": 300}
-# Horizons of the concurrent runs: Mathics3 takes about 0.1-0.3 s a step.
-SHORT_T = {"python": 0.5, "cpp": 0.5, "java": 0.5, "octave": 0.5, "wolfram": 0.02}
+# Horizons of the concurrent runs and of the write over the file size limit: Mathics3 takes about
+# 0.2-0.5 s a step and about 0.7 s to write a trace row (Wolfram's 20 steps give a trace of about 6 KB).
+SHORT_T = {"python": 0.5, "cpp": 0.5, "java": 0.5, "octave": 0.5, "wolfram": 0.01}
+# The full disk's run: its four files must take more than the tmpfs's four pages (16 KiB).
+FULL_DISK_T = {"wolfram": 0.02}
 
 
 def _expand(arg: str, paths: dict[str, pathlib.Path]) -> str:
@@ -253,7 +256,7 @@ def test_a_full_disk_fails_and_publishes_nothing(tmp_path, impl):
     try:
         out = disk / "out"
         # the run's four files take more than the disk's four pages (Wolfram's 40 steps too)
-        p = _run(impl, ["run", "--set", f"sim.t_final={min(0.1, SHORT_T[impl])}", "--out", str(out), "--no-plots"], tmp_path)
+        p = _run(impl, ["run", "--set", f"sim.t_final={FULL_DISK_T.get(impl, 0.1)}", "--out", str(out), "--no-plots"], tmp_path)
         assert p.returncode == 1, f"{impl}: exit {p.returncode} on a full disk\n{p.stdout}\n{p.stderr}"
         assert not (out / "trace.csv").exists() and not (out / "summary.json").exists(), f"{impl}: published on a full disk"
         assert _leftovers(disk) == [], f"{impl}: left {_leftovers(disk)}"
