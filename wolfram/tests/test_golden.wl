@@ -2,7 +2,7 @@
    of the golden head, sim.t_final = 0.1: bounds that bind, b_hat reaches its upper bound 0.025
    within them) against the golden head rows, every column k,t,q,q_ref,theta,J_hat,b_hat,error,
    within tolerance.trace_abs; the summary of each short run; the benchmark's CSV (13 columns)
-   read back bit for bit. Mathics3 takes about 1.5 s a step here, so the benchmark's head is cut
+   read back bit for bit. Mathics3 takes 0.2-0.6 s of CPU a step here, so the benchmark's head is cut
    to 50 steps; the same RK4 step and law run all 200 in projection_active. *)
 $testName = "test_golden";
 Get[FileNameJoin[{DirectoryName[$InputFileName], "harness.wl"}]];
