@@ -84,6 +84,14 @@ endif()
 if(FLEXARM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
+  # The test programs' own code (the cases, the harnesses) compiles at -O1, not the build type's -O3:
+  # what they test runs at -O3 (flexarm_compiled, flexarm_pinocchio, flexarm-cpp). g++ takes half the
+  # time on flexarm-tests' units at -O1, a quarter less on the arm tests' (mostly template
+  # instantiation) and on fuzz_reader's. x86-64's floating point is IEEE at every level (no FMA
+  # without -march, no -ffast-math), so the goldens the tests check stay bit for bit. Empty: the
+  # build type's level.
+  set(FLEXARM_TESTS_OPTIMIZATION "-O1" CACHE STRING "Optimisation flag of the test programs' own code (empty: the build type's)")
+  set(FLEXARM_TEST_OPT $<$<CXX_COMPILER_ID:GNU,Clang>:${FLEXARM_TESTS_OPTIMIZATION}>)
   # One precompiled header of gtest, the core and the CLI readers for the test files.
   set(FLEXARM_TEST_PCH <gtest/gtest.h> <nlohmann/json.hpp> <flexarm/flexarm.hpp>)
   add_executable(flexarm-tests
@@ -98,7 +106,7 @@ if(FLEXARM_BUILD_TESTS)
   target_compile_definitions(flexarm-tests PRIVATE FLEXARM_SPEC_DIR="${FLEXARM_SPEC_DIR}"
     FLEXARM_CLI="$<TARGET_FILE:flexarm-cpp>" FLEXARM_FUZZ_READER="$<TARGET_FILE:fuzz_reader>"
     FLEXARM_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}" FLEXARM_CMAKE="${CMAKE_COMMAND}")
-  target_compile_options(flexarm-tests PRIVATE -Wall -Wextra)
+  target_compile_options(flexarm-tests PRIVATE -Wall -Wextra ${FLEXARM_TEST_OPT})
   # The test files compile as two unity translation units, not one each: the core's, Eigen's and
   # gtest's templates are then instantiated and optimised once per unit (nine of the files took
   # 64 s of CPU as one unit, about 370 s as nine). A helper a test file defines in its anonymous
@@ -108,7 +116,7 @@ if(FLEXARM_BUILD_TESTS)
   add_executable(fuzz_reader tests/fuzz_reader.cpp)
   target_include_directories(fuzz_reader PRIVATE cli)
   target_link_libraries(fuzz_reader PRIVATE flexarm_compiled nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
-  target_compile_options(fuzz_reader PRIVATE -Wall -Wextra)
+  target_compile_options(fuzz_reader PRIVATE -Wall -Wextra ${FLEXARM_TEST_OPT})
   add_dependencies(flexarm-tests fuzz_reader)
   if(FLEXARM_BUILD_CLI)
     add_dependencies(flexarm-tests flexarm-cpp)
@@ -134,9 +142,9 @@ if(FLEXARM_PINOCCHIO_FOUND)
     if(FLEXARM_ROBOTS_DIR)
       target_compile_definitions(flexarm-arm-tests PRIVATE FLEXARM_ROBOTS_DIR="${FLEXARM_ROBOTS_DIR}")
     endif()
-    target_compile_options(flexarm-arm-tests PRIVATE -Wall -Wextra)
-    target_precompile_headers(flexarm-arm-tests PRIVATE ${FLEXARM_TEST_PCH})
-    set_target_properties(flexarm-arm-tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 10)  # one unit, as above
+    target_compile_options(flexarm-arm-tests PRIVATE -Wall -Wextra ${FLEXARM_TEST_OPT})
+    # One unit, as above, without a precompiled header: for a single unit it only adds its own compile.
+    set_target_properties(flexarm-arm-tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 10)
     gtest_discover_tests(flexarm-arm-tests)
   endif()
 endif()
