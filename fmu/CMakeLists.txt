@@ -42,6 +42,16 @@ endif()
 
 set(FLEXARM_FMI_VERSIONS 2 3)
 
+# The FMI 2 and 3 glue and the description writer are the same sources with the same flags for every
+# FMU (they see a unit through unit.hpp alone): each is compiled once and linked into every FMU.
+add_library(flexarm_describe_main OBJECT ${FMU_SRC}/write_description.cpp)
+target_include_directories(flexarm_describe_main PRIVATE ${FMU_SRC})
+target_compile_definitions(flexarm_describe_main PRIVATE FLEXARM_FMU_VERSION="${PROJECT_VERSION}")
+foreach(fmi ${FLEXARM_FMI_VERSIONS})
+  add_library(flexarm_fmi${fmi}_glue OBJECT ${FMU_SRC}/fmi${fmi}.cpp)
+  target_include_directories(flexarm_fmi${fmi}_glue PRIVATE ${FMU_SRC} ${FMI${fmi}_HEADERS})
+endforeach()
+
 # flexarm_fmu(NAME SHORT): the unit in src/unit_SHORT.cpp as NAME.fmu (FMI 2) and NAME-fmi3.fmu.
 function(flexarm_fmu NAME SHORT)
   add_library(${NAME}_unit OBJECT ${FMU_SRC}/unit_${SHORT}.cpp)
@@ -49,15 +59,13 @@ function(flexarm_fmu NAME SHORT)
   target_link_libraries(${NAME}_unit PRIVATE Eigen3::Eigen)
   target_compile_options(${NAME}_unit PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 
-  add_executable(${NAME}_describe ${FMU_SRC}/write_description.cpp $<TARGET_OBJECTS:${NAME}_unit>)
-  target_include_directories(${NAME}_describe PRIVATE ${FMU_SRC})
-  target_compile_definitions(${NAME}_describe PRIVATE FLEXARM_FMU_VERSION="${PROJECT_VERSION}")
+  add_executable(${NAME}_describe $<TARGET_OBJECTS:flexarm_describe_main> $<TARGET_OBJECTS:${NAME}_unit>)
+  set_target_properties(${NAME}_describe PROPERTIES LINKER_LANGUAGE CXX)
 
   foreach(fmi ${FLEXARM_FMI_VERSIONS})
     set(lib ${NAME}_fmi${fmi})
-    add_library(${lib} SHARED ${FMU_SRC}/fmi${fmi}.cpp $<TARGET_OBJECTS:${NAME}_unit>)
-    target_include_directories(${lib} PRIVATE ${FMU_SRC} ${FMI${fmi}_HEADERS})
-    set_target_properties(${lib} PROPERTIES PREFIX "" OUTPUT_NAME ${NAME}
+    add_library(${lib} SHARED $<TARGET_OBJECTS:flexarm_fmi${fmi}_glue> $<TARGET_OBJECTS:${NAME}_unit>)
+    set_target_properties(${lib} PROPERTIES PREFIX "" OUTPUT_NAME ${NAME} LINKER_LANGUAGE CXX
       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/lib/fmi${fmi}
       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/lib/fmi${fmi})
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT APPLE)
@@ -101,3 +109,6 @@ flexarm_fmu(flexarm_link_plant link_plant)
 add_executable(flexarm_fmu_reference tests/reference_run.cpp)
 target_include_directories(flexarm_fmu_reference PRIVATE ${CORE_INCLUDE})
 target_link_libraries(flexarm_fmu_reference PRIVATE Eigen3::Eigen)
+# A test program: -O1 (about half of -O3's compile). Its floating point is IEEE at every level (no
+# FMA without -march, no -ffast-math): the tests that ask the FMUs (-O3) for its runs bit for bit pass.
+target_compile_options(flexarm_fmu_reference PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O1>)
