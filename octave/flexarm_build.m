@@ -36,6 +36,14 @@ cd(here);   % mkoctfile and mex leave object files in the working folder
 core_src = fullfile(here, '..', 'cpp', 'src', 'compiled_core.cpp');
 core_obj = fullfile(here, 'flexarm_simulate_core.o');
 flags = {'-O2', '-DFLEXARM_COMPILED_CORE', ['-I' inc], ['-I' eigen]};
+if is_octave && isempty(getenv('CXXFLAGS'))
+    % mkoctfile adds its own CXXFLAGS, Debian's with -g: debug information more than doubles the
+    % compile of the core (compiled_core.cpp: about 155 s of CPU with -g, 67 s without) and the
+    % gateways are not debugged here. A CXXFLAGS of the caller's own is left as it is.
+    cxxflags = regexprep(strtrim(mkoctfile('-p', 'CXXFLAGS')), '(^|\s)-g\S*', ' ');
+    setenv('CXXFLAGS', strtrim(cxxflags));
+    restore_flags = onCleanup(@() unsetenv('CXXFLAGS'));
+end
 if is_octave
     [output, status] = mkoctfile('-c', flags{:}, '-o', core_obj, core_src);
     if status ~= 0
