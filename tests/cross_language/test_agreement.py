@@ -2,9 +2,10 @@
 spec/golden within the stated tolerances, and all reject the same bad input naming the same key.
 
 Needs every implementation built (scripts/test.sh runs this suite last). The Wolfram Language
-package runs under Mathics3, which takes about a second a step here, so it runs the first 20 steps
-(of the golden `head`) of each scenario instead of the whole horizon; its 200-step heads are held to the
-goldens in process by wolfram/tests/test_golden.wl.
+package runs under Mathics3, which takes 0.2-0.5 s of CPU a step and about 0.7 s to write a trace row,
+so it runs the first 20 steps (of the golden `head`) of each scenario instead of the whole horizon;
+wolfram/tests/test_golden.wl holds its numerics to the goldens in process (the benchmark's first 50
+steps, all 200 of projection_active's head).
 """
 
 from __future__ import annotations
@@ -28,8 +29,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 SPEC = ROOT / "spec"
 SEED = ["t", "q", "q_ref", "theta", "J_hat", "b_hat", "error"]
 SCENARIOS = ["benchmark", "soft_joint", "heavy_motor"]
-# Mathics3 takes about a second a step here, and wolfram/tests/test_golden.wl already holds its own
-# 200-step heads to the goldens in process: through its command line it runs the first 20 steps.
+# Mathics3 takes about a second a step and its row here, and wolfram/tests/test_golden.wl holds its
+# numerics to the goldens in process: through its command line it runs the first 20 steps.
 SHORT_STEPS = {"wolfram": 20}
 
 
