@@ -37,9 +37,10 @@ core_src = fullfile(here, '..', 'cpp', 'src', 'compiled_core.cpp');
 core_obj = fullfile(here, 'flexarm_simulate_core.o');
 flags = {'-O2', '-DFLEXARM_COMPILED_CORE', ['-I' inc], ['-I' eigen]};
 if is_octave && isempty(getenv('CXXFLAGS'))
-    % mkoctfile adds its own CXXFLAGS, Debian's with -g: debug information more than doubles the
-    % compile of the core (compiled_core.cpp: about 155 s of CPU with -g, 67 s without) and the
-    % gateways are not debugged here. A CXXFLAGS of the caller's own is left as it is.
+    % mkoctfile adds its own CXXFLAGS, Debian's with -g: debug information makes the core's compile
+    % slower, up to about twice (compiled_core.cpp, four pairs back to back: 58-155 s of CPU with -g,
+    % 33-67 s without; its object 99 MB against 1.2 MB), and the gateways are not debugged here. A
+    % CXXFLAGS of the caller's own is left as it is.
     cxxflags = regexprep(strtrim(mkoctfile('-p', 'CXXFLAGS')), '(^|\s)-g\S*', ' ');
     setenv('CXXFLAGS', strtrim(cxxflags));
     restore_flags = onCleanup(@() unsetenv('CXXFLAGS'));
