@@ -85,9 +85,9 @@ if(FLEXARM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   # The test programs' own code (the cases, the harnesses) compiles at -O1, not the build type's -O3:
-  # what they test runs at -O3 (flexarm_compiled, flexarm_pinocchio, flexarm-cpp). g++ takes half the
-  # time on flexarm-tests' units at -O1, a quarter less on the arm tests' (mostly template
-  # instantiation) and on fuzz_reader's. x86-64's floating point is IEEE at every level (no FMA
+  # what they test runs at -O3 (flexarm_compiled, flexarm_pinocchio, flexarm-cpp). g++ takes a fifth
+  # to a half less time on flexarm-tests' units at -O1 (measured on a machine whose speed varied), a
+  # quarter less on the arm tests' (mostly template instantiation) and on fuzz_reader's. x86-64's floating point is IEEE at every level (no FMA
   # without -march, no -ffast-math), so the goldens the tests check stay bit for bit. Empty: the
   # build type's level.
   set(FLEXARM_TESTS_OPTIMIZATION "-O1" CACHE STRING "Optimisation flag of the test programs' own code (empty: the build type's)")
