@@ -60,6 +60,7 @@ jobs_of() {
   esac
 }
 job_java() { test_java; }
+job_dist() { test_dist; }
 job_octave() { test_octave; }
 job_wolfram_own() {  # every test of wolfram/test.sh but those that are jobs of their own
   local t names=()
@@ -105,12 +106,14 @@ setup_for() {
   esac
 }
 
-# The Java, Octave and Wolfram suites run on one core each: with JOBS >= 2 their jobs (jobs_of, with
-# their contract slices) run one after another beside the other suites (their output is printed when
-# they end), so both cores stay busy; when the other suites are done, the foreground takes the lane's
-# jobs not yet begun. The cross-language suite waits for the Java and Octave builds. LANE="" runs
-# every suite in turn.
-LANE=${LANE-java octave wolfram}
+# The Java, Octave and Wolfram suites and dist (the sdist and wheel, checked in an environment of
+# their own: independent of the other suites) run on one core each: with JOBS >= 2 their jobs
+# (jobs_of, with the ports' contract slices) run one after another beside the other suites (their
+# output is printed when they end), so both cores stay busy; when the other suites are done, the
+# foreground takes the lane's jobs not yet begun (dist, the last, goes to whichever side is free
+# first). The cross-language suite waits for the Java and Octave builds. LANE="" runs every suite
+# in turn.
+LANE=${LANE-java octave wolfram dist}
 logs=$(mktemp -d)
 trap 'rm -rf "$logs"' EXIT
 lane=() fore=() lane_jobs=()
