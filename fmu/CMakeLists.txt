@@ -109,6 +109,6 @@ flexarm_fmu(flexarm_link_plant link_plant)
 add_executable(flexarm_fmu_reference tests/reference_run.cpp)
 target_include_directories(flexarm_fmu_reference PRIVATE ${CORE_INCLUDE})
 target_link_libraries(flexarm_fmu_reference PRIVATE Eigen3::Eigen)
-# A test program: -O1 (about half of -O3's compile). Its floating point is IEEE at every level (no
+# A test program: -O1 (it compiles faster than at -O3). Its floating point is IEEE at every level (no
 # FMA without -march, no -ffast-math): the tests that ask the FMUs (-O3) for its runs bit for bit pass.
 target_compile_options(flexarm_fmu_reference PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O1>)
