@@ -21,21 +21,8 @@ import sys
 HERE = pathlib.Path(__file__).resolve().parent
 SCHEMA = HERE.parent / "spec" / "schema" / "scenario.schema.json"
 TARGET = HERE / "CoreKeys.wl"
-
-
-def core_keys(schema: dict) -> list[tuple[str, str, object]]:
-    """(section, key, default) of every core key, in the schema's order; section "" for a top-level
-    key."""
-    out = []
-    for section, spec in schema["properties"].items():
-        if spec.get("type") == "object" and isinstance(spec.get("properties"), dict):
-            whole = spec.get("x-profile") == "core"
-            for key, sub in spec["properties"].items():
-                if whole or sub.get("x-profile") == "core":
-                    out.append((section, key, sub.get("default")))
-        elif spec.get("x-profile") == "core":
-            out.append(("", section, spec.get("default")))
-    return out
+sys.path.insert(0, str(HERE.parent / "spec" / "tools"))
+from reference_impl import core_keys  # noqa: E402  (the schema's split into the profile and core keys)
 
 
 def wl(value: object) -> str:

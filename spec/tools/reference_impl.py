@@ -22,6 +22,19 @@ def profile_key(prop: dict) -> bool:
     return prop.get("x-profile") != "core"
 
 
+def core_keys(schema: dict = SCHEMA) -> list[tuple[str, str, object]]:
+    """(section, key, default) of every key outside the one-joint profile ("x-profile": "core" on the
+    key or on its whole section), in the schema's order; section "" for a top-level key."""
+    out = []
+    for section, prop in schema["properties"].items():
+        if prop.get("type") == "object" and isinstance(prop.get("properties"), dict):
+            whole = not profile_key(prop)
+            out += [(section, k, v.get("default")) for k, v in prop["properties"].items() if whole or not profile_key(v)]
+        elif not profile_key(prop):
+            out.append(("", section, prop.get("default")))
+    return out
+
+
 def defaults() -> dict:
     """The fully resolved default scenario of the one-joint profile, read from the schema.
 

@@ -79,21 +79,10 @@ TIMES: dict[str, dict[str, float]] = {}
 # the schema's core keys and their defaults
 
 
-def _core_defaults() -> dict[str, object]:
-    schema = json.loads((SPEC / "schema" / "scenario.schema.json").read_text())
-    out: dict[str, object] = {}
-    for name, prop in schema["properties"].items():
-        if "properties" in prop:
-            whole = prop.get("x-profile") == "core"
-            for key, p in prop["properties"].items():
-                if whole or p.get("x-profile") == "core":
-                    out[f"{name}.{key}"] = p.get("default")
-        elif prop.get("x-profile") == "core":
-            out[name] = prop.get("default")
-    return out
+sys.path.insert(0, str(SPEC / "tools"))
+from reference_impl import core_keys  # noqa: E402
 
-
-CORE = _core_defaults()
+CORE = {f"{s}.{k}" if s else k: d for s, k, d in core_keys()}
 CORE_SECTIONS = {k.partition(".")[0] for k in CORE} - {r["section"] for r in fz.TABLE if r["section"] and f"{r['section']}.{r['key']}" not in CORE}
 
 
